@@ -1,0 +1,420 @@
+"""The configuration model: cables, passes, stacked crossings, planar map and geometry.
+
+A :class:`Configuration` stores, per cable, the passes met walking from end 0 to end 1; each pass
+names its crossing and its depth in that crossing's stack (0 = top). Everything else (stacks,
+the multigraph view, depth labels X(v, e)) is derived from that one source of truth, so the model
+cannot disagree with itself.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from functools import cached_property
+from typing import Literal, NamedTuple
+
+from pydantic import BaseModel, ConfigDict, model_validator
+
+from knotgraph.exceptions import (
+    GeometryError,
+    InvalidConfigurationError,
+    NotPlanarError,
+    UnknownReferenceError,
+)
+
+__all__ = [
+    "Bounds",
+    "Cable",
+    "Configuration",
+    "Geometry",
+    "HalfEdge",
+    "Pass",
+    "PassRef",
+    "Point",
+    "Polyline",
+]
+
+Point = tuple[float, float]
+"""A workspace point (x, y) in metres."""
+
+Polyline = tuple[Point, ...]
+"""A polyline of workspace points, from one vertex of an edge to the other, both included."""
+
+#: How far (metres) a polyline's first and last points may lie from the vertices they join.
+VERTEX_TOLERANCE = 1e-6
+
+
+class Pass(NamedTuple):
+    """One traversal of a crossing by a cable: the crossing's name and the depth (0 = top)."""
+
+    crossing: str
+    depth: int
+
+
+class PassRef(NamedTuple):
+    """A pass named by its cable and its index along the cable (0 = nearest end 0)."""
+
+    cable: str
+    index: int
+
+
+class HalfEdge(NamedTuple):
+    """An edge end at a crossing: the pass (by depth) and the side (0 = towards end 0)."""
+
+    depth: int
+    side: Literal[0, 1]
+
+
+class Bounds(NamedTuple):
+    """Workspace bounds in metres."""
+
+    xmin: float
+    ymin: float
+    xmax: float
+    ymax: float
+
+
+_FROZEN = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class Cable(BaseModel):
+    """An open cable: its name and its passes walking from end 0 to end 1.
+
+    Examples
+    --------
+    >>> Cable(name="a", passes=[("x", 0), ("x", 1)]).passes
+    (Pass(crossing='x', depth=0), Pass(crossing='x', depth=1))
+    """
+
+    model_config = _FROZEN
+
+    name: str
+    passes: tuple[Pass, ...] = ()
+
+
+class Geometry(BaseModel):
+    """Optional workspace geometry of a configuration.
+
+    Parameters
+    ----------
+    ends : tuple of ((x, y), (x, y))
+        Per cable (in cable order) the positions of end 0 and end 1.
+    crossings : dict
+        Crossing name to its (x, y) position; may be empty.
+    edges : tuple or None
+        Per cable, one polyline (or ``None`` where unknown) for each of its ``len(passes) + 1``
+        segments, from the vertex nearer end 0 to the vertex nearer end 1, both vertices included.
+    bounds : Bounds or None
+        The workspace rectangle.
+    """
+
+    model_config = _FROZEN
+
+    ends: tuple[tuple[Point, Point], ...]
+    crossings: dict[str, Point] = {}
+    edges: tuple[tuple[Polyline | None, ...], ...] | None = None
+    bounds: Bounds | None = None
+
+
+class Configuration(BaseModel):
+    """An overhead view of open cables: passes, stacked crossings, planar map and geometry.
+
+    Build one with :func:`~knotgraph.from_pass_sequences`, :func:`~knotgraph.from_polylines`,
+    :func:`~knotgraph.from_stacked_polylines` or :func:`~knotgraph.from_pd`; every rule of the
+    diagram model is checked on construction and a broken rule raises
+    :class:`~knotgraph.exceptions.InvalidConfigurationError` naming the cable or crossing.
+
+    Parameters
+    ----------
+    cables : tuple of Cable
+        The cables, each with its passes from end 0 to end 1.
+    planar_map : dict or None
+        Crossing name to the counter-clockwise cyclic order of its ``2k`` half-edges, or ``None``
+        when the embedding is unknown. A pass's two half-edges are opposite (``k`` apart).
+    geometry : Geometry or None
+        Workspace positions and polylines, when known.
+
+    Examples
+    --------
+    >>> from knotgraph import from_pass_sequences
+    >>> twist = from_pass_sequences({"a": [("x", 0), ("y", 1)], "b": [("x", 1), ("y", 0)]})
+    >>> twist.crossing_names
+    ('x', 'y')
+    >>> twist.stack("x")
+    (PassRef(cable='a', index=0), PassRef(cable='b', index=0))
+    """
+
+    model_config = _FROZEN
+
+    cables: tuple[Cable, ...]
+    planar_map: dict[str, tuple[HalfEdge, ...]] | None = None
+    geometry: Geometry | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> Configuration:
+        _check_configuration(self)
+        return self
+
+    # -- derived views ---------------------------------------------------------------------
+
+    @cached_property
+    def _stacks(self) -> dict[str, tuple[PassRef, ...]]:
+        slots: dict[str, dict[int, PassRef]] = {}
+        for cable in self.cables:
+            for index, (crossing, depth) in enumerate(cable.passes):
+                slots.setdefault(crossing, {})[depth] = PassRef(cable.name, index)
+        return {c: tuple(s[d] for d in range(len(s))) for c, s in slots.items()}
+
+    @cached_property
+    def _cable_index(self) -> dict[str, int]:
+        return {cable.name: i for i, cable in enumerate(self.cables)}
+
+    @property
+    def cable_names(self) -> tuple[str, ...]:
+        """The cable names, in cable order."""
+        return tuple(c.name for c in self.cables)
+
+    @property
+    def crossing_names(self) -> tuple[str, ...]:
+        """The crossing names in order of first appearance (cable order, end 0 to end 1)."""
+        return tuple(self._stacks)
+
+    @property
+    def crossing_count(self) -> int:
+        """The number of crossings (a stacked crossing counts once)."""
+        return len(self._stacks)
+
+    @property
+    def pass_count(self) -> int:
+        """The number of passes over all cables."""
+        return sum(len(c.passes) for c in self.cables)
+
+    @property
+    def pairwise_crossing_count(self) -> int:
+        """Crossings of a generic perturbation: a stack of ``k`` passes counts ``k(k-1)/2``."""
+        return sum(len(s) * (len(s) - 1) // 2 for s in self._stacks.values())
+
+    def cable(self, name: str) -> Cable:
+        """Return the cable called `name`.
+
+        Raises
+        ------
+        UnknownReferenceError
+            If there is no such cable.
+        """
+        return self.cables[self.cable_position(name)]
+
+    def cable_position(self, name: str) -> int:
+        """Return the position of cable `name` in :attr:`cables`."""
+        try:
+            return self._cable_index[name]
+        except KeyError:
+            raise UnknownReferenceError(
+                f"no cable {name!r}; cables are {list(self.cable_names)}"
+            ) from None
+
+    def stack(self, crossing: str) -> tuple[PassRef, ...]:
+        """Return the passes of `crossing`, top to bottom.
+
+        Raises
+        ------
+        UnknownReferenceError
+            If there is no such crossing.
+        """
+        try:
+            return self._stacks[crossing]
+        except KeyError:
+            raise UnknownReferenceError(f"no crossing {crossing!r}") from None
+
+    def pass_at(self, ref: PassRef) -> Pass:
+        """Return the pass that `ref` names."""
+        passes = self.cable(ref.cable).passes
+        if not 0 <= ref.index < len(passes):
+            raise UnknownReferenceError(
+                f"cable {ref.cable!r} has {len(passes)} passes; no pass {ref.index}"
+            )
+        return passes[ref.index]
+
+    def iter_passes(self) -> Iterator[tuple[PassRef, Pass]]:
+        """Yield every pass with its reference, cable by cable from end 0."""
+        for cable in self.cables:
+            for index, p in enumerate(cable.passes):
+                yield PassRef(cable.name, index), p
+
+    def end_position(self, cable: str, end: int) -> Point | None:
+        """Return the (x, y) of `cable`'s end `end`, or ``None`` without geometry."""
+        if self.geometry is None:
+            return None
+        return self.geometry.ends[self.cable_position(cable)][end]
+
+    def __hash__(self) -> int:  # frozen models hash their fields; dict fields are not hashable.
+        return hash(self.model_dump_json())
+
+
+# -- validation -------------------------------------------------------------------------------
+
+
+def _fail(message: str, rule: str, cls: type[InvalidConfigurationError] = InvalidConfigurationError) -> None:
+    raise cls(message, rule=rule)
+
+
+def _check_configuration(config: Configuration) -> None:
+    _check_names(config)
+    depths = _check_stacks(config)
+    if config.planar_map is not None:
+        _check_planar_map(config.planar_map, depths)
+    if config.geometry is not None:
+        _check_geometry(config, config.geometry)
+
+
+def _check_names(config: Configuration) -> None:
+    seen: set[str] = set()
+    for position, cable in enumerate(config.cables):
+        if not cable.name:
+            _fail(f"cable at position {position} has an empty name", "cable-name-nonempty")
+        if cable.name in seen:
+            _fail(f"cable name {cable.name!r} is used twice", "cable-name-unique")
+        seen.add(cable.name)
+        for index, (crossing, depth) in enumerate(cable.passes):
+            if not crossing:
+                _fail(
+                    f"cable {cable.name!r} pass {index} names an empty crossing",
+                    "crossing-name-nonempty",
+                )
+            if depth < 0:
+                _fail(
+                    f"cable {cable.name!r} pass {index} at crossing {crossing!r} has negative "
+                    f"depth {depth}",
+                    "depth-nonnegative",
+                )
+
+
+def _check_stacks(config: Configuration) -> dict[str, list[str]]:
+    """Check that each crossing's depths form a strict stack 0..k-1; return who holds each."""
+    holders: dict[str, dict[int, str]] = {}
+    for cable in config.cables:
+        for index, (crossing, depth) in enumerate(cable.passes):
+            slot = holders.setdefault(crossing, {})
+            where = f"cable {cable.name!r} pass {index}"
+            if depth in slot:
+                _fail(
+                    f"crossing {crossing!r}: depth {depth} is held by both {slot[depth]} and "
+                    f"{where}; a stack is a strict order",
+                    "strict-stack",
+                )
+            slot[depth] = where
+    result: dict[str, list[str]] = {}
+    for crossing, slot in holders.items():
+        k = len(slot)
+        if k < 2:
+            only = next(iter(slot.values()))
+            _fail(
+                f"crossing {crossing!r} has one pass ({only}); a crossing needs two or more",
+                "crossing-has-two-passes",
+            )
+        missing = sorted(set(range(k)) - set(slot))
+        if missing:
+            _fail(
+                f"crossing {crossing!r} has {k} passes with depths {sorted(slot)}; depths must be "
+                f"0..{k - 1} (missing {missing})",
+                "strict-stack",
+            )
+        result[crossing] = [slot[d] for d in range(k)]
+    return result
+
+
+def _check_planar_map(
+    planar_map: Mapping[str, tuple[HalfEdge, ...]], stacks: Mapping[str, list[str]]
+) -> None:
+    unknown = sorted(set(planar_map) - set(stacks))
+    if unknown:
+        _fail(f"planar map names unknown crossings {unknown}", "rotation-crossing-known", NotPlanarError)
+    absent = sorted(set(stacks) - set(planar_map))
+    if absent:
+        _fail(f"planar map has no rotation for crossings {absent}", "rotation-covers-crossings", NotPlanarError)
+    for crossing, rotation in planar_map.items():
+        k = len(stacks[crossing])
+        expected = {HalfEdge(d, s) for d in range(k) for s in (0, 1)}  # type: ignore[arg-type]
+        if len(rotation) != 2 * k or set(rotation) != expected:
+            _fail(
+                f"crossing {crossing!r}: rotation {list(rotation)} must list each of the {2 * k} "
+                f"half-edges (depth, side) exactly once",
+                "rotation-half-edges",
+                NotPlanarError,
+            )
+        for position, half in enumerate(rotation[:k]):
+            opposite = rotation[position + k]
+            if opposite.depth != half.depth:
+                _fail(
+                    f"crossing {crossing!r}: the two half-edges of the pass at depth {half.depth} "
+                    f"are not opposite in the rotation",
+                    "rotation-opposite",
+                    NotPlanarError,
+                )
+
+
+def _check_point(point: Point, where: str) -> None:
+    if not all(math.isfinite(v) for v in point):
+        _fail(f"{where} has a non-finite coordinate {point}", "finite-coordinates", GeometryError)
+
+
+def _check_geometry(config: Configuration, geometry: Geometry) -> None:
+    if len(geometry.ends) != len(config.cables):
+        _fail(
+            f"geometry gives end positions for {len(geometry.ends)} cables, the configuration has "
+            f"{len(config.cables)}",
+            "geometry-ends-per-cable",
+            GeometryError,
+        )
+    crossings = set(config._stacks)
+    for name, point in geometry.crossings.items():
+        if name not in crossings:
+            _fail(f"geometry places unknown crossing {name!r}", "geometry-crossing-known", GeometryError)
+        _check_point(point, f"crossing {name!r}")
+    for cable, ends in zip(config.cables, geometry.ends, strict=True):
+        for end, point in enumerate(ends):
+            _check_point(point, f"cable {cable.name!r} end {end}")
+    if geometry.bounds is not None:
+        b = geometry.bounds
+        if not (b.xmin < b.xmax and b.ymin < b.ymax):
+            _fail(f"workspace bounds {tuple(b)} are empty or inverted", "bounds-order", GeometryError)
+    if geometry.edges is not None:
+        _check_edges(config, geometry, geometry.edges)
+
+
+def _check_edges(
+    config: Configuration, geometry: Geometry, edges: tuple[tuple[Polyline | None, ...], ...]
+) -> None:
+    if len(edges) != len(config.cables):
+        _fail(
+            f"geometry gives edge polylines for {len(edges)} cables, the configuration has "
+            f"{len(config.cables)}",
+            "geometry-edges-per-cable",
+            GeometryError,
+        )
+    for cable, ends, polylines in zip(config.cables, geometry.ends, edges, strict=True):
+        if len(polylines) != len(cable.passes) + 1:
+            _fail(
+                f"cable {cable.name!r} has {len(cable.passes) + 1} segments but "
+                f"{len(polylines)} polylines",
+                "geometry-edges-per-cable",
+                GeometryError,
+            )
+        vertices: list[Point | None] = [ends[0]]
+        vertices += [geometry.crossings.get(p.crossing) for p in cable.passes]
+        vertices.append(ends[1])
+        for segment, line in enumerate(polylines):
+            if line is None:
+                continue
+            where = f"cable {cable.name!r} segment {segment}"
+            if len(line) < 2:
+                _fail(f"{where} polyline has fewer than two points", "polyline-two-points", GeometryError)
+            for point in line:
+                _check_point(point, where)
+            for vertex, point in ((vertices[segment], line[0]), (vertices[segment + 1], line[-1])):
+                if vertex is not None and math.dist(vertex, point) > VERTEX_TOLERANCE:
+                    _fail(
+                        f"{where} polyline ends at {point}, not at its vertex {vertex}",
+                        "polyline-joins-vertices",
+                        GeometryError,
+                    )

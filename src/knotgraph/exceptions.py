@@ -1,0 +1,78 @@
+"""The one exception hierarchy of knotgraph.
+
+Every error the library raises on purpose derives from :class:`KnotGraphError` and also from the
+builtin it refines, so ``except ValueError`` keeps working for callers who do not know knotgraph.
+
+Examples
+--------
+>>> from knotgraph import from_pass_sequences
+>>> from knotgraph.exceptions import InvalidConfigurationError
+>>> try:
+...     from_pass_sequences({"a": [("x", 0)]})
+... except InvalidConfigurationError as err:
+...     print(err.rule)
+crossing-has-two-passes
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "GeometryError",
+    "IllegalMoveError",
+    "InvalidConfigurationError",
+    "KnotGraphError",
+    "MissingDependencyError",
+    "NotPlanarError",
+    "UnknownReferenceError",
+]
+
+
+class KnotGraphError(Exception):
+    """Base class of every error raised by knotgraph."""
+
+
+class InvalidConfigurationError(KnotGraphError, ValueError):
+    """A configuration breaks a rule of the diagram model.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the cable / crossing / pass.
+    rule : str
+        A short stable identifier of the rule broken (for example ``"strict-stack"``), so that
+        callers and tests can tell rules apart without parsing the message.
+    """
+
+    def __init__(self, message: str, *, rule: str) -> None:
+        super().__init__(f"{message} [rule: {rule}]")
+        self.rule = rule
+
+
+class GeometryError(InvalidConfigurationError):
+    """Geometry that cannot be turned into a diagram (NaN, degenerate overlaps, equal heights)."""
+
+
+class NotPlanarError(InvalidConfigurationError):
+    """A planar map (rotation system) that is inconsistent with the passes it describes."""
+
+
+class UnknownReferenceError(KnotGraphError, KeyError):
+    """A cable, crossing, endpoint or pass that the configuration does not have."""
+
+    def __str__(self) -> str:  # KeyError quotes its argument; keep the message readable.
+        return str(self.args[0]) if self.args else ""
+
+
+class IllegalMoveError(KnotGraphError, ValueError):
+    """A move that cannot be applied to the configuration it was given."""
+
+
+class MissingDependencyError(KnotGraphError, ImportError):
+    """An optional part of knotgraph was used without its extra installed."""
+
+    def __init__(self, feature: str, extra: str, package: str) -> None:
+        super().__init__(
+            f"{feature} needs the optional package {package!r}; "
+            f"install it with: pip install 'knotgraph[{extra}]'"
+        )
+        self.extra = extra
