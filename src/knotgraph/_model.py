@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from functools import cached_property
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, Self
 
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 
 from knotgraph.exceptions import (
     GeometryError,
@@ -155,6 +155,31 @@ class Configuration(BaseModel):
         _check_configuration(self)
         return self
 
+    # pydantic wraps a ValueError raised by a validator into its ValidationError; at the top level
+    # we re-raise our own error so callers get the precise type (nested models keep the wrapper).
+    def __init__(self, **data: Any) -> None:
+        try:
+            super().__init__(**data)
+        except ValidationError as err:
+            _reraise_model_error(err)
+            raise
+
+    @classmethod
+    def model_validate(cls, obj: Any, **kwargs: Any) -> Self:  # noqa: D102
+        try:
+            return super().model_validate(obj, **kwargs)
+        except ValidationError as err:
+            _reraise_model_error(err)
+            raise
+
+    @classmethod
+    def model_validate_json(cls, json_data: str | bytes | bytearray, **kwargs: Any) -> Self:  # noqa: D102
+        try:
+            return super().model_validate_json(json_data, **kwargs)
+        except ValidationError as err:
+            _reraise_model_error(err)
+            raise
+
     # -- derived views ---------------------------------------------------------------------
 
     @cached_property
@@ -252,6 +277,15 @@ class Configuration(BaseModel):
 
 
 # -- validation -------------------------------------------------------------------------------
+
+
+def _reraise_model_error(err: ValidationError) -> None:
+    """Re-raise the knotgraph error that pydantic wrapped, if that is all `err` holds."""
+    errors = err.errors()
+    if len(errors) == 1:
+        cause = errors[0].get("ctx", {}).get("error")
+        if isinstance(cause, InvalidConfigurationError):
+            raise cause from None
 
 
 def _fail(message: str, rule: str, cls: type[InvalidConfigurationError] = InvalidConfigurationError) -> None:
