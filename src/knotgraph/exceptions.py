@@ -17,6 +17,7 @@ crossing-has-two-passes
 from __future__ import annotations
 
 __all__ = [
+    "AmbiguousHalfEdgeError",
     "GeometryError",
     "IllegalMoveError",
     "InvalidConfigurationError",
@@ -61,6 +62,10 @@ class UnknownReferenceError(KnotGraphError, KeyError):
 
     def __str__(self) -> str:  # KeyError quotes its argument; keep the message readable.
         return str(self.args[0]) if self.args else ""
+
+
+class AmbiguousHalfEdgeError(KnotGraphError, ValueError):
+    """A reference that matches two half-edges, such as a self-loop's vertex without its end."""
 
 
 class IllegalMoveError(KnotGraphError, ValueError):
