@@ -2,6 +2,7 @@
 
 from knotgraph._builders import from_pass_sequences
 from knotgraph._canonical import canonical_form, canonical_key
+from knotgraph._execute import Trace, apply_move, disentangle
 from knotgraph._graph import (
     CrossingNode,
     EndpointNode,
@@ -21,32 +22,83 @@ from knotgraph._model import (
     Pass,
     PassRef,
 )
+from knotgraph._moves import (
+    ArmAction,
+    BimanualAction,
+    CableExtraction,
+    Done,
+    EndRef,
+    Move,
+    NodeDeletion,
+    Reidemeister,
+    move_from_json,
+)
 from knotgraph._pd import OpenPD, from_pd, to_pd
+from knotgraph._planner import (
+    Planner,
+    PlannerState,
+    leftmost_endpoint,
+    plan_next_move,
+    plan_next_move_hulk,
+    rightmost_endpoint,
+)
+from knotgraph._reduce import (
+    Classification,
+    ReductionStep,
+    classify,
+    is_disentangled,
+    is_semi_disentangled,
+    reduce,
+)
 from knotgraph.exceptions import KnotGraphError
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ArmAction",
+    "BimanualAction",
     "Bounds",
     "Cable",
+    "CableExtraction",
+    "Classification",
     "Configuration",
     "CrossingNode",
+    "Done",
+    "EndRef",
     "EndpointNode",
     "Geometry",
     "HalfEdge",
     "KnotGraphError",
+    "Move",
+    "NodeDeletion",
     "OpenPD",
     "Pass",
     "PassRef",
+    "Planner",
+    "PlannerState",
+    "ReductionStep",
+    "Reidemeister",
     "SegmentKey",
+    "Trace",
+    "apply_move",
     "canonical_form",
     "canonical_key",
+    "classify",
     "configuration_json_schema",
     "depth_label",
+    "disentangle",
     "edge_labels",
     "from_json",
     "from_pass_sequences",
     "from_pd",
+    "is_disentangled",
+    "is_semi_disentangled",
+    "leftmost_endpoint",
+    "move_from_json",
+    "plan_next_move",
+    "plan_next_move_hulk",
+    "reduce",
+    "rightmost_endpoint",
     "to_json",
     "to_multigraph",
     "to_pd",

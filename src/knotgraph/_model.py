@@ -55,7 +55,7 @@ class PassRef(NamedTuple):
     """A pass named by its cable and its index along the cable (0 = nearest end 0)."""
 
     cable: str
-    index: int
+    index: int  # type: ignore[assignment]  # shadows tuple.index; the name is the concept
 
 
 class HalfEdge(NamedTuple):
@@ -165,7 +165,7 @@ class Configuration(BaseModel):
             raise
 
     @classmethod
-    def model_validate(cls, obj: Any, **kwargs: Any) -> Self:  # noqa: D102
+    def model_validate(cls, obj: Any, **kwargs: Any) -> Self:
         try:
             return super().model_validate(obj, **kwargs)
         except ValidationError as err:
@@ -173,7 +173,7 @@ class Configuration(BaseModel):
             raise
 
     @classmethod
-    def model_validate_json(cls, json_data: str | bytes | bytearray, **kwargs: Any) -> Self:  # noqa: D102
+    def model_validate_json(cls, json_data: str | bytes | bytearray, **kwargs: Any) -> Self:
         try:
             return super().model_validate_json(json_data, **kwargs)
         except ValidationError as err:
@@ -288,7 +288,9 @@ def _reraise_model_error(err: ValidationError) -> None:
             raise cause from None
 
 
-def _fail(message: str, rule: str, cls: type[InvalidConfigurationError] = InvalidConfigurationError) -> None:
+def _fail(
+    message: str, rule: str, cls: type[InvalidConfigurationError] = InvalidConfigurationError
+) -> None:
     raise cls(message, rule=rule)
 
 
@@ -362,13 +364,21 @@ def _check_planar_map(
 ) -> None:
     unknown = sorted(set(planar_map) - set(stacks))
     if unknown:
-        _fail(f"planar map names unknown crossings {unknown}", "rotation-crossing-known", NotPlanarError)
+        _fail(
+            f"planar map names unknown crossings {unknown}",
+            "rotation-crossing-known",
+            NotPlanarError,
+        )
     absent = sorted(set(stacks) - set(planar_map))
     if absent:
-        _fail(f"planar map has no rotation for crossings {absent}", "rotation-covers-crossings", NotPlanarError)
+        _fail(
+            f"planar map has no rotation for crossings {absent}",
+            "rotation-covers-crossings",
+            NotPlanarError,
+        )
     for crossing, rotation in planar_map.items():
         k = len(stacks[crossing])
-        expected = {HalfEdge(d, s) for d in range(k) for s in (0, 1)}  # type: ignore[arg-type]
+        expected = {HalfEdge(d, s) for d in range(k) for s in (0, 1)}
         if len(rotation) != 2 * k or set(rotation) != expected:
             _fail(
                 f"crossing {crossing!r}: rotation {list(rotation)} must list each of the {2 * k} "
@@ -403,7 +413,11 @@ def _check_geometry(config: Configuration, geometry: Geometry) -> None:
     crossings = set(config._stacks)
     for name, point in geometry.crossings.items():
         if name not in crossings:
-            _fail(f"geometry places unknown crossing {name!r}", "geometry-crossing-known", GeometryError)
+            _fail(
+                f"geometry places unknown crossing {name!r}",
+                "geometry-crossing-known",
+                GeometryError,
+            )
         _check_point(point, f"crossing {name!r}")
     for cable, ends in zip(config.cables, geometry.ends, strict=True):
         for end, point in enumerate(ends):
@@ -411,7 +425,9 @@ def _check_geometry(config: Configuration, geometry: Geometry) -> None:
     if geometry.bounds is not None:
         b = geometry.bounds
         if not (b.xmin < b.xmax and b.ymin < b.ymax):
-            _fail(f"workspace bounds {tuple(b)} are empty or inverted", "bounds-order", GeometryError)
+            _fail(
+                f"workspace bounds {tuple(b)} are empty or inverted", "bounds-order", GeometryError
+            )
     if geometry.edges is not None:
         _check_edges(config, geometry, geometry.edges)
 
@@ -442,7 +458,11 @@ def _check_edges(
                 continue
             where = f"cable {cable.name!r} segment {segment}"
             if len(line) < 2:
-                _fail(f"{where} polyline has fewer than two points", "polyline-two-points", GeometryError)
+                _fail(
+                    f"{where} polyline has fewer than two points",
+                    "polyline-two-points",
+                    GeometryError,
+                )
             for point in line:
                 _check_point(point, where)
             for vertex, point in ((vertices[segment], line[0]), (vertices[segment + 1], line[-1])):

@@ -1,0 +1,262 @@
+"""A mutable working copy of a configuration, for fast pass removal.
+
+Reduction, classification and symbolic execution all remove passes. A :class:`Configuration` is
+immutable and validated, so rebuilding one per removal would make every algorithm quadratic.
+`_Diagram` holds the same data in flat lists with a doubly linked list of passes per cable; a
+removal is O(k) for a crossing of k passes. Conversion back to a `Configuration` is O(size) and
+happens once per public call.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Literal
+
+from knotgraph._model import (
+    Cable,
+    Configuration,
+    Geometry,
+    HalfEdge,
+    Pass,
+    PassRef,
+    Point,
+    Polyline,
+)
+
+__all__: list[str] = []
+
+#: How the polyline of two edges merged by a pass removal is kept.
+#: ``"drop"``: unknown afterwards (the cable moved, as in a virtual reduction);
+#: ``"join"``: the two polylines joined through the crossing (the cable did not move).
+MergeMode = Literal["drop", "join"]
+
+NONE = -1  # "no pass": the cable's end lies here
+
+
+class _Diagram:
+    """Passes as integers ``0..P-1`` in configuration order, with per-cable linked lists."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        self.cable_names = [c.name for c in config.cables]
+        names = list(config.crossing_names)
+        self.crossing_names = names
+        crossing_id = {name: i for i, name in enumerate(names)}
+        self.pass_cable: list[int] = []
+        self.pass_crossing: list[int] = []
+        self.origin: list[PassRef] = []
+        self.first: list[int] = []
+        self.last: list[int] = []
+        slots: list[dict[int, int]] = [{} for _ in names]
+        pid = 0
+        for ci, cable in enumerate(config.cables):
+            self.first.append(pid if cable.passes else NONE)
+            for index, (crossing, depth) in enumerate(cable.passes):
+                x = crossing_id[crossing]
+                self.pass_cable.append(ci)
+                self.pass_crossing.append(x)
+                self.origin.append(PassRef(cable.name, index))
+                slots[x][depth] = pid
+                pid += 1
+            self.last.append(pid - 1 if cable.passes else NONE)
+        count = pid
+        self.prev = [i - 1 for i in range(count)]
+        self.next = [i + 1 for i in range(count)]
+        for ci in range(len(self.cable_names)):
+            if self.first[ci] != NONE:
+                self.prev[self.first[ci]] = NONE
+                self.next[self.last[ci]] = NONE
+        self.alive = [True] * count
+        self.stacks = [[s[d] for d in range(len(s))] for s in slots]
+        self.rotation: list[list[tuple[int, int]]] | None = None
+        if config.planar_map is not None:
+            self.rotation = [
+                [(self.stacks[x][h.depth], h.side) for h in config.planar_map[name]]
+                for x, name in enumerate(names)
+            ]
+        self._init_geometry(config.geometry, crossing_id)
+
+    def _init_geometry(self, geometry: Geometry | None, crossing_id: dict[str, int]) -> None:
+        self.ends: list[list[Point]] | None = None
+        self.crossing_pos: list[Point | None] = [None] * len(self.crossing_names)
+        # seg0[c]: polyline of cable c's first segment; seg_after[p]: the segment after pass p.
+        self.seg0: list[Polyline | None] = [None] * len(self.cable_names)
+        self.seg_after: list[Polyline | None] = [None] * len(self.pass_cable)
+        if geometry is None:
+            return
+        self.ends = [list(pair) for pair in geometry.ends]
+        for name, point in geometry.crossings.items():
+            self.crossing_pos[crossing_id[name]] = point
+        if geometry.edges is not None:
+            pid = 0
+            for ci, lines in enumerate(geometry.edges):
+                self.seg0[ci] = lines[0]
+                for line in lines[1:]:
+                    self.seg_after[pid] = line
+                    pid += 1
+
+    # -- queries ----------------------------------------------------------------------------
+
+    def depth(self, p: int) -> int:
+        return self.stacks[self.pass_crossing[p]].index(p)
+
+    def is_top(self, p: int) -> bool:
+        return self.stacks[self.pass_crossing[p]][0] == p
+
+    def end_pass(self, cable: int, end: int) -> int:
+        """The first pass met walking in from `end` of `cable`, or NONE."""
+        return self.first[cable] if end == 0 else self.last[cable]
+
+    def passes_of(self, cable: int) -> list[int]:
+        out = []
+        p = self.first[cable]
+        while p != NONE:
+            out.append(p)
+            p = self.next[p]
+        return out
+
+    def crossing_alive(self, x: int) -> bool:
+        return len(self.stacks[x]) >= 2
+
+    # -- removal ----------------------------------------------------------------------------
+
+    def remove(self, p: int, mode: MergeMode) -> list[int]:
+        """Remove pass `p`; a crossing left with one pass vanishes. Returns the removed passes."""
+        removed = [p]
+        self._unlink(p, mode)
+        x = self.pass_crossing[p]
+        stack = self.stacks[x]
+        stack.remove(p)
+        if self.rotation is not None:
+            self.rotation[x] = [h for h in self.rotation[x] if h[0] != p]
+        if len(stack) == 1:
+            q = stack.pop()
+            if self.rotation is not None:
+                self.rotation[x] = []
+            self._unlink(q, mode)
+            removed.append(q)
+        return removed
+
+    def _unlink(self, p: int, mode: MergeMode) -> None:
+        c = self.pass_cable[p]
+        a, b = self.prev[p], self.next[p]
+        before = self.seg0[c] if a == NONE else self.seg_after[a]
+        after = self.seg_after[p]
+        merged: Polyline | None = None
+        if mode == "join" and before is not None and after is not None:
+            merged = before + after[1:]
+        if a == NONE:
+            self.first[c] = b
+            self.seg0[c] = merged
+        else:
+            self.next[a] = b
+            self.seg_after[a] = merged
+        if b == NONE:
+            self.last[c] = a
+        else:
+            self.prev[b] = a
+        self.alive[p] = False
+
+    def retract(self, cable: int, end: int, upto: int) -> list[int]:
+        """Draw `cable`'s free `end` back through the crossing of pass `upto` (Node Deletion).
+
+        Every pass from `end` up to and including `upto` goes; the end now lies at that crossing
+        and its segment keeps the polyline it had beyond `upto`. Other cables do not move, so
+        their segments merged through vanished crossings keep their joined polylines.
+        """
+        x = self.pass_crossing[upto]
+        point = self.crossing_pos[x]
+        beyond = self.seg_after[upto] if end == 0 else self._seg_before(upto)
+        neighbour = self.next[upto] if end == 0 else self.prev[upto]
+        removed: list[int] = []
+        while True:
+            p = self.end_pass(cable, end)
+            removed += self.remove_retracting(p, cable)
+            if p == upto:
+                break
+        if neighbour != NONE and not self.alive[neighbour]:
+            beyond = None  # a kink went with it: the new end segment's shape is unknown
+        if end == 0:
+            self.seg0[cable] = beyond
+        else:
+            last = self.last[cable]
+            if last == NONE:
+                self.seg0[cable] = beyond
+            else:
+                self.seg_after[last] = beyond
+        if self.ends is not None and point is not None:
+            self.ends[cable][end] = point
+        return removed
+
+    def remove_retracting(self, p: int, cable: int) -> list[int]:
+        """Remove `p`, joining polylines of other cables and dropping `cable`'s own."""
+        removed = [p]
+        self._unlink(p, "drop")
+        x = self.pass_crossing[p]
+        stack = self.stacks[x]
+        stack.remove(p)
+        if self.rotation is not None:
+            self.rotation[x] = [h for h in self.rotation[x] if h[0] != p]
+        if len(stack) == 1:
+            q = stack.pop()
+            if self.rotation is not None:
+                self.rotation[x] = []
+            self._unlink(q, "drop" if self.pass_cable[q] == cable else "join")
+            removed.append(q)
+        return removed
+
+    def _seg_before(self, p: int) -> Polyline | None:
+        a = self.prev[p]
+        return self.seg0[self.pass_cable[p]] if a == NONE else self.seg_after[a]
+
+    def remove_cable(self, cable: int) -> list[int]:
+        """Remove every pass of `cable` (Cable Extraction); other cables keep joined polylines."""
+        removed: list[int] = []
+        while self.first[cable] != NONE:
+            removed += self.remove_retracting(self.first[cable], cable)
+        return removed
+
+    # -- back to a configuration ------------------------------------------------------------
+
+    def to_configuration(self, *, drop_cables: Iterable[int] = ()) -> Configuration:
+        """The current diagram as a `Configuration` (correct by construction, not re-validated)."""
+        dropped = set(drop_cables)
+        kept = [c for c in range(len(self.cable_names)) if c not in dropped]
+        cables = []
+        for c in kept:
+            passes = tuple(
+                Pass(self.crossing_names[self.pass_crossing[p]], self.depth(p))
+                for p in self.passes_of(c)
+            )
+            cables.append(Cable.model_construct(name=self.cable_names[c], passes=passes))
+        live = [x for x in range(len(self.crossing_names)) if self.crossing_alive(x)]
+        planar_map = None
+        if self.rotation is not None:
+            planar_map = {
+                self.crossing_names[x]: tuple(
+                    HalfEdge(self.stacks[x].index(p), side)  # type: ignore[arg-type]
+                    for p, side in self.rotation[x]
+                )
+                for x in live
+            }
+        geometry = None
+        if self.ends is not None:
+            old = self.config.geometry
+            assert old is not None
+            has_edges = old.edges is not None
+            geometry = Geometry.model_construct(
+                ends=tuple((self.ends[c][0], self.ends[c][1]) for c in kept),
+                crossings={
+                    self.crossing_names[x]: pos
+                    for x in live
+                    if (pos := self.crossing_pos[x]) is not None
+                },
+                edges=tuple(self._edges_of(c) for c in kept) if has_edges else None,
+                bounds=old.bounds,
+            )
+        return Configuration.model_construct(
+            cables=tuple(cables), planar_map=planar_map, geometry=geometry
+        )
+
+    def _edges_of(self, cable: int) -> tuple[Polyline | None, ...]:
+        return (self.seg0[cable], *(self.seg_after[p] for p in self.passes_of(cable)))

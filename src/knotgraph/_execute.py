@@ -1,0 +1,224 @@
+"""Symbolic execution: a move's graph effect, and running a planner until the scene is done."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, model_validator
+
+from knotgraph._diagram import _Diagram
+from knotgraph._model import Configuration
+from knotgraph._moves import CableExtraction, Done, EndRef, Move, NodeDeletion, Reidemeister
+from knotgraph._planner import AnyMove, Planner, PlannerState, plan_next_move
+from knotgraph._reduce import is_semi_disentangled, reduce
+from knotgraph.exceptions import IllegalMoveError, UnknownReferenceError
+
+__all__ = ["Trace", "apply_move", "disentangle"]
+
+
+def apply_move(config: Configuration, move: AnyMove) -> Configuration:
+    """Return the configuration after `move`'s graph effect (DESIGN §4).
+
+    Parameters
+    ----------
+    config : Configuration
+        The configuration the move was planned on.
+    move : Reidemeister, NodeDeletion, CableExtraction or Done
+        The move to apply.
+
+    Returns
+    -------
+    Configuration
+        ``Reidemeister``: the R1 / R2 reduction, with v_r and v_l moved to the right and left
+        workspace bounds (when known); segments whose shape changed lose their polylines.
+        ``NodeDeletion``: every pass of the cable from its end up to and including the target
+        goes; the end now lies at the target's crossing; other cables keep their polylines.
+        ``CableExtraction``: the cable leaves the scene. ``Done``: unchanged.
+
+    Raises
+    ------
+    IllegalMoveError
+        If the move does not fit the configuration (an unknown cable, a Node Deletion target
+        that is a top pass, an extraction of a cable that is not semi-disentangled, ``Done``
+        with cables left).
+
+    Examples
+    --------
+    >>> from knotgraph import PlannerState, apply_move, from_pass_sequences, plan_next_move
+    >>> overhand = from_pass_sequences(
+    ...     {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3", 1)]}
+    ... )
+    >>> move = plan_next_move(overhand, state=PlannerState(reidemeister_done=True))
+    >>> [tuple(p) for p in apply_move(overhand, move).cable("rope").passes]
+    [('c1', 0), ('c2', 1), ('c1', 1), ('c2', 0)]
+    """
+    try:
+        if isinstance(move, Reidemeister):
+            return _apply_reidemeister(config, move)
+        if isinstance(move, NodeDeletion):
+            return _apply_node_deletion(config, move)
+        if isinstance(move, CableExtraction):
+            return _apply_extraction(config, move)
+    except UnknownReferenceError as err:
+        raise IllegalMoveError(f"{move.kind}: {err}") from None
+    if config.cables:
+        raise IllegalMoveError(f"Done, but cables {list(config.cable_names)} are left")
+    return config
+
+
+def _check_end(config: Configuration, end: EndRef, what: str) -> None:
+    config.cable(end.cable)
+    if end.end not in (0, 1):
+        raise IllegalMoveError(f"{what} {tuple(end)}: an end is 0 or 1")
+
+
+def _apply_reidemeister(config: Configuration, move: Reidemeister) -> Configuration:
+    _check_end(config, move.right, "Reidemeister right endpoint")
+    _check_end(config, move.left, "Reidemeister left endpoint")
+    reduced = reduce(config, moves=("R1", "R2"))
+    geometry = reduced.geometry
+    if geometry is None or geometry.bounds is None:
+        return reduced
+    ends = [list(pair) for pair in geometry.ends]
+    edges = [list(lines) for lines in geometry.edges] if geometry.edges is not None else None
+    for end, bound in ((move.right, geometry.bounds.xmax), (move.left, geometry.bounds.xmin)):
+        c = reduced.cable_position(end.cable)
+        ends[c][end.end] = (bound, ends[c][end.end][1])
+        if edges is not None:
+            edges[c][0 if end.end == 0 else -1] = None  # the pulled end's segment moved
+    new_geometry = geometry.model_copy(
+        update={
+            "ends": tuple((a, b) for a, b in ends),
+            "edges": tuple(tuple(lines) for lines in edges) if edges is not None else None,
+        }
+    )
+    return reduced.model_copy(update={"geometry": new_geometry})
+
+
+def _apply_node_deletion(config: Configuration, move: NodeDeletion) -> Configuration:
+    _check_end(config, move.end, "Node Deletion endpoint")
+    target = config.pass_at(move.target)
+    if move.target.cable != move.end.cable or move.cable != move.end.cable:
+        raise IllegalMoveError(
+            f"Node Deletion: target {tuple(move.target)} and end {tuple(move.end)} must be on "
+            f"cable {move.cable!r}"
+        )
+    if target.crossing != move.crossing:
+        raise IllegalMoveError(
+            f"Node Deletion: pass {tuple(move.target)} lies at crossing {target.crossing!r}, "
+            f"not {move.crossing!r}"
+        )
+    if target.depth == 0:
+        raise IllegalMoveError(
+            f"Node Deletion: pass {tuple(move.target)} is the top pass of crossing "
+            f"{move.crossing!r}; only an undercrossing can be undone"
+        )
+    d = _Diagram(config)
+    c = config.cable_position(move.cable)
+    passes = d.passes_of(c)
+    d.retract(c, move.end.end, passes[move.target.index])
+    return d.to_configuration()
+
+
+def _apply_extraction(config: Configuration, move: CableExtraction) -> Configuration:
+    _check_end(config, move.grasp_end, "Cable Extraction grasp endpoint")
+    if move.grasp_end.cable != move.cable:
+        raise IllegalMoveError(
+            f"Cable Extraction of {move.cable!r} grasps cable {move.grasp_end.cable!r}"
+        )
+    if not is_semi_disentangled(config, move.cable):
+        raise IllegalMoveError(
+            f"Cable Extraction: cable {move.cable!r} still has non-trivial passes; pulling it "
+            f"out would drag the others along"
+        )
+    d = _Diagram(config)
+    c = config.cable_position(move.cable)
+    d.remove_cable(c)
+    return d.to_configuration(drop_cables=[c])
+
+
+class Trace(BaseModel):
+    """A run of a planner to done: the configurations and the moves between them.
+
+    ``configurations[i + 1] == apply_move(configurations[i], moves[i])``; the last move is
+    ``Done``, so there is one more move than configuration transitions.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    configurations: tuple[Configuration, ...]
+    moves: tuple[Move, ...]
+
+    @model_validator(mode="after")
+    def _check_lengths(self) -> Trace:
+        if len(self.configurations) != len(self.moves):
+            raise ValueError("a trace has one configuration before each move")
+        return self
+
+    @property
+    def move_count(self) -> int:
+        """Moves made, not counting the final ``Done``."""
+        return sum(not isinstance(m, Done) for m in self.moves)
+
+    def count(self, kind: str) -> int:
+        """How many moves of `kind` (e.g. ``"node_deletion"``) the trace holds."""
+        return sum(m.kind == kind for m in self.moves)
+
+
+def disentangle(
+    config: Configuration,
+    *,
+    planner: Planner = plan_next_move,
+    state: PlannerState | None = None,
+    max_moves: int | None = None,
+) -> Trace:
+    """Run `planner` from `config` until it says ``Done``, applying each move symbolically.
+
+    Parameters
+    ----------
+    config : Configuration
+        The start.
+    planner : callable, optional
+        ``planner(config, *, state=...)``; IRON-MAN by default.
+    state : PlannerState, optional
+        The starting state.
+    max_moves : int, optional
+        Stop with an error past this many moves; by default ``2 + pairwise crossings + cables``
+        (one more than IRON-MAN ever needs, so a planner that loops is caught).
+
+    Returns
+    -------
+    Trace
+        The configurations and moves, JSON-serialisable with ``trace.model_dump_json()``.
+
+    Raises
+    ------
+    IllegalMoveError
+        If the planner makes an illegal move or exceeds `max_moves`.
+
+    Examples
+    --------
+    >>> from knotgraph import disentangle, from_pass_sequences
+    >>> overhand = from_pass_sequences(
+    ...     {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3", 1)]}
+    ... )
+    >>> [m.kind for m in disentangle(overhand).moves]
+    ['reidemeister', 'node_deletion', 'cable_extraction', 'done']
+    """
+    limit = (
+        max_moves
+        if max_moves is not None
+        else 2 + config.pairwise_crossing_count + len(config.cables)
+    )
+    state = state or PlannerState()
+    configurations = [config]
+    moves: list[AnyMove] = []
+    while True:
+        move = planner(configurations[-1], state=state)
+        moves.append(move)
+        if isinstance(move, Done):
+            apply_move(configurations[-1], move)  # checks that nothing is left
+            break
+        if len(moves) > limit:
+            raise IllegalMoveError(f"planner made more than {limit} moves without finishing")
+        configurations.append(apply_move(configurations[-1], move))
+        state = state.advance(move)
+    return Trace.model_construct(configurations=tuple(configurations), moves=tuple(moves))
