@@ -42,7 +42,10 @@ True
 
 from __future__ import annotations
 
+import copy
+import functools
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -97,6 +100,95 @@ def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return result
 
 
+_JSON_TYPES: dict[str, tuple[type, ...]] = {
+    "object": (dict,),
+    "array": (list,),
+    "string": (str,),
+    "integer": (int,),
+    "number": (int, float),
+    "null": (type(None),),
+}
+
+
+class _SchemaMismatchError(Exception):
+    """A value that does not match the schema (turned into an InvalidConfigurationError)."""
+
+
+def _type_error(where: str, message: str) -> _SchemaMismatchError:
+    return _SchemaMismatchError(f"{where}: {message}")
+
+
+def _as_float(value: Any) -> float:
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
+def _may_match(value: Any, schema: dict[str, Any], defs: dict[str, Any]) -> bool:
+    """Whether `schema`'s top-level JSON type admits `value` (a cheap filter for ``anyOf``)."""
+    if "$ref" in schema:
+        schema = defs[schema["$ref"].rsplit("/", 1)[-1]]
+    kind = schema.get("type")
+    return kind is None or (isinstance(value, _JSON_TYPES[kind]) and not isinstance(value, bool))
+
+
+def _check_schema(value: Any, schema: dict[str, Any], defs: dict[str, Any], where: str) -> None:
+    """Check `value` against the subset of JSON Schema that pydantic emits for the model.
+
+    pydantic validates the tuple-like fields (passes, half-edges, bounds) leniently even in
+    strict mode (``"3"`` or ``true`` for an integer); this check makes the schema authoritative.
+    """
+    if "$ref" in schema:
+        _check_schema(value, defs[schema["$ref"].rsplit("/", 1)[-1]], defs, where)
+        return
+    if "anyOf" in schema:
+        options = [o for o in schema["anyOf"] if _may_match(value, o, defs)]
+        if len(options) == 1:  # the usual Optional[...]: report the real problem, not the union
+            _check_schema(value, options[0], defs, where)
+            return
+        problems = []
+        for option in options or schema["anyOf"]:
+            try:
+                _check_schema(value, option, defs, where)
+            except _SchemaMismatchError as err:
+                problems.append(str(err))
+            else:
+                return
+        raise _type_error(where, "matches none of the allowed forms: " + " | ".join(problems))
+    kind = schema.get("type")
+    if kind is not None:
+        allowed = _JSON_TYPES[kind]
+        if isinstance(value, bool) or not isinstance(value, allowed):
+            raise _type_error(where, f"expected {kind}, got {type(value).__name__} {value!r:.40}")
+        if kind == "number" and not math.isfinite(_as_float(value)):
+            raise _type_error(where, f"the number {value!r:.40} is not finite as a float")
+    if "enum" in schema and value not in schema["enum"]:
+        raise _type_error(where, f"{value!r:.40} is not one of {schema['enum']}")
+    if isinstance(value, list):
+        lo, hi = schema.get("minItems", 0), schema.get("maxItems", len(value))
+        if not lo <= len(value) <= hi:
+            raise _type_error(where, f"expected {lo}..{hi} items, got {len(value)}")
+        prefix = schema.get("prefixItems", [])
+        for index, item in enumerate(value):
+            sub = prefix[index] if index < len(prefix) else schema.get("items")
+            if sub is not None:
+                _check_schema(item, sub, defs, f"{where}[{index}]")
+    elif isinstance(value, dict):
+        properties = schema.get("properties", {})
+        for key in schema.get("required", []):
+            if key not in value:
+                raise _type_error(where, f"missing required key {key!r}")
+        extra = schema.get("additionalProperties", True)
+        for key, item in value.items():
+            if key in properties:
+                _check_schema(item, properties[key], defs, f"{where}.{key}")
+            elif extra is False:
+                raise _type_error(where, f"unknown key {key!r}")
+            elif isinstance(extra, dict):
+                _check_schema(item, extra, defs, f"{where}.{key}")
+
+
 def from_json(text: str | bytes | bytearray) -> Configuration:
     """Parse and validate a configuration from the JSON exchange format.
 
@@ -104,13 +196,15 @@ def from_json(text: str | bytes | bytearray) -> Configuration:
     ------
     InvalidConfigurationError
         With ``rule`` ``"json-syntax"`` (not JSON, or not decodable), ``"json-nan"`` (``NaN`` or
-        ``Infinity``), ``"json-duplicate-key"``, ``"json-unexpected"`` (any other failure while
-        reading), or the rule of the diagram model that the document breaks (its subclasses
-        :class:`~knotgraph.exceptions.GeometryError` and
+        ``Infinity``), ``"json-duplicate-key"``, ``"json-schema"`` (a value of the wrong JSON
+        type, a missing or unknown key, a wrong length, a number too large to be finite; the
+        message gives the path, such as ``$.cables[0].passes[1][1]``), ``"json-unexpected"``
+        (any other failure while reading), or the rule of the diagram model that the document
+        breaks (its subclasses :class:`~knotgraph.exceptions.GeometryError` and
         :class:`~knotgraph.exceptions.NotPlanarError` included).
     pydantic.ValidationError
-        If the document does not have the shape of the schema (missing or unknown keys, wrong
-        types); its message names the location.
+        If a value passes the schema but not the model's field validation (for instance a
+        number too large to be a finite float); its message names the location.
 
     Examples
     --------
@@ -126,7 +220,14 @@ def from_json(text: str | bytes | bytearray) -> Configuration:
     try:
         if not isinstance(text, str):
             text = bytes(text).decode("utf-8")
-        json.loads(text, parse_constant=_reject_constant, object_pairs_hook=_no_duplicates)
+        document = json.loads(
+            text, parse_constant=_reject_constant, object_pairs_hook=_no_duplicates
+        )
+        schema = _model_schema()
+        try:
+            _check_schema(document, schema, schema.get("$defs", {}), "$")
+        except _SchemaMismatchError as err:
+            raise InvalidConfigurationError(str(err), rule="json-schema") from None
         return Configuration.model_validate_json(text, strict=True)
     except (KnotGraphError, ValidationError):
         raise
@@ -136,6 +237,11 @@ def from_json(text: str | bytes | bytearray) -> Configuration:
         raise InvalidConfigurationError(
             f"could not read the document: {type(err).__name__}: {err}", rule="json-unexpected"
         ) from None
+
+
+@functools.cache
+def _model_schema() -> dict[str, Any]:
+    return Configuration.model_json_schema(mode="validation")
 
 
 def configuration_json_schema() -> dict[str, Any]:
@@ -150,7 +256,7 @@ def configuration_json_schema() -> dict[str, Any]:
     >>> schema["title"], schema["required"]
     ('Configuration', ['cables'])
     """
-    schema = Configuration.model_json_schema(mode="validation")
+    schema = copy.deepcopy(_model_schema())
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": _SCHEMA_ID,
