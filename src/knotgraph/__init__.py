@@ -42,6 +42,7 @@ from knotgraph._planner import (
     plan_next_move_hulk,
     rightmost_endpoint,
 )
+from knotgraph._polylines import from_polylines, from_stacked_polylines
 from knotgraph._reduce import (
     Classification,
     ReductionStep,
@@ -91,6 +92,8 @@ __all__ = [
     "from_json",
     "from_pass_sequences",
     "from_pd",
+    "from_polylines",
+    "from_stacked_polylines",
     "is_disentangled",
     "is_semi_disentangled",
     "leftmost_endpoint",

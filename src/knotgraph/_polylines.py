@@ -1,0 +1,1002 @@
+"""Geometric builders: configurations from cable centrelines.
+
+:func:`from_polylines` reads 3D centrelines (x, y on the table, z height) and decides every stack
+from the heights; :func:`from_stacked_polylines` reads 2D centrelines plus an explicit stack at
+each crossing, which is what a perception system outputs. Both share one implementation:
+
+1. validate the polylines (shape, finite coordinates, no zero-length segment);
+2. find every proper crossing of two segments of the projection with a uniform grid over the
+   segments' bounding boxes (vectorised numpy, no quadratic loop), rejecting touching and
+   overlapping segments;
+3. merge crossings closer than `merge_radius` into stacked crossings (union–find), cut each
+   cable into *runs* through each merged crossing (one run = one pass);
+4. order each crossing's passes (by height, or from the given stack) and assemble the
+   :class:`~knotgraph.Configuration` with its geometry and planar map.
+
+Degenerate geometry
+-------------------
+Every rule below raises :class:`~knotgraph.exceptions.GeometryError`; its ``rule`` attribute is
+the identifier in brackets and its message names the cable, segment (segment ``i`` joins points
+``i`` and ``i + 1`` of the cable's polyline) and point.
+
+* ``[polyline-shape]`` a polyline that is not an ``(N, 3)`` (``(N, 2)`` for 2D input) array of
+  numbers, or no cable at all, or `names` of the wrong length;
+* ``[polyline-two-points]`` fewer than two points;
+* ``[finite-coordinates]`` a NaN or infinite coordinate;
+* ``[zero-length-segment]`` two consecutive points whose projections are closer than
+  :data:`TOUCH_TOLERANCE` (a vertical segment is also zero-length on the table);
+* ``[collinear-overlap]`` two segments whose projections overlap along a stretch longer than
+  :data:`TOUCH_TOLERANCE` (including a cable folding straight back onto itself);
+* ``[vertex-on-segment]`` a polyline point within :data:`TOUCH_TOLERANCE` of a segment of the
+  projection other than the (at most two) segments it ends: the curves touch rather than cross,
+  so whether they cross is undecidable;
+* ``[equal-heights]`` (:func:`from_polylines`) two passes of a crossing whose interpolated
+  heights differ by at most `height_tolerance`;
+* ``[merge-ambiguous]`` a merged crossing whose passes do not form a strict stack (see below);
+* ``[stack-*]`` (:func:`from_stacked_polylines`) a detected crossing without a stack, a stack
+  without a detected crossing, or a stack that does not list the crossing's passes.
+
+Merging
+-------
+Two pairwise crossings closer than `merge_radius` (strictly) are joined; the connected groups of
+this relation are the *clusters*, and a cluster becomes one crossing at the mean position of its
+pairwise crossings. Walking a cable from end 0, consecutive pairwise crossings in the same
+cluster belong to the same *run* when the cable's arc length between them is at most
+``merge_radius`` plus their straight-line distance (the cable goes straight through); a cable
+that leaves the cluster and comes back makes a new run. Each run is one pass of the crossing.
+When one run crosses itself inside the cluster (a kink tighter than `merge_radius`), that
+pairwise crossing is dropped: removing it is a Reidemeister I move, which does not change the
+knot. When two runs cross each other several times inside a cluster, all those pairwise
+crossings must agree on which run is above (a bigon tighter than `merge_radius`, collapsed by a
+Reidemeister II move); if they disagree (a twist or clasp tighter than `merge_radius`) a
+``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`. The stack of a
+cluster is the order the pairwise "above" relations induce; it must be acyclic
+(``[merge-ambiguous]`` otherwise). Runs that do not cross each other directly are ordered by
+their mean height there. A cluster that is left with fewer than two runs is no crossing.
+``merge_radius=0`` disables merging.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+from knotgraph._model import (
+    Bounds,
+    Cable,
+    Configuration,
+    Geometry,
+    HalfEdge,
+    Pass,
+    Point,
+    Polyline,
+)
+from knotgraph.exceptions import GeometryError
+
+__all__ = [
+    "DEFAULT_MERGE_RADIUS",
+    "HEIGHT_TOLERANCE",
+    "TOUCH_TOLERANCE",
+    "StackEntry",
+    "Stacks",
+    "from_polylines",
+    "from_stacked_polylines",
+]
+
+#: Default merge radius in metres: the cable diameter (5 mm).
+DEFAULT_MERGE_RADIUS = 0.005
+
+#: Distance (metres) under which a polyline point counts as lying on a segment, and under which
+#: a segment counts as having zero length.
+TOUCH_TOLERANCE = 1e-9
+
+#: Default tolerance (metres) under which two passes of a crossing have equal heights.
+HEIGHT_TOLERANCE = 1e-6
+
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+IntArray: TypeAlias = npt.NDArray[np.int64]
+BoolArray: TypeAlias = npt.NDArray[np.bool_]
+
+StackEntry: TypeAlias = str | tuple[str, int]
+"""One pass in a stack: a cable name, or ``(cable name, occurrence)`` with occurrence 0 for the
+first time that cable passes the crossing walking from its end 0."""
+
+Stacks: TypeAlias = (
+    Mapping[tuple[float, float], Sequence[StackEntry]]
+    | Iterable[tuple[tuple[float, float], Sequence[StackEntry]]]
+)
+"""Crossing location (x, y) to its passes, top to bottom (a mapping or a sequence of pairs)."""
+
+
+def _fail(message: str, rule: str) -> GeometryError:
+    return GeometryError(message, rule=rule)
+
+
+def _fmt(point: Any) -> str:
+    return "(" + ", ".join(f"{float(v):.6g}" for v in point) + ")"
+
+
+# -- input -------------------------------------------------------------------------------------
+
+
+def _read_polylines(
+    polylines: Sequence[npt.ArrayLike], dim: int, names: Sequence[str] | None
+) -> tuple[list[str], list[FloatArray]]:
+    """Validate the polylines' shape and values; return names and float arrays."""
+    try:
+        count = len(polylines)
+    except TypeError:
+        raise _fail(
+            "polylines must be a sequence of arrays, one per cable", "polyline-shape"
+        ) from None
+    if count == 0:
+        raise _fail("no polylines given; a configuration has at least one cable", "polyline-shape")
+    if names is None:
+        labels = [str(i) for i in range(count)]
+    else:
+        labels = [str(name) for name in names]
+        if len(labels) != count:
+            raise _fail(f"{len(labels)} names given for {count} polylines", "polyline-shape")
+    arrays: list[FloatArray] = []
+    for label, line in zip(labels, polylines, strict=True):
+        try:
+            array = np.asarray(line, dtype=np.float64)
+        except (TypeError, ValueError) as err:
+            raise _fail(
+                f"cable {label!r}: polyline is not an array of numbers ({err})", "polyline-shape"
+            ) from None
+        if array.ndim != 2 or array.shape[1] != dim:
+            raise _fail(
+                f"cable {label!r}: polyline has shape {array.shape}; expected (N, {dim})",
+                "polyline-shape",
+            )
+        if array.shape[0] < 2:
+            raise _fail(
+                f"cable {label!r}: polyline has {array.shape[0]} points; a cable needs two or more",
+                "polyline-two-points",
+            )
+        finite = np.isfinite(array).all(axis=1)
+        if not finite.all():
+            bad = int(np.flatnonzero(~finite)[0])
+            raise _fail(
+                f"cable {label!r} point {bad} has a non-finite coordinate {_fmt(array[bad])}",
+                "finite-coordinates",
+            )
+        arrays.append(array)
+    return labels, arrays
+
+
+@dataclass
+class _Segments:
+    """All segments of all cables, concatenated in cable order."""
+
+    names: list[str]
+    xy: list[FloatArray]  # per cable (n_i, 2)
+    start: FloatArray  # (M, 2)
+    end: FloatArray  # (M, 2)
+    cable: IntArray  # (M,)
+    local: IntArray  # (M,) index of the segment within its cable
+    length: FloatArray  # (M,) projected length
+    arc0: FloatArray  # (M,) arc length of the cable from end 0 to the segment's start
+
+    def where(self, g: int) -> str:
+        return f"cable {self.names[int(self.cable[g])]!r} segment {int(self.local[g])}"
+
+
+def _segments(names: list[str], xy: list[FloatArray]) -> _Segments:
+    starts = np.concatenate([line[:-1] for line in xy])
+    ends = np.concatenate([line[1:] for line in xy])
+    cable = np.concatenate([np.full(len(line) - 1, i, dtype=np.int64) for i, line in enumerate(xy)])
+    local = np.concatenate([np.arange(len(line) - 1, dtype=np.int64) for line in xy])
+    length = np.hypot(ends[:, 0] - starts[:, 0], ends[:, 1] - starts[:, 1])
+    short = np.flatnonzero(length <= TOUCH_TOLERANCE)
+    if short.size:
+        g = int(short[0])
+        raise _fail(
+            f"cable {names[int(cable[g])]!r} segment {int(local[g])} has zero length: it joins "
+            f"points {int(local[g])} and {int(local[g]) + 1} at "
+            f"{_fmt(starts[g])} (projected length {length[g]:.3g} m <= {TOUCH_TOLERANCE:g} m); "
+            f"remove repeated points",
+            "zero-length-segment",
+        )
+    cumulative = np.cumsum(length)
+    arc0 = cumulative - length
+    first = np.flatnonzero(np.r_[True, cable[1:] != cable[:-1]])
+    arc0 -= np.repeat(arc0[first], np.diff(np.r_[first, len(cable)]))
+    return _Segments(names, xy, starts, ends, cable, local, length, arc0)
+
+
+# -- candidate pairs ---------------------------------------------------------------------------
+
+
+def _box_pairs(
+    x0: FloatArray, y0: FloatArray, x1: FloatArray, y1: FloatArray, cell: float
+) -> tuple[IntArray, IntArray]:
+    """Return each pair ``i < j`` of overlapping boxes once, via a uniform grid of `cell`.
+
+    Every box is entered in every grid cell it meets; two overlapping boxes both meet the cell of
+    the lower-left corner of their intersection, and the pair is kept only there, so it comes
+    out once without a sort of the pairs.
+    """
+    empty = np.zeros(0, dtype=np.int64)
+    n = len(x0)
+    if n < 2:
+        return empty, empty
+    ox, oy = float(x0.min()), float(y0.min())
+
+    def index(v: FloatArray, o: float) -> IntArray:
+        return np.floor((v - o) / cell).astype(np.int64)
+
+    ix0, iy0, ix1, iy1 = index(x0, ox), index(y0, oy), index(x1, ox), index(y1, oy)
+    nx = ix1 - ix0 + 1
+    ny = iy1 - iy0 + 1
+    counts = nx * ny
+    box = np.repeat(np.arange(n, dtype=np.int64), counts)
+    k = np.arange(len(box), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
+    cx = ix0[box] + k % nx[box]
+    cy = iy0[box] + k // nx[box]
+    key = cx * (int(iy1.max()) + 1) + cy
+    order = np.argsort(key, kind="stable")
+    key = key[order]
+    box = box[order]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    sizes = np.diff(np.r_[starts, len(key)])
+    partners = np.repeat(starts + sizes, sizes) - np.arange(len(key), dtype=np.int64) - 1
+    if int(partners.sum()) == 0:
+        return empty, empty
+    first = np.repeat(np.arange(len(key), dtype=np.int64), partners)
+    second = (
+        first
+        + 1
+        + (
+            np.arange(len(first), dtype=np.int64)
+            - np.repeat(np.cumsum(partners) - partners, partners)
+        )
+    )
+    a, b = box[first], box[second]
+    cell_key = key[first]
+    keep = (x0[a] <= x1[b]) & (x0[b] <= x1[a]) & (y0[a] <= y1[b]) & (y0[b] <= y1[a])
+    a, b, cell_key = a[keep], b[keep], cell_key[keep]
+    ref = index(np.maximum(x0[a], x0[b]), ox) * (int(iy1.max()) + 1) + index(
+        np.maximum(y0[a], y0[b]), oy
+    )
+    keep = ref == cell_key
+    a, b = a[keep], b[keep]
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    return lo, hi
+
+
+def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
+    """Candidate pairs ``i < j`` of segments whose (slightly inflated) boxes overlap.
+
+    Segments longer than the grid cell are cut into pieces no longer than a cell, so that a long
+    segment costs a number of grid entries proportional to its length, not to its box's area.
+    """
+    s, e = seg.start, seg.end
+    extent = np.maximum(np.abs(e[:, 0] - s[:, 0]), np.abs(e[:, 1] - s[:, 1]))
+    span = float(
+        max(
+            np.ptp(np.r_[s[:, 0], e[:, 0]]),
+            np.ptp(np.r_[s[:, 1], e[:, 1]]),
+            TOUCH_TOLERANCE,
+        )
+    )
+    cell = max(float(extent.mean()), span / 2.0**20, 4 * TOUCH_TOLERANCE)
+    pieces = np.maximum(1, np.ceil(extent / cell)).astype(np.int64)
+    parent = np.repeat(np.arange(len(extent), dtype=np.int64), pieces)
+    k = np.arange(len(parent), dtype=np.int64) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    m = pieces[parent].astype(np.float64)
+    d = e[parent] - s[parent]
+    p0 = s[parent] + d * (k / m)[:, None]
+    p1 = s[parent] + d * ((k + 1) / m)[:, None]
+    tol = 2 * TOUCH_TOLERANCE
+    a, b = _box_pairs(
+        np.minimum(p0[:, 0], p1[:, 0]) - tol,
+        np.minimum(p0[:, 1], p1[:, 1]) - tol,
+        np.maximum(p0[:, 0], p1[:, 0]) + tol,
+        np.maximum(p0[:, 1], p1[:, 1]) + tol,
+        cell,
+    )
+    a, b = parent[a], parent[b]
+    # drop a segment against itself and against its neighbours along the same cable (they share
+    # a vertex; folding back is checked separately)
+    keep = (b - a > 1) | (seg.cable[a] != seg.cable[b])
+    a, b = a[keep], b[keep]
+    if len(parent) > len(extent) and len(a):
+        key = np.unique(a * len(extent) + b)
+        a, b = key // len(extent), key % len(extent)
+    return a, b
+
+
+# -- exact tests -------------------------------------------------------------------------------
+
+
+def _cross(ux: FloatArray, uy: FloatArray, vx: FloatArray, vy: FloatArray) -> FloatArray:
+    return ux * vy - uy * vx
+
+
+def _point_segment_distance(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    d = b - a
+    t = np.einsum("ij,ij->i", p - a, d) / np.einsum("ij,ij->i", d, d)
+    foot = a + np.clip(t, 0.0, 1.0)[:, None] * d
+    distance: FloatArray = np.hypot(p[:, 0] - foot[:, 0], p[:, 1] - foot[:, 1])
+    return distance
+
+
+def _check_folds(seg: _Segments) -> None:
+    """Raise if a cable folds straight back onto itself at a vertex."""
+    if len(seg.cable) < 2:
+        return
+    same = np.flatnonzero(seg.cable[1:] == seg.cable[:-1])
+    if not same.size:
+        return
+    first, second = same, same + 1
+    a0, a1 = seg.start[first], seg.end[first]
+    b1 = seg.end[second]
+    folded = (_point_segment_distance(b1, a0, a1) <= TOUCH_TOLERANCE) | (
+        _point_segment_distance(a0, seg.start[second], b1) <= TOUCH_TOLERANCE
+    )
+    if folded.any():
+        g = int(first[np.flatnonzero(folded)[0]])
+        raise _fail(
+            f"{seg.where(g)} and segment {int(seg.local[g]) + 1} overlap collinearly: the cable "
+            f"folds straight back onto itself at point {int(seg.local[g]) + 1} "
+            f"{_fmt(seg.end[g])}",
+            "collinear-overlap",
+        )
+
+
+@dataclass
+class _Events:
+    """Pairwise crossings: segment ``i`` at parameter ``ti`` meets segment ``j`` at ``tj``."""
+
+    i: IntArray
+    j: IntArray
+    ti: FloatArray
+    tj: FloatArray
+    point: FloatArray  # (E, 2)
+
+
+def _find_events(seg: _Segments) -> _Events:
+    """Every proper crossing of two segments; raise on touching or overlapping segments."""
+    _check_folds(seg)
+    i, j = _segment_pairs(seg)
+    a0, a1, b0, b1 = seg.start[i], seg.end[i], seg.start[j], seg.end[j]
+    tol = TOUCH_TOLERANCE
+    touch = np.zeros(len(i), dtype=np.int64) - 1  # which endpoint touches: 0 b0, 1 b1, 2 a0, 3 a1
+    for code, (p, s, e) in enumerate(((b0, a0, a1), (b1, a0, a1), (a0, b0, b1), (a1, b0, b1))):
+        if len(i):
+            hit = (_point_segment_distance(p, s, e) <= tol) & (touch < 0)
+            touch[hit] = code
+    bad = np.flatnonzero(touch >= 0)
+    if bad.size:
+        _raise_touch(seg, int(i[bad[0]]), int(j[bad[0]]), int(touch[bad[0]]))
+    da = a1 - a0
+    db = b1 - b0
+    o_b0 = _cross(da[:, 0], da[:, 1], b0[:, 0] - a0[:, 0], b0[:, 1] - a0[:, 1])
+    o_b1 = _cross(da[:, 0], da[:, 1], b1[:, 0] - a0[:, 0], b1[:, 1] - a0[:, 1])
+    o_a0 = _cross(db[:, 0], db[:, 1], a0[:, 0] - b0[:, 0], a0[:, 1] - b0[:, 1])
+    o_a1 = _cross(db[:, 0], db[:, 1], a1[:, 0] - b0[:, 0], a1[:, 1] - b0[:, 1])
+    hit = (o_b0 * o_b1 < 0) & (o_a0 * o_a1 < 0)
+    i, j = i[hit], j[hit]
+    ti = o_a0[hit] / (o_a0[hit] - o_a1[hit])
+    tj = o_b0[hit] / (o_b0[hit] - o_b1[hit])
+    point = a0[hit] + ti[:, None] * da[hit]
+    return _Events(i, j, ti, tj, point)
+
+
+def _raise_touch(seg: _Segments, i: int, j: int, code: int) -> None:
+    point_seg, other = (j, i) if code < 2 else (i, j)
+    index = int(seg.local[point_seg]) + code % 2
+    xy = seg.end[point_seg] if code % 2 else seg.start[point_seg]
+    cable = seg.names[int(seg.cable[point_seg])]
+    # collinear overlap: both ends of one segment lie on the other's line, with a real overlap
+    a0, a1, b0, b1 = seg.start[i], seg.end[i], seg.start[j], seg.end[j]
+    da, db = a1 - a0, b1 - b0
+    la, lb = float(np.hypot(*da)), float(np.hypot(*db))
+
+    def line_dist(p: FloatArray, o: FloatArray, d: FloatArray, length: float) -> float:
+        return abs(float(d[0] * (p[1] - o[1]) - d[1] * (p[0] - o[0]))) / length
+
+    collinear = max(line_dist(b0, a0, da, la), line_dist(b1, a0, da, la)) <= TOUCH_TOLERANCE or (
+        max(line_dist(a0, b0, db, lb), line_dist(a1, b0, db, lb)) <= TOUCH_TOLERANCE
+    )
+    if collinear:
+        u = da / la
+        t = sorted([0.0, la])
+        s = sorted([float(np.dot(b0 - a0, u)), float(np.dot(b1 - a0, u))])
+        if min(t[1], s[1]) - max(t[0], s[0]) > TOUCH_TOLERANCE:
+            raise _fail(
+                f"{seg.where(i)} and {seg.where(j)} overlap collinearly near {_fmt(xy)}",
+                "collinear-overlap",
+            )
+    raise _fail(
+        f"cable {cable!r} point {index} {_fmt(xy)} lies on {seg.where(other)}: the cables touch "
+        f"rather than cross (within {TOUCH_TOLERANCE:g} m); move the point off the segment",
+        "vertex-on-segment",
+    )
+
+
+# -- clusters and runs -------------------------------------------------------------------------
+
+
+def _clusters(points: FloatArray, radius: float) -> IntArray:
+    """Label each point with its cluster: the components of 'closer than `radius`'."""
+    n = len(points)
+    labels = np.arange(n, dtype=np.int64)
+    if radius <= 0 or n < 2:
+        return labels
+    x, y = points[:, 0], points[:, 1]
+    a, b = _box_pairs(x, y, x + radius, y + radius, radius)
+    close = np.hypot(x[a] - x[b], y[a] - y[b]) < radius
+    parent = list(range(n))
+
+    def root(v: int) -> int:
+        while parent[v] != v:
+            parent[v] = parent[parent[v]]
+            v = parent[v]
+        return v
+
+    for u, v in zip(a[close].tolist(), b[close].tolist(), strict=True):
+        ru, rv = root(u), root(v)
+        if ru != rv:
+            parent[max(ru, rv)] = min(ru, rv)
+    return np.array([root(v) for v in range(n)], dtype=np.int64)
+
+
+@dataclass
+class _Detection:
+    """Crossings found in the projection, before their passes are ordered."""
+
+    seg: _Segments
+    events: _Events
+    #: per event: the run of side i and of side j
+    run_i: IntArray
+    run_j: IntArray
+    #: per run: cable, first and last cable parameter (segment index + t), first segment
+    run_cable: IntArray
+    run_s_in: FloatArray
+    run_s_out: FloatArray
+    run_segment: IntArray
+    #: the crossing clusters (>= 2 runs): per cluster, its kept events and its runs (run order)
+    cluster_events: list[IntArray]
+    cluster_runs: list[IntArray]
+    cluster_point: FloatArray  # (C, 2)
+
+
+def _detect(seg: _Segments, merge_radius: float) -> _Detection:
+    events = _find_events(seg)
+    n_events = len(events.i)
+    cluster = _clusters(events.point, merge_radius)
+    # two incidences per event, walked along the cables
+    inc_seg = np.r_[events.i, events.j]
+    inc_t = np.r_[events.ti, events.tj]
+    inc_event = np.r_[np.arange(n_events), np.arange(n_events)].astype(np.int64)
+    inc_cable = seg.cable[inc_seg]
+    inc_s = seg.local[inc_seg] + inc_t
+    order = np.lexsort((inc_s, inc_cable))
+    inc_seg, inc_t, inc_event = inc_seg[order], inc_t[order], inc_event[order]
+    inc_cable, inc_s = inc_cable[order], inc_s[order]
+    inc_cluster = cluster[inc_event]
+    inc_arc = seg.arc0[inc_seg] + inc_t * seg.length[inc_seg]
+    inc_point = events.point[inc_event]
+    if len(inc_s):
+        gap = np.diff(inc_arc)
+        dist = np.hypot(*(np.diff(inc_point, axis=0).T))
+        same = (
+            (inc_cable[1:] == inc_cable[:-1])
+            & (inc_cluster[1:] == inc_cluster[:-1])
+            & (gap <= merge_radius + dist)
+        )
+        run = np.r_[0, np.cumsum(~same)].astype(np.int64)
+    else:
+        run = np.zeros(0, dtype=np.int64)
+    n_runs = int(run[-1]) + 1 if len(run) else 0
+    first = np.flatnonzero(np.r_[True, run[1:] != run[:-1]]) if len(run) else run
+    last = np.r_[first[1:] - 1, len(run) - 1] if len(run) else run
+    run_of = np.empty(2 * n_events, dtype=np.int64)
+    run_of[order] = run
+    run_i, run_j = run_of[:n_events], run_of[n_events:]
+    kept = np.flatnonzero(run_i != run_j)
+    clusters: dict[int, list[int]] = {}
+    for e in kept[np.argsort(cluster[kept], kind="stable")].tolist():
+        clusters.setdefault(int(cluster[e]), []).append(e)
+    cluster_events = [np.array(v, dtype=np.int64) for v in clusters.values()]
+    cluster_runs = [np.unique(np.r_[run_i[v], run_j[v]]) for v in cluster_events]
+    cluster_point = (
+        np.array([events.point[v].mean(axis=0) for v in cluster_events])
+        if cluster_events
+        else np.zeros((0, 2))
+    )
+    return _Detection(
+        seg=seg,
+        events=events,
+        run_i=run_i,
+        run_j=run_j,
+        run_cable=inc_cable[first] if n_runs else np.zeros(0, dtype=np.int64),
+        run_s_in=inc_s[first],
+        run_s_out=inc_s[last],
+        run_segment=inc_seg[first],
+        cluster_events=cluster_events,
+        cluster_runs=cluster_runs,
+        cluster_point=cluster_point,
+    )
+
+
+# -- assembly ----------------------------------------------------------------------------------
+
+
+def _rotation(runs: Sequence[int], tangent_angle: FloatArray) -> tuple[HalfEdge, ...]:
+    """Counter-clockwise half-edges of a crossing whose passes (top to bottom) are `runs`."""
+    lower: list[tuple[float, int, Literal[0, 1]]] = []
+    for depth, r in enumerate(runs):
+        phi = float(tangent_angle[r])  # direction towards end 1, in (-pi, pi]
+        if 0.0 <= phi < math.pi:
+            lower.append((phi, depth, 1))
+        else:
+            lower.append((phi + math.pi if phi < 0 else 0.0, depth, 0))
+    lower.sort()
+    first = [HalfEdge(d, s) for _, d, s in lower]
+    second = [HalfEdge(d, 1 if s == 0 else 0) for _, d, s in lower]
+    return tuple(first + second)
+
+
+def _assemble(
+    det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
+) -> Configuration:
+    """Build the configuration; ``stacks[c]`` lists cluster ``c``'s runs top to bottom."""
+    seg = det.seg
+    n_runs = len(det.run_cable)
+    run_cluster = np.full(n_runs, -1, dtype=np.int64)
+    run_depth = np.zeros(n_runs, dtype=np.int64)
+    for c, stack in enumerate(stacks):
+        run_cluster[stack] = c
+        run_depth[stack] = np.arange(len(stack))
+    passes = np.flatnonzero(run_cluster >= 0)  # in cable / arc order
+    # crossing names by first appearance
+    _, first_seen = np.unique(run_cluster[passes], return_index=True)
+    rank = np.empty(len(stacks), dtype=np.int64)
+    rank[np.argsort(first_seen, kind="stable")] = np.arange(len(stacks))
+    crossing_name = [f"x{int(rank[c])}" for c in range(len(stacks))]
+
+    d = seg.end[det.run_segment] - seg.start[det.run_segment]
+    tangent = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
+    planar_map = {crossing_name[c]: _rotation(stack, tangent) for c, stack in enumerate(stacks)}
+    point_list: list[Point] = [(float(x), float(y)) for x, y in det.cluster_point.tolist()]
+    crossings = {crossing_name[c]: point_list[c] for c in np.argsort(rank).tolist()}
+
+    cables: list[Cable] = []
+    ends: list[tuple[Point, Point]] = []
+    edges: list[tuple[Polyline | None, ...]] = []
+    by_cable: list[list[int]] = [[] for _ in seg.names]
+    for r in passes.tolist():
+        by_cable[int(det.run_cable[r])].append(r)
+    for index, (name, xy) in enumerate(zip(seg.names, seg.xy, strict=True)):
+        vertices: list[Point] = list(map(tuple, xy.tolist()))
+        runs = by_cable[index]
+        cable_passes = tuple(
+            Pass(crossing_name[int(run_cluster[r])], int(run_depth[r])) for r in runs
+        )
+        cables.append(Cable.model_construct(name=name, passes=cable_passes))
+        ends.append((vertices[0], vertices[-1]))
+        lines: list[Polyline | None] = []
+        prev_point, prev_s = vertices[0], 0.0
+        for r in runs:
+            s_in, s_out = float(det.run_s_in[r]), float(det.run_s_out[r])
+            point = point_list[int(run_cluster[r])]
+            lo, hi = math.floor(prev_s) + 1, math.ceil(s_in)
+            lines.append((prev_point, *vertices[lo:hi], point))
+            prev_point, prev_s = point, s_out
+        lo = math.floor(prev_s) + 1
+        last = len(vertices) - 1
+        lines.append((prev_point, *vertices[lo:last], vertices[last]))
+        edges.append(tuple(lines))
+    geometry = Geometry.model_construct(
+        ends=tuple(ends),
+        crossings=crossings,
+        edges=tuple(edges),
+        bounds=Bounds(*map(float, bounds)) if bounds is not None else None,
+    )
+    # The stacks, names and planar map are correct by construction, but a configuration is cheap
+    # to check next to the geometry work, so the normal validator still runs on everything.
+    return Configuration(cables=tuple(cables), planar_map=planar_map, geometry=geometry)
+
+
+def _describe_runs(det: _Detection, runs: Iterable[int]) -> str:
+    names = det.seg.names
+    return ", ".join(
+        f"cable {names[int(det.run_cable[r])]!r} near its segment {int(det.run_s_in[r])}"
+        for r in runs
+    )
+
+
+def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> list[list[int]]:
+    """Stack each crossing cluster by the heights of its passes (higher = top)."""
+    seg, ev = det.seg, det.events
+    zi = _height(seg, z, ev.i, ev.ti)
+    zj = _height(seg, z, ev.j, ev.tj)
+    equal = np.flatnonzero(np.abs(zi - zj) <= tolerance)
+    if equal.size:
+        e = int(equal[0])
+        raise _fail(
+            f"{seg.where(int(ev.i[e]))} and {seg.where(int(ev.j[e]))} cross at "
+            f"{_fmt(ev.point[e])} at equal heights ({zi[e]:.6g} m and {zj[e]:.6g} m, within "
+            f"{tolerance:g} m): which is on top is undecided",
+            "equal-heights",
+        )
+    stacks: list[list[int]] = []
+    for events, runs in zip(det.cluster_events, det.cluster_runs, strict=True):
+        if len(events) == 1:
+            e = int(events[0])
+            ri, rj = int(det.run_i[e]), int(det.run_j[e])
+            stacks.append([ri, rj] if zi[e] > zj[e] else [rj, ri])
+            continue
+        stacks.append(_order_cluster(det, events, runs, zi, zj))
+    return stacks
+
+
+def _height(seg: _Segments, z: list[FloatArray], g: IntArray, t: FloatArray) -> FloatArray:
+    if not len(g):
+        return np.zeros(0)
+    zs = np.concatenate([line[:-1] for line in z])
+    ze = np.concatenate([line[1:] for line in z])
+    height: FloatArray = zs[g] + t * (ze[g] - zs[g])
+    return height
+
+
+def _order_cluster(
+    det: _Detection, events: IntArray, runs: IntArray, zi: FloatArray, zj: FloatArray
+) -> list[int]:
+    above: dict[int, set[int]] = {int(r): set() for r in runs}
+    indegree = dict.fromkeys(above, 0)
+    heights: dict[int, list[float]] = {int(r): [] for r in runs}
+    for e in events.tolist():
+        ri, rj = int(det.run_i[e]), int(det.run_j[e])
+        heights[ri].append(float(zi[e]))
+        heights[rj].append(float(zj[e]))
+        top, bottom = (ri, rj) if zi[e] > zj[e] else (rj, ri)
+        if top in above[bottom]:
+            raise _fail(
+                f"merged crossing near {_fmt(det.events.point[e])}: two passes ("
+                f"{_describe_runs(det, (ri, rj))}) cross there more than once with opposite "
+                f"over/under (a twist tighter than merge_radius); use a smaller merge_radius",
+                "merge-ambiguous",
+            )
+        if bottom not in above[top]:
+            above[top].add(bottom)
+            indegree[bottom] += 1
+    mean = {r: sum(h) / len(h) for r, h in heights.items()}
+    ready = [(-mean[r], r) for r, d in indegree.items() if d == 0]
+    heapq.heapify(ready)
+    order: list[int] = []
+    while ready:
+        _, r = heapq.heappop(ready)
+        order.append(r)
+        for lower in sorted(above[r]):
+            indegree[lower] -= 1
+            if indegree[lower] == 0:
+                heapq.heappush(ready, (-mean[lower], lower))
+    if len(order) != len(above):
+        stuck = sorted(set(above) - set(order))
+        raise _fail(
+            f"merged crossing near {_fmt(det.events.point[int(events[0])])}: its passes "
+            f"({_describe_runs(det, stuck)}) lie cyclically over one another, so they form no "
+            f"stack; use a smaller merge_radius",
+            "merge-ambiguous",
+        )
+    return order
+
+
+def _check_radius(merge_radius: float) -> float:
+    radius = float(merge_radius)
+    if not math.isfinite(radius) or radius < 0:
+        raise _fail(f"merge_radius must be finite and >= 0, not {merge_radius!r}", "merge-radius")
+    return radius
+
+
+def from_polylines(
+    polylines: Sequence[npt.ArrayLike],
+    *,
+    merge_radius: float = DEFAULT_MERGE_RADIUS,
+    names: Sequence[str] | None = None,
+    bounds: tuple[float, float, float, float] | None = None,
+    height_tolerance: float = HEIGHT_TOLERANCE,
+) -> Configuration:
+    """Build a configuration from 3D cable centrelines, stacking each crossing by height.
+
+    Parameters
+    ----------
+    polylines : sequence of array_like
+        One ``(N, 3)`` array per cable, in workspace metres: x, y on the table, z the height,
+        from end 0 to end 1. ``N >= 2``.
+    merge_radius : float, default 0.005
+        Pairwise crossings closer than this (metres; default the cable diameter) are merged into
+        one stacked crossing; 0 disables merging. See the module notes for the exact rule.
+    names : sequence of str, optional
+        Cable names; ``"0"``, ``"1"``, ... by default.
+    bounds : (xmin, ymin, xmax, ymax), optional
+        Workspace bounds, stored in the geometry.
+    height_tolerance : float, default 1e-6
+        Two passes whose heights at their crossing (z interpolated linearly along each segment)
+        differ by at most this are an error rather than a guess.
+
+    Returns
+    -------
+    Configuration
+        Passes, planar map and geometry (ends, crossing positions, one polyline per edge that
+        starts and ends exactly at its vertices). Crossings are named ``"x0"``, ``"x1"``, ... in
+        order of first appearance walking cable 0 from end 0, then cable 1, ...
+
+    Raises
+    ------
+    GeometryError
+        On degenerate geometry (module notes list the rules); the message names the cable,
+        segment and point.
+
+    See Also
+    --------
+    from_stacked_polylines : 2D centrelines with explicit stacks.
+
+    Notes
+    -----
+    The higher pass at a crossing is its top (depth 0). Each crossing's planar map is the
+    counter-clockwise order of its half-edges taken from the tangents of the passes' segments,
+    so a pass's two half-edges are exactly opposite.
+
+    Complexity: the crossing search buckets the segments' bounding boxes in a uniform grid whose
+    cell is the mean segment extent (long segments are split into cell-sized pieces), so for
+    cables of roughly uniform sampling it costs ``O(N log N + K)`` vectorised numpy work for
+    ``N`` points and ``K`` candidate pairs (about linear in ``N`` plus the crossings); the
+    assembly is ``O(N + P)`` Python work for ``P`` passes. Only segments crowding one grid cell
+    (many cables through one spot) approach the quadratic worst case.
+
+    Examples
+    --------
+    A two-cable twist: cable "a" runs left to right at height 1 cm, "b" zig-zags across it at
+    under it, then back over it.
+
+    >>> from knotgraph import from_polylines
+    >>> a = [(0.0, 0.0, 0.01), (0.3, 0.0, 0.01)]
+    >>> b = [(0.0, -0.1, 0.0), (0.1, 0.1, 0.01), (0.2, -0.1, 0.03)]
+    >>> twist = from_polylines([a, b], names=["a", "b"])
+    >>> [c.passes for c in twist.cables]
+    [(Pass(crossing='x0', depth=0), Pass(crossing='x1', depth=1)),
+     (Pass(crossing='x0', depth=1), Pass(crossing='x1', depth=0))]
+    >>> [round(v, 9) for v in twist.geometry.crossings["x0"]]
+    [0.05, 0.0]
+    >>> twist.planar_map["x0"]
+    (HalfEdge(depth=0, side=1), HalfEdge(depth=1, side=1), HalfEdge(depth=0, side=0),
+     HalfEdge(depth=1, side=0))
+    """
+    radius = _check_radius(merge_radius)
+    labels, arrays = _read_polylines(polylines, 3, names)
+    seg = _segments(labels, [np.ascontiguousarray(a[:, :2]) for a in arrays])
+    det = _detect(seg, radius)
+    stacks = _order_by_height(det, [a[:, 2] for a in arrays], float(height_tolerance))
+    return _assemble(det, stacks, bounds)
+
+
+def _parse_entry(entry: Any, where: str) -> tuple[str, int | None]:
+    if isinstance(entry, str):
+        return entry, None
+    if (
+        isinstance(entry, tuple | list)
+        and len(entry) == 2
+        and isinstance(entry[0], str)
+        and isinstance(entry[1], int)
+        and not isinstance(entry[1], bool)
+    ):
+        return entry[0], int(entry[1])
+    raise _fail(
+        f"{where}: stack entry {entry!r} is neither a cable name nor (cable name, occurrence)",
+        "stack-format",
+    )
+
+
+def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> list[list[int]]:
+    items = list(stacks.items()) if isinstance(stacks, Mapping) else list(stacks)
+    names = det.seg.names
+    points = det.cluster_point
+    owner: dict[int, int] = {}
+    result: list[list[int] | None] = [None] * len(points)
+    for position, item in enumerate(items):
+        try:
+            location, order = item
+            x, y = (float(v) for v in location)
+        except (TypeError, ValueError):
+            raise _fail(
+                f"stack {position} is not ((x, y), [cables top to bottom]): {item!r}",
+                "stack-format",
+            ) from None
+        where = f"stack at {_fmt((x, y))}"
+        if isinstance(order, str):
+            raise _fail(
+                f"{where}: give a list of cable names, not the string {order!r}", "stack-format"
+            )
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise _fail(f"{where} has a non-finite location", "stack-format")
+        dist = np.hypot(points[:, 0] - x, points[:, 1] - y) if len(points) else np.zeros(0)
+        near = np.flatnonzero(dist <= match_radius)
+        if not near.size:
+            closest = (
+                f"; the nearest detected crossing is at {_fmt(points[int(np.argmin(dist))])}"
+                if len(points)
+                else "; no crossing was detected"
+            )
+            raise _fail(
+                f"{where} matches no detected crossing within {match_radius:g} m{closest}",
+                "stack-without-crossing",
+            )
+        c = int(near[np.argmin(dist[near])])
+        if c in owner:
+            raise _fail(
+                f"{where} and stack {owner[c]} both match the crossing detected at "
+                f"{_fmt(points[c])}",
+                "stack-duplicate",
+            )
+        owner[c] = position
+        runs = det.cluster_runs[c]
+        occurrences: dict[str, list[int]] = {}
+        for r in runs.tolist():
+            occurrences.setdefault(names[int(det.run_cable[r])], []).append(r)
+        expected = sorted(
+            f"({n!r}, {i})" if len(rs) > 1 else repr(n)
+            for n, rs in occurrences.items()
+            for i in range(len(rs))
+        )
+        chosen: list[int] = []
+        for entry in order:
+            cable, occurrence = _parse_entry(entry, where)
+            candidates = occurrences.get(cable, [])
+            if occurrence is None:
+                if len(candidates) != 1:
+                    raise _fail(
+                        f"{where}: cable {cable!r} passes the crossing at {_fmt(points[c])} "
+                        f"{len(candidates)} times; name each pass as (cable, occurrence); "
+                        f"expected passes {expected}",
+                        "stack-passes",
+                    )
+                occurrence = 0
+            if not 0 <= occurrence < len(candidates):
+                raise _fail(
+                    f"{where}: cable {cable!r} occurrence {occurrence} does not pass the "
+                    f"crossing detected at {_fmt(points[c])}; expected passes {expected}",
+                    "stack-passes",
+                )
+            chosen.append(candidates[occurrence])
+        if len(set(chosen)) != len(chosen) or len(chosen) != len(runs):
+            raise _fail(
+                f"{where}: the stack {list(order)} does not list each pass of the crossing "
+                f"detected at {_fmt(points[c])} exactly once; expected passes {expected}",
+                "stack-passes",
+            )
+        result[c] = chosen
+    missing = [c for c, s in enumerate(result) if s is None]
+    if missing:
+        c = missing[0]
+        raise _fail(
+            f"the crossing detected at {_fmt(points[c])} (passes: "
+            f"{_describe_runs(det, det.cluster_runs[c].tolist())}) has no stack; "
+            f"{len(missing)} detected crossing(s) lack one",
+            "stack-missing",
+        )
+    return [s for s in result if s is not None]
+
+
+def from_stacked_polylines(
+    polylines2d: Sequence[npt.ArrayLike],
+    stacks: Stacks | Callable[[Point, Sequence[tuple[str, int]]], Sequence[StackEntry]],
+    *,
+    names: Sequence[str] | None = None,
+    bounds: tuple[float, float, float, float] | None = None,
+    merge_radius: float = DEFAULT_MERGE_RADIUS,
+    match_radius: float | None = None,
+) -> Configuration:
+    """Build a configuration from 2D cable centrelines and an explicit stack at each crossing.
+
+    This is the shape of a perception system's output: centrelines in the image (as workspace
+    x, y) and, at each crossing it saw, which cable lies on top of which.
+
+    Parameters
+    ----------
+    polylines2d : sequence of array_like
+        One ``(N, 2)`` array per cable, workspace metres, from end 0 to end 1; ``N >= 2``.
+    stacks : mapping, sequence of pairs, or callable
+        Each detected crossing's passes, top to bottom. As a mapping (or a sequence of
+        ``((x, y), order)`` pairs), ``(x, y)`` is the crossing's location, matched to the nearest
+        detected crossing within `match_radius`, and ``order`` lists its passes top to bottom:
+        a cable name, or ``(cable name, occurrence)`` where the cable passes the crossing more
+        than once (occurrence 0 = the first pass walking from that cable's end 0). As a callable,
+        ``stacks(point, passes)`` is called for each detected crossing with its (x, y) and its
+        passes as ``(cable name, occurrence)`` pairs in cable order, and returns the order.
+    names : sequence of str, optional
+        Cable names; ``"0"``, ``"1"``, ... by default.
+    bounds : (xmin, ymin, xmax, ymax), optional
+        Workspace bounds, stored in the geometry.
+    merge_radius : float, default 0.005
+        Pairwise crossings closer than this are one stacked crossing (as in
+        :func:`from_polylines`; inside a merged crossing only the given stack counts).
+    match_radius : float, optional
+        How far (metres) a stack's location may lie from its detected crossing; defaults to
+        `merge_radius` (and to 1e-6 if that is 0).
+
+    Returns
+    -------
+    Configuration
+        As :func:`from_polylines` returns it.
+
+    Raises
+    ------
+    GeometryError
+        On degenerate geometry, and with rule ``stack-missing`` for a detected crossing without
+        a stack, ``stack-without-crossing`` for a stack no crossing matches,
+        ``stack-duplicate`` for two stacks on one crossing, ``stack-passes`` for a stack that
+        does not list the crossing's passes exactly, ``stack-format`` for a malformed entry.
+
+    See Also
+    --------
+    from_polylines : 3D centrelines, stacked by height.
+
+    Notes
+    -----
+    Detection and merging are the same code as :func:`from_polylines`; only the stacking
+    differs. Complexity as for :func:`from_polylines`, plus ``O(S * C)`` vectorised work to match
+    ``S`` stacks to ``C`` detected crossings.
+
+    Examples
+    --------
+    >>> from knotgraph import from_stacked_polylines
+    >>> a = [(0.0, 0.0), (0.3, 0.0)]
+    >>> b = [(0.0, -0.1), (0.1, 0.1), (0.2, -0.1)]
+    >>> twist = from_stacked_polylines(
+    ...     [a, b], {(0.05, 0.0): ["a", "b"], (0.15, 0.0): ["b", "a"]}, names=["a", "b"]
+    ... )
+    >>> [c.passes for c in twist.cables]
+    [(Pass(crossing='x0', depth=0), Pass(crossing='x1', depth=1)),
+     (Pass(crossing='x0', depth=1), Pass(crossing='x1', depth=0))]
+
+    A callable decides each stack from the crossing's location and passes:
+
+    >>> def a_on_top(point, passes):
+    ...     return sorted(passes, key=lambda p: p[0] != "a")
+    >>> from_stacked_polylines([a, b], a_on_top, names=["a", "b"]).stack("x1")
+    (PassRef(cable='a', index=1), PassRef(cable='b', index=1))
+    """
+    radius = _check_radius(merge_radius)
+    if match_radius is None:
+        match = radius if radius > 0 else 1e-6
+    else:
+        match = float(match_radius)
+        if not math.isfinite(match) or match < 0:
+            raise _fail(
+                f"match_radius must be finite and >= 0, not {match_radius!r}", "merge-radius"
+            )
+    labels, arrays = _read_polylines(polylines2d, 2, names)
+    det = _detect(_segments(labels, arrays), radius)
+    if callable(stacks):
+        stacks = _call_stacks(det, stacks)
+    return _assemble(det, _order_by_stacks(det, stacks, match), bounds)
+
+
+def _call_stacks(
+    det: _Detection,
+    decide: Callable[[Point, Sequence[tuple[str, int]]], Sequence[StackEntry]],
+) -> list[tuple[tuple[float, float], Sequence[StackEntry]]]:
+    names = det.seg.names
+    result: list[tuple[tuple[float, float], Sequence[StackEntry]]] = []
+    for point, runs in zip(det.cluster_point.tolist(), det.cluster_runs, strict=True):
+        seen: dict[str, int] = {}
+        passes: list[tuple[str, int]] = []
+        for r in runs.tolist():
+            cable = names[int(det.run_cable[r])]
+            passes.append((cable, seen.get(cable, 0)))
+            seen[cable] = seen.get(cable, 0) + 1
+        location = (float(point[0]), float(point[1]))
+        result.append((location, list(decide(location, passes))))
+    return result
