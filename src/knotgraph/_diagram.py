@@ -169,11 +169,8 @@ class _Diagram:
         beyond = self.seg_after[upto] if end == 0 else self._seg_before(upto)
         neighbour = self.next[upto] if end == 0 else self.prev[upto]
         removed: list[int] = []
-        while True:
-            p = self.end_pass(cable, end)
-            removed += self.remove_retracting(p, cable)
-            if p == upto:
-                break
+        while self.alive[upto]:  # `upto` may go early, as the partner of a pass before it
+            removed += self.remove_retracting(self.end_pass(cable, end), cable)
         if neighbour != NONE and not self.alive[neighbour]:
             beyond = None  # a kink went with it: the new end segment's shape is unknown
         if end == 0:
