@@ -27,7 +27,7 @@ from knotgraph import (
     classify,
     disentangle,
     from_pass_sequences,
-    from_polylines,  # noqa: F401
+    from_polylines,
     is_semi_disentangled,
     move_from_json,
     plan_next_move,
