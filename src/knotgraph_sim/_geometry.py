@@ -1,0 +1,83 @@
+"""Small vectorised geometry helpers shared by the scene, the robot and the primitives."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "quat_from_z_to",
+    "resample_polyline",
+    "segment_distances",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def resample_polyline(points: FloatArray, count: int) -> FloatArray:
+    """Return `count` points spaced evenly by arc length along the polyline `points`.
+
+    Parameters
+    ----------
+    points : (M, D) array
+        The polyline, M >= 2.
+    count : int
+        The number of points wanted (>= 2); the first and last input points are kept.
+
+    Returns
+    -------
+    (count, D) array
+    """
+    pts = np.asarray(points, dtype=float)
+    steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(steps)])
+    targets = np.linspace(0.0, arc[-1], count)
+    return np.stack([np.interp(targets, arc, pts[:, k]) for k in range(pts.shape[1])], axis=1)
+
+
+def quat_from_z_to(direction: FloatArray) -> tuple[float, float, float, float]:
+    """Return the (x, y, z, w) quaternion of the shortest rotation taking +z onto `direction`."""
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(np.dot(z, d))
+    if c < -0.999999:
+        return (1.0, 0.0, 0.0, 0.0)
+    axis = np.cross(z, d)
+    w = 1.0 + c
+    q = np.array([axis[0], axis[1], axis[2], w])
+    q /= np.linalg.norm(q)
+    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+
+
+def segment_distances(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatArray) -> FloatArray:
+    """Closest distances between segments ``a0[i]-a1[i]`` and ``b0[i]-b1[i]``, elementwise.
+
+    Parameters
+    ----------
+    a0, a1, b0, b1 : (K, 3) arrays
+        Segment end points.
+
+    Returns
+    -------
+    (K,) array of distances.
+    """
+    d1 = a1 - a0
+    d2 = b1 - b0
+    r = a0 - b0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    denom = a * e - b * b
+    eps = 1e-15
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(denom > eps, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        t = np.where(e > eps, (b * s + f) / e, 0.0)
+        s = np.where(t < 0.0, np.where(a > eps, np.clip(-c / a, 0.0, 1.0), 0.0), s)
+        s = np.where(t > 1.0, np.where(a > eps, np.clip((b - c) / a, 0.0, 1.0), 0.0), s)
+    t = np.clip(t, 0.0, 1.0)
+    p = a0 + d1 * s[:, None]
+    q = b0 + d2 * t[:, None]
+    return np.asarray(np.linalg.norm(p - q, axis=1), dtype=float)

@@ -1,0 +1,625 @@
+"""The physics scene: foam-padded stage, workspace, cables as capsule chains, overhead camera.
+
+All lengths are metres, the stage top is the plane z = 0, x points right and y away from the
+robot in the overhead image.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as p
+
+from knotgraph import Bounds
+from knotgraph_sim._geometry import FloatArray, quat_from_z_to, resample_polyline, segment_distances
+
+__all__ = [
+    "CABLE_COLOURS",
+    "CABLE_LENGTH",
+    "CABLE_RADIUS",
+    "CableBody",
+    "Camera",
+    "PhysicsParams",
+    "Scene",
+    "StabilityReport",
+    "Workspace",
+]
+
+CABLE_LENGTH = 0.15
+"""Length of one cable (an elastic hair-tie cut open), metres."""
+
+CABLE_RADIUS = 0.0025
+"""Radius of one cable (5 mm thick), metres."""
+
+CABLE_COLOURS: dict[str, tuple[float, float, float, float]] = {
+    "red": (0.80, 0.08, 0.08, 1.0),
+    "white": (0.93, 0.93, 0.90, 1.0),
+}
+
+
+_BOUNDS = Bounds(-0.12, -0.08, 0.12, 0.08)
+_TERM_AREA = Bounds(0.15, -0.06, 0.25, 0.06)
+_STAGE = Bounds(-0.17, -0.16, 0.29, 0.16)
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """The manipulation workspace and the termination area to its right.
+
+    Attributes
+    ----------
+    bounds : Bounds
+        The manipulation rectangle (what the planner sees).
+    term_area : Bounds
+        The termination area, right of the workspace, where extracted cables are dropped.
+    stage : Bounds
+        The foam pad; a cable whose link leaves it has fallen off (failure mode A).
+    """
+
+    bounds: Bounds = _BOUNDS
+    term_area: Bounds = _TERM_AREA
+    stage: Bounds = _STAGE
+
+    @property
+    def w_l(self) -> tuple[float, float]:
+        """The point on the left bound (middle height) where Reidemeister pulls v_l."""
+        return (self.bounds.xmin, 0.5 * (self.bounds.ymin + self.bounds.ymax))
+
+    @property
+    def w_r(self) -> tuple[float, float]:
+        """The point on the right bound where Reidemeister pulls v_r."""
+        return (self.bounds.xmax, 0.5 * (self.bounds.ymin + self.bounds.ymax))
+
+    @property
+    def w_c(self) -> tuple[float, float]:
+        """The centre of the workspace (re-posing and wedge recovery target)."""
+        return (
+            0.5 * (self.bounds.xmin + self.bounds.xmax),
+            0.5 * (self.bounds.ymin + self.bounds.ymax),
+        )
+
+    @property
+    def p_term(self) -> tuple[float, float]:
+        """The drop point, the centre of the termination area."""
+        t = self.term_area
+        return (0.5 * (t.xmin + t.xmax), 0.5 * (t.ymin + t.ymax))
+
+    def in_bounds(self, xy: FloatArray, area: Bounds | None = None, margin: float = 0.0) -> NDBool:
+        """Return, per row of `xy`, whether it lies in `area` (default: the bounds) +- margin."""
+        b = self.bounds if area is None else area
+        pts = np.atleast_2d(xy)
+        return np.asarray(
+            (pts[:, 0] >= b.xmin - margin)
+            & (pts[:, 0] <= b.xmax + margin)
+            & (pts[:, 1] >= b.ymin - margin)
+            & (pts[:, 1] <= b.ymax + margin),
+            dtype=bool,
+        )
+
+
+NDBool = np.ndarray
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """The measured-stable PyBullet settings for capsule-chain cables (see module docs).
+
+    Attributes
+    ----------
+    links_per_cable : int
+        Capsule bodies per 15 cm cable (30 gives 5 mm segments).
+    time_step : float
+        Physics step, seconds (240 Hz).
+    solver_iterations : int
+        Constraint solver iterations per step.
+    joint_max_force : float
+        Force limit of the point-to-point constraints joining links (N); above it the cable
+        stretches, which is what makes it behave like an elastic hair-tie.
+    cable_mass : float
+        Mass of one cable, kg (a rubber hair-tie of this size weighs about 3 g).
+    cable_friction, table_friction : float
+        Lateral friction coefficients.
+    rolling_friction : float
+        Rolling friction on cable links (without it capsules roll and the ends creep).
+    """
+
+    links_per_cable: int = 30
+    time_step: float = 1.0 / 240.0
+    solver_iterations: int = 20
+    joint_max_force: float = 20.0
+    cable_mass: float = 0.003
+    cable_friction: float = 0.6
+    table_friction: float = 0.8
+    rolling_friction: float = 1e-4
+    contact_breaking_threshold: float = 0.002
+
+
+@dataclass
+class CableBody:
+    """One simulated cable: its capsule link bodies (end 0 first) and joint constraints."""
+
+    name: str
+    colour: str
+    links: list[int]
+    joints: list[int]
+    segment_length: float
+    extracted: bool = False
+
+
+@dataclass(frozen=True)
+class Camera:
+    """An overhead pinhole camera looking straight down, with its pixel <-> workspace maps.
+
+    Pixel (u, v) has u to the right and v down; workspace x is right and y is up in the image.
+    """
+
+    width: int = 640
+    height: int = 480
+    centre: tuple[float, float] = (0.06, 0.0)
+    eye_height: float = 0.60
+    view_height: float = 0.30
+    """Workspace extent (m) covered by the image's height at z = 0."""
+
+    @property
+    def fov_deg(self) -> float:
+        """Vertical field of view in degrees."""
+        return math.degrees(2.0 * math.atan(0.5 * self.view_height / self.eye_height))
+
+    @property
+    def metres_per_pixel(self) -> float:
+        """Pixel size on the stage plane z = 0."""
+        return self.view_height / self.height
+
+    def view_matrix(self) -> list[float]:
+        """The PyBullet view matrix."""
+        cx, cy = self.centre
+        return list(
+            p.computeViewMatrix(
+                cameraEyePosition=[cx, cy, self.eye_height],
+                cameraTargetPosition=[cx, cy, 0.0],
+                cameraUpVector=[0.0, 1.0, 0.0],
+            )
+        )
+
+    def projection_matrix(self) -> list[float]:
+        """The PyBullet projection matrix."""
+        return list(
+            p.computeProjectionMatrixFOV(
+                fov=self.fov_deg,
+                aspect=self.width / self.height,
+                nearVal=0.1,
+                farVal=self.eye_height + 0.1,
+            )
+        )
+
+    def _scale(self, z: float) -> float:
+        return self.metres_per_pixel * (self.eye_height - z) / self.eye_height
+
+    def pixel_to_workspace(self, u: float, v: float, z: float = 0.0) -> tuple[float, float]:
+        """Workspace (x, y) seen at pixel (u, v) (pixel centres at integers) on the plane `z`."""
+        s = self._scale(z)
+        x = self.centre[0] + (u + 0.5 - 0.5 * self.width) * s
+        y = self.centre[1] - (v + 0.5 - 0.5 * self.height) * s
+        return (x, y)
+
+    def workspace_to_pixel(self, x: float, y: float, z: float = 0.0) -> tuple[float, float]:
+        """Pixel (u, v) where the workspace point (x, y, z) is seen."""
+        s = self._scale(z)
+        u = (x - self.centre[0]) / s + 0.5 * self.width - 0.5
+        v = -(y - self.centre[1]) / s + 0.5 * self.height - 0.5
+        return (u, v)
+
+    def homography(self) -> FloatArray:
+        """The 3 x 3 matrix H with ``[x, y, 1] ~ H @ [u, v, 1]`` on the stage plane z = 0."""
+        s = self.metres_per_pixel
+        cx, cy = self.centre
+        return np.array(
+            [
+                [s, 0.0, cx + (0.5 - 0.5 * self.width) * s],
+                [0.0, -s, cy - (0.5 - 0.5 * self.height) * s],
+                [0.0, 0.0, 1.0],
+            ]
+        )
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """What :meth:`Scene.check_stability` measured.
+
+    Attributes
+    ----------
+    min_clearance : float
+        The smallest centre-line distance between two non-adjacent links divided by the cable
+        diameter (1.0 = just touching; < 1 means interpenetration).
+    max_speed : float
+        The largest link speed, m/s.
+    max_joint_gap : float
+        The largest gap between two joined link ends, m.
+    finite : bool
+        Whether every position is finite.
+    ok : bool
+        Whether all of the above are within the scene's tolerances.
+    """
+
+    min_clearance: float
+    max_speed: float
+    max_joint_gap: float
+    finite: bool
+    ok: bool
+
+
+@dataclass
+class Scene:
+    """A PyBullet scene (DIRECT mode, headless) with the padded stage and cables.
+
+    Parameters
+    ----------
+    workspace : Workspace
+        Workspace bounds and termination area.
+    physics : PhysicsParams
+        Physics settings.
+    camera : Camera
+        The overhead camera.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from knotgraph_sim import Scene
+    >>> scene = Scene()
+    >>> line = np.array([[-0.075, 0.0, 0.0], [0.075, 0.0, 0.0]])
+    >>> _ = scene.add_cable("a", line, colour="red")
+    >>> scene.settle(max_time=0.5)
+    >>> scene.check_stability().ok
+    True
+    >>> scene.close()
+    """
+
+    workspace: Workspace = field(default_factory=Workspace)
+    physics: PhysicsParams = field(default_factory=PhysicsParams)
+    camera: Camera = field(default_factory=Camera)
+    #: Tolerated interpenetration: non-adjacent links may approach to this fraction of the
+    #: diameter (0.6 = 2 mm overlap of a 5 mm cable) before a check fails.
+    clearance_tolerance: float = 0.6
+    #: Largest tolerated link speed (m/s) before a check calls the scene exploded.
+    speed_tolerance: float = 1.5
+    #: Largest tolerated gap at a link joint (m).
+    joint_gap_tolerance: float = 0.003
+
+    def __post_init__(self) -> None:
+        self.client = p.connect(p.DIRECT)
+        self.cables: list[CableBody] = []
+        self.steps = 0
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics.time_step,
+            numSolverIterations=self.physics.solver_iterations,
+            numSubSteps=0,
+            erp=0.2,
+            contactBreakingThreshold=self.physics.contact_breaking_threshold,
+            physicsClientId=c,
+        )
+        self._build_stage()
+        self._pair_cache: tuple[int, FloatArray, FloatArray] | None = None
+
+    # -- construction ---------------------------------------------------------------------
+
+    def _build_stage(self) -> None:
+        c = self.client
+        s = self.workspace.stage
+        half = [(s.xmax - s.xmin) / 2, (s.ymax - s.ymin) / 2, 0.01]
+        centre = [(s.xmax + s.xmin) / 2, (s.ymax + s.ymin) / 2, -0.01]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        vis = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=half, rgbaColor=[0.16, 0.20, 0.26, 1.0], physicsClientId=c
+        )
+        self.stage_id = p.createMultiBody(0.0, col, vis, centre, physicsClientId=c)
+        # Foam: high friction, a little compliance (contact stiffness / damping), no bounce.
+        p.changeDynamics(
+            self.stage_id,
+            -1,
+            lateralFriction=self.physics.table_friction,
+            restitution=0.0,
+            contactStiffness=2.0e4,
+            contactDamping=40.0,
+            physicsClientId=c,
+        )
+        # Painted outlines: workspace and termination area (visual only).
+        for area, rgba in (
+            (self.workspace.bounds, [0.30, 0.36, 0.45, 1.0]),
+            (self.workspace.term_area, [0.20, 0.38, 0.25, 1.0]),
+        ):
+            h = [(area.xmax - area.xmin) / 2, (area.ymax - area.ymin) / 2, 0.0002]
+            v = p.createVisualShape(p.GEOM_BOX, halfExtents=h, rgbaColor=rgba, physicsClientId=c)
+            pos = [(area.xmax + area.xmin) / 2, (area.ymax + area.ymin) / 2, -0.0001]
+            p.createMultiBody(0.0, -1, v, pos, physicsClientId=c)
+
+    def add_cable(
+        self, name: str, centreline: FloatArray, *, colour: str = "red", lift: float = 0.0
+    ) -> CableBody:
+        """Add a cable along `centreline` (an (M, 3) polyline, z = height above the stage).
+
+        The polyline is resampled to ``physics.links_per_cable`` equal segments; each becomes a
+        capsule body and consecutive links are joined by point-to-point constraints. Collisions
+        between links less than three apart along the cable are disabled (their rounded ends
+        overlap by design); all other pairs, within and across cables, collide.
+        """
+        c = self.client
+        n = self.physics.links_per_cable
+        pts = resample_polyline(np.asarray(centreline, dtype=float), n + 1)
+        pts[:, 2] += lift
+        seg = float(np.mean(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+        r = CABLE_RADIUS
+        col = p.createCollisionShape(p.GEOM_CAPSULE, radius=r, height=seg, physicsClientId=c)
+        rgba = list(CABLE_COLOURS[colour])
+        vis = p.createVisualShape(
+            p.GEOM_CAPSULE, radius=r, length=seg, rgbaColor=rgba, physicsClientId=c
+        )
+        mass = self.physics.cable_mass / n
+        links: list[int] = []
+        for i in range(n):
+            a, b = pts[i], pts[i + 1]
+            body = p.createMultiBody(
+                mass,
+                col,
+                vis,
+                basePosition=((a + b) / 2).tolist(),
+                baseOrientation=quat_from_z_to(b - a),
+                physicsClientId=c,
+            )
+            p.changeDynamics(
+                body,
+                -1,
+                lateralFriction=self.physics.cable_friction,
+                rollingFriction=self.physics.rolling_friction,
+                spinningFriction=self.physics.rolling_friction,
+                restitution=0.0,
+                physicsClientId=c,
+            )
+            links.append(body)
+        for i in range(n):
+            for j in range(i + 1, min(i + 3, n)):
+                p.setCollisionFilterPair(links[i], links[j], -1, -1, 0, physicsClientId=c)
+        joints: list[int] = []
+        for i in range(n - 1):
+            cid = p.createConstraint(
+                links[i],
+                -1,
+                links[i + 1],
+                -1,
+                p.JOINT_POINT2POINT,
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, seg / 2],
+                [0.0, 0.0, -seg / 2],
+                physicsClientId=c,
+            )
+            p.changeConstraint(cid, maxForce=self.physics.joint_max_force, physicsClientId=c)
+            joints.append(cid)
+        cable = CableBody(name, colour, links, joints, seg)
+        self.cables.append(cable)
+        self._pair_cache = None
+        return cable
+
+    def lay_curves(
+        self,
+        curves: list[FloatArray],
+        colours: list[str],
+        *,
+        names: list[str] | None = None,
+        settle_time: float = 1.5,
+    ) -> None:
+        """Lay knot centrelines (catalogue curves) on the stage and let them settle.
+
+        The curves are centred on the workspace centre, their heights are rescaled so that
+        every pair of passes that overlap in the overhead view are at least one diameter apart
+        (keeping the over/under order), then dropped and settled.
+        """
+        pts = [np.asarray(cv, dtype=float).copy() for cv in curves]
+        allp = np.concatenate(pts)
+        mid = (allp.min(axis=0) + allp.max(axis=0)) / 2
+        shift = np.array([self.workspace.w_c[0] - mid[0], self.workspace.w_c[1] - mid[1], 0.0])
+        n = self.physics.links_per_cable
+        res = [resample_polyline(cv + shift, n + 1) for cv in pts]
+        zmin = min(float(cv[:, 2].min()) for cv in res)
+        scale = _height_scale(res, 2.0 * CABLE_RADIUS * 1.15)
+        for cv in res:
+            cv[:, 2] = CABLE_RADIUS + 0.0005 + (cv[:, 2] - zmin) * scale
+        for k, cv in enumerate(res):
+            name = names[k] if names else "abcdefgh"[k]
+            self.add_cable(name, cv, colour=colours[k % len(colours)])
+        self.settle(max_time=settle_time)
+
+    # -- stepping -------------------------------------------------------------------------
+
+    def step(self, count: int = 1) -> None:
+        """Advance the physics by `count` steps."""
+        for _ in range(count):
+            p.stepSimulation(physicsClientId=self.client)
+        self.steps += count
+
+    def settle(self, max_time: float = 2.0, speed: float = 0.003) -> None:
+        """Step until every link is slower than `speed` (m/s) or `max_time` seconds pass."""
+        steps = int(max_time / self.physics.time_step)
+        done = 0
+        while done < steps:
+            self.step(12)
+            done += 12
+            if done >= 48 and self.max_speed() < speed:
+                break
+
+    def max_speed(self) -> float:
+        """The largest link speed in the scene (m/s)."""
+        best = 0.0
+        for cable in self.cables:
+            for body in cable.links:
+                v = p.getBaseVelocity(body, physicsClientId=self.client)[0]
+                best = max(best, math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+        return best
+
+    # -- reading state --------------------------------------------------------------------
+
+    def link_frames(self, cable: CableBody) -> tuple[FloatArray, FloatArray]:
+        """Per link of `cable`: its centre (n, 3) and axis direction (n, 3)."""
+        c = self.client
+        centres = np.empty((len(cable.links), 3))
+        axes = np.empty((len(cable.links), 3))
+        for i, body in enumerate(cable.links):
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            m = p.getMatrixFromQuaternion(orn)
+            centres[i] = pos
+            axes[i] = (m[2], m[5], m[8])
+        return centres, axes
+
+    def link_segments(self, cable: CableBody) -> tuple[FloatArray, FloatArray]:
+        """Per link of `cable`: the two ends of its capsule axis, each (n, 3)."""
+        centres, axes = self.link_frames(cable)
+        half = axes * (cable.segment_length / 2)
+        return centres - half, centres + half
+
+    def centreline(self, cable: CableBody) -> FloatArray:
+        """The cable's centreline from end 0 to end 1: (links + 1, 3) points.
+
+        Inner points are the midpoints of the two link ends meeting at each joint.
+        """
+        a, b = self.link_segments(cable)
+        inner = (b[:-1] + a[1:]) / 2
+        return np.concatenate([a[:1], inner, b[-1:]])
+
+    def centrelines(self, *, include_extracted: bool = False) -> dict[str, FloatArray]:
+        """Centrelines of the cables (by name), by default only those still in play."""
+        return {
+            cb.name: self.centreline(cb)
+            for cb in self.cables
+            if include_extracted or not cb.extracted
+        }
+
+    def cable(self, name: str) -> CableBody:
+        """The cable called `name`."""
+        for cb in self.cables:
+            if cb.name == name:
+                return cb
+        raise KeyError(name)
+
+    # -- checks ---------------------------------------------------------------------------
+
+    def _pairs(self) -> tuple[FloatArray, FloatArray]:
+        total = sum(len(cb.links) for cb in self.cables)
+        if self._pair_cache is None or self._pair_cache[0] != total:
+            ids: list[tuple[int, int]] = []
+            for k, cb in enumerate(self.cables):
+                ids += [(k, i) for i in range(len(cb.links))]
+            idx_i, idx_j = np.triu_indices(total, k=1)
+            owner = np.array([k for k, _ in ids])
+            pos = np.array([i for _, i in ids])
+            keep = (owner[idx_i] != owner[idx_j]) | (np.abs(pos[idx_i] - pos[idx_j]) > 2)
+            self._pair_cache = (total, idx_i[keep].astype(float), idx_j[keep].astype(float))
+        return self._pair_cache[1], self._pair_cache[2]
+
+    def min_clearance(self) -> float:
+        """Smallest distance between the axes of two non-adjacent links, over the diameter."""
+        if not self.cables:
+            return math.inf
+        segs = [self.link_segments(cb) for cb in self.cables]
+        a = np.concatenate([s[0] for s in segs])
+        b = np.concatenate([s[1] for s in segs])
+        fi, fj = self._pairs()
+        if fi.size == 0:
+            return math.inf
+        i = fi.astype(int)
+        j = fj.astype(int)
+        d = segment_distances(a[i], b[i], a[j], b[j])
+        return float(d.min()) / (2.0 * CABLE_RADIUS)
+
+    def max_joint_gap(self) -> float:
+        """The largest distance between two joined link ends (how far a cable stretched)."""
+        best = 0.0
+        for cb in self.cables:
+            a, b = self.link_segments(cb)
+            if len(a) > 1:
+                best = max(best, float(np.linalg.norm(b[:-1] - a[1:], axis=1).max()))
+        return best
+
+    def check_stability(self) -> StabilityReport:
+        """Check that nothing exploded and no cable passes through cable.
+
+        Cheap enough to call every step in tests (about 1 ms for three 30-link cables).
+        """
+        lines = [self.centreline(cb) for cb in self.cables]
+        finite = all(bool(np.isfinite(cl).all()) for cl in lines)
+        clearance = self.min_clearance() if finite else 0.0
+        speed = self.max_speed() if finite else math.inf
+        gap = self.max_joint_gap() if finite else math.inf
+        ok = (
+            finite
+            and clearance >= self.clearance_tolerance
+            and speed <= self.speed_tolerance
+            and gap <= self.joint_gap_tolerance
+        )
+        return StabilityReport(clearance, speed, gap, finite, ok)
+
+    # -- camera ---------------------------------------------------------------------------
+
+    def render(self, width: int | None = None, height: int | None = None) -> FloatArray:
+        """Render the overhead RGB image, (height, width, 3) uint8 (ER_TINY_RENDERER)."""
+        cam = self.camera
+        w = width or cam.width
+        h = height or cam.height
+        _, _, rgba, _, _ = p.getCameraImage(
+            w,
+            h,
+            viewMatrix=cam.view_matrix(),
+            projectionMatrix=cam.projection_matrix(),
+            renderer=p.ER_TINY_RENDERER,
+            lightDirection=[0.3, 0.5, 1.0],
+            shadow=0,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self.client,
+        )
+        img = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
+        return np.ascontiguousarray(img)
+
+    def render_segmentation(self) -> FloatArray:
+        """Render the overhead segmentation mask (body id per pixel, -1 = nothing)."""
+        cam = self.camera
+        _, _, _, _, seg = p.getCameraImage(
+            cam.width,
+            cam.height,
+            viewMatrix=cam.view_matrix(),
+            projectionMatrix=cam.projection_matrix(),
+            renderer=p.ER_TINY_RENDERER,
+            physicsClientId=self.client,
+        )
+        return np.asarray(seg, dtype=np.int64).reshape(cam.height, cam.width)
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        if p.isConnected(self.client):
+            p.disconnect(self.client)
+
+
+def _height_scale(curves: list[FloatArray], separation: float) -> float:
+    """The factor by which to scale heights so that overlapping passes are `separation` apart."""
+    segs_a = np.concatenate([cv[:-1] for cv in curves])
+    segs_b = np.concatenate([cv[1:] for cv in curves])
+    owner = np.concatenate([np.full(len(cv) - 1, k) for k, cv in enumerate(curves)])
+    index = np.concatenate([np.arange(len(cv) - 1) for cv in curves])
+    mid = (segs_a + segs_b) / 2
+    i, j = np.triu_indices(len(mid), k=1)
+    keep = (owner[i] != owner[j]) | (np.abs(index[i] - index[j]) > 3)
+    i, j = i[keep], j[keep]
+    flat_a = segs_a.copy()
+    flat_b = segs_b.copy()
+    flat_a[:, 2] = 0.0
+    flat_b[:, 2] = 0.0
+    dxy = segment_distances(flat_a[i], flat_b[i], flat_a[j], flat_b[j])
+    close = dxy < separation
+    if not close.any():
+        return 1.0
+    dz = np.abs(mid[i[close], 2] - mid[j[close], 2])
+    dz = np.maximum(dz, 1e-6)
+    zrange = max(float(np.ptp(cv[:, 2])) for cv in curves)
+    cap = 0.03 / zrange if zrange > 0 else 1.0
+    return float(min(cap, max(1.0, (separation / dz).max())))
