@@ -275,6 +275,19 @@ class Configuration(BaseModel):
     def __hash__(self) -> int:  # frozen models hash their fields; dict fields are not hashable.
         return hash(self.model_dump_json())
 
+    def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False) -> Self:
+        """Copy, validating the result; derived views cached on `self` are not carried over."""
+        copied = super().model_copy(update=update, deep=deep)
+        for key in _DERIVED:
+            copied.__dict__.pop(key, None)
+        if update:
+            _check_configuration(copied)
+        return copied
+
+
+#: Instance attributes derived from the fields and cached (by cached_property or classify).
+_DERIVED = ("_stacks", "_cable_index", "_knotgraph_classification")
+
 
 # -- validation -------------------------------------------------------------------------------
 
