@@ -376,6 +376,9 @@ def _find_events(seg: _Segments) -> _Events:
             touch[hit] = code
     bad = np.flatnonzero(touch >= 0)
     if bad.size:
+        bad = bad[np.lexsort((j[bad], i[bad]))]
+        for b in bad.tolist():  # an overlap is the more telling error; report it first
+            _raise_overlap(seg, int(i[b]), int(j[b]))
         _raise_touch(seg, int(i[bad[0]]), int(j[bad[0]]), int(touch[bad[0]]))
     da = a1 - a0
     db = b1 - b0
@@ -391,12 +394,8 @@ def _find_events(seg: _Segments) -> _Events:
     return _Events(i, j, ti, tj, point)
 
 
-def _raise_touch(seg: _Segments, i: int, j: int, code: int) -> None:
-    point_seg, other = (j, i) if code < 2 else (i, j)
-    index = int(seg.local[point_seg]) + code % 2
-    xy = seg.end[point_seg] if code % 2 else seg.start[point_seg]
-    cable = seg.names[int(seg.cable[point_seg])]
-    # collinear overlap: both ends of one segment lie on the other's line, with a real overlap
+def _raise_overlap(seg: _Segments, i: int, j: int) -> None:
+    """Raise if segments `i` and `j` overlap collinearly along more than a point."""
     a0, a1, b0, b1 = seg.start[i], seg.end[i], seg.start[j], seg.end[j]
     da, db = a1 - a0, b1 - b0
     la, lb = float(np.hypot(*da)), float(np.hypot(*db))
@@ -407,15 +406,24 @@ def _raise_touch(seg: _Segments, i: int, j: int, code: int) -> None:
     collinear = max(line_dist(b0, a0, da, la), line_dist(b1, a0, da, la)) <= TOUCH_TOLERANCE or (
         max(line_dist(a0, b0, db, lb), line_dist(a1, b0, db, lb)) <= TOUCH_TOLERANCE
     )
-    if collinear:
-        u = da / la
-        t = sorted([0.0, la])
-        s = sorted([float(np.dot(b0 - a0, u)), float(np.dot(b1 - a0, u))])
-        if min(t[1], s[1]) - max(t[0], s[0]) > TOUCH_TOLERANCE:
-            raise _fail(
-                f"{seg.where(i)} and {seg.where(j)} overlap collinearly near {_fmt(xy)}",
-                "collinear-overlap",
-            )
+    if not collinear:
+        return
+    u = da / la
+    s = sorted([float(np.dot(b0 - a0, u)), float(np.dot(b1 - a0, u))])
+    start, stop = max(0.0, s[0]), min(la, s[1])
+    if stop - start > TOUCH_TOLERANCE:
+        raise _fail(
+            f"{seg.where(i)} and {seg.where(j)} overlap collinearly from "
+            f"{_fmt(a0 + start * u)} to {_fmt(a0 + stop * u)}",
+            "collinear-overlap",
+        )
+
+
+def _raise_touch(seg: _Segments, i: int, j: int, code: int) -> None:
+    point_seg, other = (j, i) if code < 2 else (i, j)
+    index = int(seg.local[point_seg]) + code % 2
+    xy = seg.end[point_seg] if code % 2 else seg.start[point_seg]
+    cable = seg.names[int(seg.cable[point_seg])]
     raise _fail(
         f"cable {cable!r} point {index} {_fmt(xy)} lies on {seg.where(other)}: the cables touch "
         f"rather than cross (within {TOUCH_TOLERANCE:g} m); move the point off the segment",
