@@ -2,6 +2,14 @@
 
 from knotgraph._builders import from_pass_sequences
 from knotgraph._canonical import canonical_form, canonical_key
+from knotgraph._closure import (
+    ClosureDiagram,
+    NoPlanarMapError,
+    PDCode,
+    closure_diagram,
+    closure_pd,
+    linking_matrix,
+)
 from knotgraph._execute import Trace, apply_move, disentangle
 from knotgraph._graph import (
     CrossingNode,
@@ -12,6 +20,7 @@ from knotgraph._graph import (
     to_multigraph,
     walk_cable,
 )
+from knotgraph._invariants import alexander_polynomial, jones_polynomial, writhe
 from knotgraph._json import configuration_json_schema, from_json, to_json
 from knotgraph._model import (
     Bounds,
@@ -62,6 +71,7 @@ __all__ = [
     "Cable",
     "CableExtraction",
     "Classification",
+    "ClosureDiagram",
     "Configuration",
     "CrossingNode",
     "Done",
@@ -71,8 +81,10 @@ __all__ = [
     "HalfEdge",
     "KnotGraphError",
     "Move",
+    "NoPlanarMapError",
     "NodeDeletion",
     "OpenPD",
+    "PDCode",
     "Pass",
     "PassRef",
     "Planner",
@@ -81,10 +93,13 @@ __all__ = [
     "Reidemeister",
     "SegmentKey",
     "Trace",
+    "alexander_polynomial",
     "apply_move",
     "canonical_form",
     "canonical_key",
     "classify",
+    "closure_diagram",
+    "closure_pd",
     "configuration_json_schema",
     "depth_label",
     "disentangle",
@@ -96,7 +111,9 @@ __all__ = [
     "from_stacked_polylines",
     "is_disentangled",
     "is_semi_disentangled",
+    "jones_polynomial",
     "leftmost_endpoint",
+    "linking_matrix",
     "move_from_json",
     "plan_next_move",
     "plan_next_move_hulk",
@@ -106,4 +123,5 @@ __all__ = [
     "to_multigraph",
     "to_pd",
     "walk_cable",
+    "writhe",
 ]
