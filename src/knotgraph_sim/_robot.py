@@ -112,7 +112,7 @@ def psm_urdf(name: str = "psm") -> str:
         _link("rcm", cyl.format(z=0.02, r=0.007, h=0.04), "0.25 0.25 0.28 1"),
         _link("yaw_link"),
         _link("pitch_link"),
-        _link("shaft_link", cyl.format(z=0.17, r=0.0042, h=0.34), "0.82 0.82 0.84 1"),
+        _link("shaft_link", cyl.format(z=0.1, r=0.003, h=0.2), "0.82 0.82 0.84 1"),
         _link("roll_link"),
         _link(
             "wrist_pitch_link",

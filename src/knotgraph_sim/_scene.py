@@ -40,8 +40,8 @@ CABLE_COLOURS: dict[str, tuple[float, float, float, float]] = {
 
 
 _BOUNDS = Bounds(-0.12, -0.08, 0.12, 0.08)
-_TERM_AREA = Bounds(0.15, -0.06, 0.25, 0.06)
-_STAGE = Bounds(-0.17, -0.16, 0.29, 0.16)
+_TERM_AREA = Bounds(0.135, -0.07, 0.29, 0.07)
+_STAGE = Bounds(-0.17, -0.17, 0.31, 0.17)
 
 
 @dataclass(frozen=True)
@@ -82,9 +82,19 @@ class Workspace:
 
     @property
     def p_term(self) -> tuple[float, float]:
-        """The drop point, the centre of the termination area."""
+        """The drop point, 2 cm in from the far (right) side of the termination area.
+
+        Cable Extraction pulls the grasped end there, so the 15 cm cable trailing behind it
+        comes to lie in the 15.5 cm wide area.
+        """
         t = self.term_area
-        return (0.5 * (t.xmin + t.xmax), 0.5 * (t.ymin + t.ymax))
+        return (t.xmax - 0.02, 0.5 * (t.ymin + t.ymax))
+
+    def escaped(self, xy: FloatArray, margin: float) -> bool:
+        """Whether any point of `xy` lies outside both the bounds (+- margin) and the
+        termination area: a cable there has left the reachable workspace (failure mode A)."""
+        ok = self.in_bounds(xy, margin=margin) | self.in_bounds(xy, area=self.term_area)
+        return not bool(ok.all())
 
     def in_bounds(self, xy: FloatArray, area: Bounds | None = None, margin: float = 0.0) -> NDBool:
         """Return, per row of `xy`, whether it lies in `area` (default: the bounds) +- margin."""
@@ -157,9 +167,9 @@ class Camera:
 
     width: int = 640
     height: int = 480
-    centre: tuple[float, float] = (0.06, 0.0)
+    centre: tuple[float, float] = (0.075, 0.0)
     eye_height: float = 0.60
-    view_height: float = 0.30
+    view_height: float = 0.325
     """Workspace extent (m) covered by the image's height at z = 0."""
 
     @property

@@ -1,0 +1,441 @@
+"""The closed loop: perceive, plan with knotgraph, execute on the simulated robot, detect failures.
+
+Failure modes (the paper's): ``"A"`` a cable left the workspace, ``"B"`` the jaws collided,
+``"C"`` the action budget ran out, ``"D"`` an entangled cable was dropped in the termination
+area. ``"perception"`` marks an episode whose scene could not be read into a configuration.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from knotgraph import (
+    CableExtraction,
+    Configuration,
+    Done,
+    KnotGraphError,
+    NodeDeletion,
+    PlannerState,
+    Reidemeister,
+    plan_next_move,
+)
+from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._perception import GroundTruthPerception, Perception
+from knotgraph_sim._primitives import ActionReport, Executor
+from knotgraph_sim._robot import Robot
+from knotgraph_sim._scene import CABLE_LENGTH, Scene
+
+__all__ = [
+    "BUILTIN_KNOTS",
+    "EpisodeResult",
+    "KnotSpec",
+    "builtin_knot",
+    "demo_episode",
+    "resolve_knot",
+    "run_episode",
+]
+
+#: Tier -> action budget (the paper's: 20 for Tier 1, 30 for Tiers 2 and 3).
+BUDGETS = {1: 20, 2: 30, 3: 30}
+#: A cable link further than this outside the workspace bounds has left the workspace (A).
+ESCAPE_MARGIN = 0.03
+#: Re-pose when the cable mass's centroid is this far from w_c, or a link is this far out.
+REPOSE_CENTROID = 0.05
+REPOSE_OUTSIDE = 0.012
+
+
+@dataclass(frozen=True)
+class KnotSpec:
+    """Centrelines to lay: one (N, 3) array per cable, 15 cm long, z = height order."""
+
+    name: str
+    curves: tuple[FloatArray, ...]
+    tier: int = 1
+
+
+def _line(points: Sequence[Sequence[float]], count: int = 80) -> FloatArray:
+    from knotgraph_sim._geometry import resample_polyline
+
+    return resample_polyline(np.asarray(points, dtype=float), count)
+
+
+def _scaled(curve: FloatArray, length: float = CABLE_LENGTH) -> FloatArray:
+    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()
+    out = curve * (length / steps)
+    return np.asarray(out - np.array([*out[:, :2].mean(axis=0), 0.0]), dtype=float)
+
+
+def builtin_knot(name: str) -> KnotSpec:
+    """One of the simple built-in test scenes (see :data:`BUILTIN_KNOTS`)."""
+    t = np.linspace(0.0, 1.0, 120)
+    if name == "straight":
+        a = np.stack([0.15 * t - 0.075, 0 * t, 0 * t], axis=1)
+        return KnotSpec(name, (a,), 1)
+    if name == "twist2":
+        # b crosses a twice: over a at the first crossing, under it at the second.
+        a = np.stack([0.15 * t - 0.075, 0 * t, 0.004 + 0 * t], axis=1)
+        bx = 0.12 * t - 0.06
+        by = 0.035 * np.sin(2 * np.pi * t + 0.3)
+        bz = 0.004 + 0.006 * np.exp(-(((t - 0.45) / 0.08) ** 2))
+        bz = bz - 0.008 * np.exp(-(((t - 0.95) / 0.06) ** 2))
+        b = _scaled(np.stack([bx, by, bz], axis=1))
+        b[:, 2] = bz
+        return KnotSpec(name, (a, b), 1)
+    if name == "overhand":
+        # An open trefoil (overhand knot) with straight tails.
+        s = np.linspace(0.35, 2 * np.pi - 0.35, 200)
+        knot = np.stack(
+            [np.sin(s) + 2 * np.sin(2 * s), np.cos(s) - 2 * np.cos(2 * s), -np.sin(3 * s)],
+            axis=1,
+        )
+        d0 = knot[0] - knot[1]
+        d1 = knot[-1] - knot[-2]
+        d0 /= np.linalg.norm(d0)
+        d1 /= np.linalg.norm(d1)
+        d0[2] = d1[2] = 0.0
+        tail0 = knot[0] + np.outer(np.linspace(2.5, 0.0, 20, endpoint=False), d0)
+        tail1 = knot[-1] + np.outer(np.linspace(0.0, 2.5, 21)[1:], d1)
+        curve = np.concatenate([tail0, knot, tail1])
+        out = _scaled(curve)
+        out[:, 2] = (curve[:, 2] + 1.0) * 0.004
+        return KnotSpec(name, (out,), 1)
+    raise KeyError(f"no built-in knot {name!r}; built-ins are {BUILTIN_KNOTS}")
+
+
+BUILTIN_KNOTS = ("straight", "twist2", "overhand")
+
+
+def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
+    """A knot by catalogue name (``knotgraph.catalog``), built-in name, or as given."""
+    if isinstance(knot, KnotSpec):
+        return knot
+    if knot in BUILTIN_KNOTS:
+        return builtin_knot(knot)
+    try:
+        from knotgraph import catalog  # type: ignore[attr-defined,unused-ignore]
+    except ImportError as err:
+        raise KeyError(f"no built-in knot {knot!r} and knotgraph.catalog is not available") from err
+    entry = catalog.get(knot)
+    curves = tuple(np.asarray(c, dtype=float) for c in entry.curves(variant="loose", seed=seed))
+    return KnotSpec(knot, curves, int(getattr(entry, "tier", 1)))
+
+
+@dataclass
+class EpisodeResult:
+    """The outcome of one closed-loop episode."""
+
+    knot: str
+    seed: int
+    planner: str
+    colours: tuple[str, ...]
+    success: bool
+    failure_mode: str | None
+    reidemeister_actions: int = 0
+    disentangling_actions: int = 0
+    """Node Deletions and Cable Extractions (the paper's disentangling actions)."""
+    recovery_actions: int = 0
+    """Wedge recoveries and re-posings."""
+    total_actions: int = 0
+    budget: int = 20
+    wall_time: float = 0.0
+    sim_time: float = 0.0
+    actions: list[dict[str, Any]] = field(default_factory=list)
+    gif: str | None = None
+    strip: str | None = None
+    note: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict."""
+        return asdict(self)
+
+
+def _colours_for(setting: str | Sequence[str], count: int) -> tuple[str, ...]:
+    if isinstance(setting, str):
+        if setting == "red-white":
+            base = ["red", "white"]
+        elif setting == "white-white":
+            base = ["white"]
+        else:
+            base = [setting]
+    else:
+        base = list(setting)
+    return tuple(base[k % len(base)] for k in range(count))
+
+
+def _jitter(curves: Sequence[FloatArray], rng: np.random.Generator) -> list[FloatArray]:
+    """A random rotation about z (+-0.3 rad) and shift (+-1 cm) of the whole layout."""
+    angle = float(rng.uniform(-0.3, 0.3))
+    shift = rng.uniform(-0.01, 0.01, size=2)
+    c, s = math.cos(angle), math.sin(angle)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*shift, 0.0]) for cv in curves]
+
+
+class _Recorder:
+    def __init__(self, scene: Scene, enabled: bool) -> None:
+        self.scene = scene
+        self.enabled = enabled
+        self.frames: list[FloatArray] = []
+        self.keyframes: list[FloatArray] = []
+
+    def tick(self) -> None:
+        if self.enabled:
+            self.frames.append(self.scene.render(320, 240))
+
+    def key(self) -> None:
+        if self.enabled:
+            img = self.scene.render(320, 240)
+            self.frames.extend([img] * 3)
+            self.keyframes.append(img)
+
+    def save(self, directory: str, stem: str) -> tuple[str | None, str | None]:
+        if not self.enabled or not self.frames:
+            return None, None
+        import imageio.v3 as iio
+
+        os.makedirs(directory, exist_ok=True)
+        gif = os.path.join(directory, f"{stem}.gif")
+        iio.imwrite(gif, np.stack(self.frames), duration=80, loop=0)
+        keys = self.keyframes[:12]
+        per_row = 6
+        rows = []
+        for k in range(0, len(keys), per_row):
+            row = keys[k : k + per_row]
+            row += [np.full_like(keys[0], 255)] * (per_row - len(row))
+            rows.append(np.concatenate(row, axis=1))
+        strip = os.path.join(directory, f"{stem}.png")
+        iio.imwrite(strip, np.concatenate(rows, axis=0))
+        return gif, strip
+
+
+def _outside(scene: Scene, margin: float) -> bool:
+    ws = scene.workspace
+    return any(ws.escaped(line[:, :2], margin) for line in scene.centrelines().values())
+
+
+def _needs_repose(scene: Scene) -> bool:
+    lines = list(scene.centrelines().values())
+    if not lines:
+        return False
+    pts = np.concatenate(lines)[:, :2]
+    cx, cy = scene.workspace.w_c
+    far = float(np.hypot(*(pts.mean(axis=0) - np.array([cx, cy])))) > REPOSE_CENTROID
+    return far or _outside(scene, REPOSE_OUTSIDE)
+
+
+def _crosses(a: FloatArray, b: FloatArray) -> bool:
+    """Whether two planar polylines cross (a proper segment intersection)."""
+    p, r = a[:-1, None, :2], (a[1:] - a[:-1])[:, None, :2]
+    q, s = b[None, :-1, :2], (b[1:] - b[:-1])[None, :, :2]
+    rxs = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
+    qp = q - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[..., 0] * s[..., 1] - qp[..., 1] * s[..., 0]) / rxs
+        u = (qp[..., 0] * r[..., 1] - qp[..., 1] * r[..., 0]) / rxs
+    hit = (np.abs(rxs) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    return bool(hit.any())
+
+
+def _action_record(kind: str, report: ActionReport) -> dict[str, Any]:
+    return {
+        "kind": kind,
+        "wall_time": round(report.wall_time, 4),
+        "sim_time": round(report.sim_time, 4),
+        "physics_steps": report.physics_steps,
+        "timings": {k: round(v, 4) for k, v in report.timings.items()},
+        "grasped": {s: a.grasped for s, a in report.arms.items()},
+        "tension_stop": {s: a.tension_stop for s, a in report.arms.items()},
+        "jaw_collision": report.jaw_collision,
+    }
+
+
+def run_episode(
+    knot: str | KnotSpec,
+    *,
+    perception: Perception | None = None,
+    seed: int = 0,
+    budget: int | None = None,
+    planner: Callable[..., Any] = plan_next_move,
+    colours: str | Sequence[str] = "red-white",
+    record: str | None = None,
+    max_recoveries: int = 10,
+) -> EpisodeResult:
+    """Run one closed-loop disentangling episode in simulation.
+
+    Parameters
+    ----------
+    knot : str or KnotSpec
+        A ``knotgraph.catalog`` knot name, a built-in test scene (``"straight"``, ``"twist2"``,
+        ``"overhand"``), or explicit centrelines.
+    perception : Perception, optional
+        How the scene is read; :class:`GroundTruthPerception` by default.
+    seed : int
+        Seeds the catalogue variant and the layout's random rotation and shift.
+    budget : int, optional
+        Largest number of planner moves (Reidemeister, Node Deletion, Cable Extraction); by
+        default 20 for Tier 1 and 30 for Tiers 2 and 3.
+    planner : callable
+        ``planner(config, state=state) -> move``: :func:`knotgraph.plan_next_move` (IRON-MAN)
+        or :func:`knotgraph.plan_next_move_hulk`.
+    colours : str or sequence of str
+        ``"red-white"``, ``"white-white"`` or explicit per-cable colours.
+    record : str, optional
+        A directory: save the episode as a GIF and a PNG strip of key frames there.
+    max_recoveries : int
+        Stop (failure C) after this many recovery actions.
+
+    Returns
+    -------
+    EpisodeResult
+    """
+    t_start = time.perf_counter()
+    spec = resolve_knot(knot, seed)
+    rng = np.random.default_rng(seed)
+    cols = _colours_for(colours, len(spec.curves))
+    limit = budget if budget is not None else BUDGETS.get(spec.tier, 30)
+    scene = Scene()
+    perceive = perception or GroundTruthPerception()
+    planner_name = getattr(planner, "__name__", "planner")
+    result = EpisodeResult(spec.name, seed, planner_name, cols, False, None, budget=limit)
+    try:
+        scene.lay_curves(_jitter(spec.curves, rng), list(cols))
+        robot = Robot(scene)
+        rec = _Recorder(scene, record is not None)
+        executor = Executor(scene, robot, on_tick=rec.tick if rec.enabled else None)
+        rec.key()
+        state = PlannerState(termination_point=scene.workspace.p_term)
+        repose_streak = 0
+        while True:
+            if _outside(scene, ESCAPE_MARGIN):
+                result.failure_mode = "A"
+                break
+            for side in executor.wedged_arms:
+                rep = executor.wedge_recovery(side)
+                result.recovery_actions += 1
+                result.actions.append(_action_record("wedge_recovery", rep))
+                rec.key()
+                if rep.jaw_collision:
+                    result.failure_mode = "B"
+                    break
+            if result.failure_mode is not None:
+                break
+            if result.recovery_actions > max_recoveries:
+                result.failure_mode = "C"
+                result.note = "recovery limit"
+                break
+            if state.reidemeister_done and repose_streak == 0 and _needs_repose(scene):
+                rep = executor.repose()
+                repose_streak = 1
+                result.recovery_actions += 1
+                result.actions.append(_action_record("repose", rep))
+                rec.key()
+                if rep.jaw_collision:
+                    result.failure_mode = "B"
+                    break
+                continue
+            try:
+                config: Configuration = perceive.observe(scene)
+            except KnotGraphError as err:
+                scene.settle(max_time=0.3)
+                try:
+                    config = perceive.observe(scene)
+                except KnotGraphError:
+                    result.failure_mode = "perception"
+                    result.note = str(err)[:300]
+                    break
+            move = planner(config, state=state)
+            if isinstance(move, Done):
+                result.success = True
+                break
+            if result.reidemeister_actions + result.disentangling_actions >= limit:
+                result.failure_mode = "C"
+                break
+            if move.action is None:
+                result.failure_mode = "perception"
+                result.note = f"{move.kind} without an action tuple"
+                break
+            hold_top = (False, False)
+            if isinstance(move, NodeDeletion):
+                # The arm with the zero-motion grasp holds the top pass at the crossing.
+                hold_top = (
+                    move.action.right.dx == 0 and move.action.right.dy == 0,
+                    move.action.left.dx == 0 and move.action.left.dy == 0,
+                )
+            rep = executor.execute(move.action, hold_top=hold_top)
+            state = state.advance(move)
+            repose_streak = 0
+            if isinstance(move, Reidemeister):
+                result.reidemeister_actions += 1
+            else:
+                result.disentangling_actions += 1
+            result.actions.append(_action_record(move.kind, rep))
+            rec.key()
+            if rep.jaw_collision:
+                result.failure_mode = "B"
+                break
+            if isinstance(move, CableExtraction) and _check_extraction(scene, move.cable):
+                result.failure_mode = "D"
+                break
+        result.total_actions = (
+            result.reidemeister_actions + result.disentangling_actions + result.recovery_actions
+        )
+        result.sim_time = scene.steps * scene.physics.time_step
+        if record is not None:
+            stem = f"{spec.name}-{planner_name}-seed{seed}"
+            result.gif, result.strip = rec.save(record, stem)
+    finally:
+        scene.close()
+    result.wall_time = time.perf_counter() - t_start
+    return result
+
+
+def _check_extraction(scene: Scene, name: str) -> bool:
+    """Mark cable `name` extracted if it lies in the termination area; return True on failure D.
+
+    D: the dropped cable still crosses a cable left in the workspace, or pulled another cable
+    into the termination area with it.
+    """
+    ws = scene.workspace
+    cable = scene.cable(name)
+    line = scene.centreline(cable)
+    inside = ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01)
+    if inside.mean() < 0.7:
+        return False  # the pull did not get it there; it is still in play
+    cable.extracted = True
+    for other in scene.cables:
+        if other.extracted:
+            continue
+        oline = scene.centreline(other)
+        dragged = ws.in_bounds(oline[:, :2], area=ws.term_area, margin=0.0).mean() > 0.3
+        if dragged or _crosses(line, oline):
+            return True
+    return False
+
+
+def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> str:
+    """Run one short recorded episode and return the path of its GIF.
+
+    Uses a Tier 1 catalogue knot when ``knotgraph.catalog`` is available, else the built-in
+    two-cable twist. The PNG strip of key frames is written beside the GIF.
+    """
+    name = knot
+    if name is None:
+        name = "twist2"
+        try:
+            from knotgraph import catalog  # type: ignore[attr-defined,unused-ignore]
+
+            tier1 = [k for k in catalog.list_knots() if catalog.get(k).tier == 1]
+            if tier1:
+                name = tier1[0]
+        except ImportError:
+            pass
+    result = run_episode(name, seed=seed, record=output_dir, budget=12)
+    assert result.gif is not None
+    return result.gif

@@ -1,0 +1,447 @@
+"""Executing bilateral action tuples on the simulated robot, LOKI refinement and recovery moves.
+
+An :class:`~knotgraph.ArmAction` ``(x, y, theta, dx, dy, grasp)`` runs in phases, both arms at
+the same time: approach above (x, y) with jaw angle theta, descend onto the cable, close (a
+grasp attaches to the cable link the closing jaws touch) or press with open jaws (a soft pin,
+force-bounded so cable can slip), lift grasping arms that move, move by (dx, dy), lower,
+release, retreat home, then let the cable settle. A grasping arm stops moving when the cable
+pulls back harder than its grasp holds (the grasped link trails the jaws by more than
+:data:`TENSION_LAG`), and loses the cable when it trails by more than :data:`SLIP_LAG`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as p
+
+from knotgraph import ArmAction, BimanualAction
+from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._robot import Robot
+from knotgraph_sim._scene import CABLE_RADIUS, Scene
+
+__all__ = [
+    "ActionReport",
+    "ArmReport",
+    "Executor",
+    "loki_refine",
+]
+
+TICK_STEPS = 4
+"""Physics steps per control tick (60 Hz control at 240 Hz physics)."""
+TRAVEL_HEIGHT = 0.03
+LIFT = 0.012
+TRAVEL_SPEED = 0.15
+PULL_SPEED = 0.06
+JAW_REACH = 0.004
+"""A link whose centre is this close (in the plane) to the closing jaws is touched and grasped."""
+PIN_RADIUS = 0.005
+PIN_FORCE = 0.35
+"""Per-link force bound (N) of a soft pin: pressing with about 0.6 N at friction 0.6."""
+PIN_SLIP = 0.0015
+GRASP_FORCE = 4.0
+TENSION_LAG = 0.008
+SLIP_LAG = 0.025
+LOKI_RADIUS = 0.012
+END_INSET = 0.005
+
+
+@dataclass
+class ArmReport:
+    """What one arm did during an action."""
+
+    side: str
+    mode: str
+    """``"grasp"``, ``"pin"`` or ``"idle"``."""
+    target: tuple[float, float]
+    grasped: bool = False
+    grasped_cable: str | None = None
+    wedged: bool = False
+    tension_stop: bool = False
+    slipped: bool = False
+    reach_error: float = 0.0
+
+
+@dataclass
+class ActionReport:
+    """What executing one bilateral action did, and how long it took."""
+
+    arms: dict[str, ArmReport]
+    jaw_collision: bool = False
+    min_jaw_clearance: float = math.inf
+    sim_time: float = 0.0
+    wall_time: float = 0.0
+    physics_steps: int = 0
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def _cable_points(scene: Scene) -> list[tuple[str, FloatArray]]:
+    return [(name, line) for name, line in scene.centrelines().items()]
+
+
+def loki_refine(scene: Scene, action: ArmAction, *, prefer_top: bool = False) -> ArmAction:
+    """LOKI-style geometric grasp refinement: centre on the cable, jaws perpendicular to it.
+
+    The grasp point moves to the nearest point of a cable centreline within
+    :data:`LOKI_RADIUS` (kept :data:`END_INSET` in from a cable end, so an endpoint grasp closes
+    on cable, not past its tip); with `prefer_top`, among the points within one diameter the
+    highest wins (the top pass of a crossing). Theta becomes perpendicular to the cable there.
+    Without a cable in reach the action is returned unchanged.
+    """
+    target = np.array([action.x, action.y])
+    best: tuple[float, float, FloatArray, FloatArray] | None = None
+    candidates: list[tuple[float, float, FloatArray, FloatArray]] = []
+    for _, line in _cable_points(scene):
+        seg = np.diff(line, axis=0)
+        lengths = np.linalg.norm(seg, axis=1)
+        arc = np.concatenate([[0.0], np.cumsum(lengths)])
+        a = line[:-1, :2]
+        d = seg[:, :2]
+        dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
+        t = np.clip(np.einsum("ij,ij->i", target[None] - a, d) / dd, 0.0, 1.0)
+        s = np.clip(arc[:-1] + t * lengths, END_INSET, arc[-1] - END_INSET)
+        for k in range(len(seg)):
+            sk = float(s[k])
+            i = int(np.clip(np.searchsorted(arc, sk) - 1, 0, len(seg) - 1))
+            u = (sk - arc[i]) / max(lengths[i], 1e-12)
+            point = line[i] + u * seg[i]
+            dist = float(np.linalg.norm(point[:2] - target))
+            if dist <= LOKI_RADIUS:
+                candidates.append((dist, float(point[2]), point, seg[i]))
+    if not candidates:
+        return action
+    if prefer_top:
+        nearest = min(c[0] for c in candidates)
+        near = [c for c in candidates if c[0] <= nearest + 2 * CABLE_RADIUS]
+        best = max(near, key=lambda c: c[1])
+    else:
+        best = min(candidates, key=lambda c: c[0])
+    _, _, point, tangent = best
+    theta = math.atan2(float(tangent[1]), float(tangent[0])) + math.pi / 2
+    while theta > math.pi / 2:
+        theta -= math.pi
+    while theta <= -math.pi / 2:
+        theta += math.pi
+    return action._replace(x=float(point[0]), y=float(point[1]), theta=theta)
+
+
+@dataclass
+class Executor:
+    """Runs bilateral actions on a scene's robot.
+
+    Parameters
+    ----------
+    scene : Scene
+        The physics scene.
+    robot : Robot
+        The two arms and their tool tips.
+    on_tick : callable, optional
+        Called every `tick_every` control ticks (for recording frames).
+    """
+
+    scene: Scene
+    robot: Robot
+    on_tick: Callable[[], None] | None = None
+    tick_every: int = 6
+    _ticks: int = 0
+    _wedged: dict[str, list[int]] = field(default_factory=dict)
+
+    # -- low-level motion -----------------------------------------------------------------
+
+    def _tick(self, physics: bool, report: ActionReport) -> None:
+        clearance = self.robot.jaw_clearance()
+        report.min_jaw_clearance = min(report.min_jaw_clearance, clearance)
+        if clearance < 0.0:
+            report.jaw_collision = True
+        if physics:
+            self.scene.step(TICK_STEPS)
+            report.physics_steps += TICK_STEPS
+            report.sim_time += TICK_STEPS * self.scene.physics.time_step
+        self._ticks += 1
+        if self.on_tick is not None and self._ticks % self.tick_every == 0:
+            self.on_tick()
+
+    def _move(
+        self,
+        goals: dict[str, tuple[FloatArray, float]],
+        speed: float,
+        report: ActionReport,
+        *,
+        physics: bool,
+        watch: dict[str, str] | None = None,
+    ) -> None:
+        """Move the named tips in straight lines to their goals at `speed`, simultaneously."""
+        starts = {side: self.robot.tips[side].pose()[0] for side in goals}
+        dist = max(float(np.linalg.norm(goals[s][0] - starts[s])) for s in goals)
+        dt = TICK_STEPS * self.scene.physics.time_step
+        ticks = max(1, math.ceil(dist / speed / dt))
+        stopped: dict[str, FloatArray] = {}
+        for k in range(1, ticks + 1):
+            f = k / ticks
+            for side, (goal, theta) in goals.items():
+                where = stopped.get(side)
+                if where is None:
+                    where = starts[side] + f * (goal - starts[side])
+                err = self.robot.command(side, where, theta)
+                report.arms[side].reach_error = max(report.arms[side].reach_error, err)
+                if report.arms[side].mode == "pin":
+                    self._update_pin(side)
+            self._tick(physics, report)
+            if physics and watch:
+                for side in watch:
+                    tip = self.robot.tips[side]
+                    lag = tip.grasp_lag()
+                    if lag > SLIP_LAG and tip.grasp is not None:
+                        tip.release()
+                        report.arms[side].slipped = True
+                        report.arms[side].grasped = False
+                    elif lag > TENSION_LAG and side not in stopped:
+                        stopped[side] = tip.pose()[0]
+                        report.arms[side].tension_stop = True
+            if report.jaw_collision:
+                return
+
+    def _update_pin(self, side: str) -> None:
+        tip = self.robot.tips[side]
+        pos, _ = tip.pose()
+        near = self.robot.links_near(pos, PIN_RADIUS, pos[2] + 3 * CABLE_RADIUS)
+        tip.update_pins([body for _, body in near], PIN_FORCE, PIN_SLIP)
+
+    def _hold(self, seconds: float, report: ActionReport) -> None:
+        ticks = max(1, round(seconds / (TICK_STEPS * self.scene.physics.time_step)))
+        for _ in range(ticks):
+            for side in ("right", "left"):
+                if report.arms.get(side) is not None and report.arms[side].mode == "pin":
+                    self._update_pin(side)
+            self._tick(True, report)
+
+    def _close(self, side: str, report: ArmReport) -> None:
+        """Close the jaws: grasp the highest link they touch (and note a wedge)."""
+        tip = self.robot.tips[side]
+        pos, _ = tip.pose()
+        touched = self.robot.links_near(pos, JAW_REACH, pos[2] + 2 * CABLE_RADIUS)
+        self.robot.arm(side).set_jaw(0.0)
+        if not touched:
+            return
+        _, body = touched[0]
+        tip.attach(body, GRASP_FORCE)
+        report.grasped = True
+        cable_of = {b: cb for cb in self.scene.cables for b in cb.links}
+        cb = cable_of[body]
+        report.grasped_cable = cb.name
+        idx = cb.links.index(body)
+        others = []
+        for _, other in touched[1:]:
+            oc = cable_of[other]
+            if oc is not cb or abs(oc.links.index(other) - idx) > 3:
+                others.append(other)
+        if others:
+            # The jaws closed on a second segment too: it is pinched between them (a wedge).
+            report.wedged = True
+            caught = []
+            for other in others[:1]:
+                helper = self.robot.tips[side]
+                c = self.scene.client
+                gp, go = helper.pose()
+                lp = p.getBasePositionAndOrientation(other, physicsClientId=c)[0]
+                inv_p, inv_o = p.invertTransform(gp.tolist(), go)
+                local = p.multiplyTransforms(inv_p, inv_o, lp, [0, 0, 0, 1])[0]
+                cid = p.createConstraint(
+                    helper.body,
+                    -1,
+                    other,
+                    -1,
+                    p.JOINT_POINT2POINT,
+                    [0, 0, 0],
+                    local,
+                    [0, 0, 0],
+                    physicsClientId=c,
+                )
+                p.changeConstraint(cid, maxForce=GRASP_FORCE, physicsClientId=c)
+                caught.append(cid)
+            self._wedged[side] = caught
+
+    # -- the action tuple -----------------------------------------------------------------
+
+    def execute(
+        self,
+        action: BimanualAction,
+        *,
+        refine: bool = True,
+        hold_top: tuple[bool, bool] = (False, False),
+        idle: frozenset[str] = frozenset(),
+    ) -> ActionReport:
+        """Execute `action` (both arms at once) and return what happened.
+
+        Parameters
+        ----------
+        action : BimanualAction
+            The right and left arm actions.
+        refine : bool
+            Apply :func:`loki_refine` to each grasp or pin point first.
+        hold_top : (bool, bool)
+            Per arm (right, left): refine towards the top pass (for a hold at a crossing).
+        idle : set of str
+            Arms (``"right"``, ``"left"``) that stay parked and ignore their action.
+        """
+        t0 = time.perf_counter()
+        arms = {"right": action.right, "left": action.left}
+        if refine:
+            arms = {
+                side: loki_refine(self.scene, a, prefer_top=top)
+                for (side, a), top in zip(arms.items(), hold_top, strict=True)
+            }
+        arms = {side: a for side, a in arms.items() if side not in idle}
+        report = ActionReport(
+            arms={
+                side: ArmReport(
+                    side,
+                    "grasp" if a.grasp else "pin",
+                    (a.x, a.y),
+                )
+                for side, a in arms.items()
+            }
+        )
+        for side in idle:
+            report.arms[side] = ArmReport(side, "idle", (0.0, 0.0))
+        timings: dict[str, float] = {}
+
+        def mark(name: str, since: float) -> float:
+            now = time.perf_counter()
+            timings[name] = timings.get(name, 0.0) + now - since
+            return now
+
+        t = time.perf_counter()
+        # Approach above the targets, then descend onto the cable (arms only: nothing touched).
+        above = {s: (np.array([a.x, a.y, TRAVEL_HEIGHT]), a.theta) for s, a in arms.items()}
+        self._move(above, TRAVEL_SPEED, report, physics=False)
+        heights = {}
+        for side, a in arms.items():
+            near = self.robot.links_near(np.array([a.x, a.y]), JAW_REACH, 1.0)
+            heights[side] = near[0][0] if (near and a.grasp) else CABLE_RADIUS
+        down = {s: (np.array([a.x, a.y, heights[s]]), a.theta) for s, a in arms.items()}
+        self._move(down, TRAVEL_SPEED, report, physics=False)
+        t = mark("approach", t)
+        if report.jaw_collision:
+            return self._finish(report, timings, t0)
+        for side, a in arms.items():
+            if a.grasp:
+                self._close(side, report.arms[side])
+            else:
+                self._update_pin(side)
+        self._hold(0.1, report)
+        # Lift the grasping arms that will move, then move everything by (dx, dy).
+        moving = {s for s, a in arms.items() if a.grasp and math.hypot(a.dx, a.dy) > 1e-6}
+        lifted = {
+            s: (np.array([a.x, a.y, heights[s] + (LIFT if s in moving else 0.0)]), a.theta)
+            for s, a in arms.items()
+        }
+        watch = {s: "grasp" for s in arms if report.arms[s].grasped}
+        self._move(lifted, PULL_SPEED, report, physics=True, watch=watch)
+        goal = {s: (lifted[s][0] + np.array([a.dx, a.dy, 0.0]), a.theta) for s, a in arms.items()}
+        self._move(goal, PULL_SPEED, report, physics=True, watch=watch)
+        t = mark("pull", t)
+        if report.jaw_collision:
+            return self._finish(report, timings, t0)
+        lower = {}
+        for s in arms:
+            here = self.robot.tips[s].pose()[0]
+            lower[s] = (np.array([here[0], here[1], heights[s]]), arms[s].theta)
+        self._move(lower, PULL_SPEED, report, physics=True)
+        for side in arms:
+            self.robot.tips[side].release()
+            self.robot.arm(side).set_jaw(0.6)
+        self._hold(0.05, report)
+        t = mark("release", t)
+        self.retreat(report)
+        t = mark("retreat", t)
+        self.scene.settle(max_time=1.0)
+        mark("settle", t)
+        return self._finish(report, timings, t0)
+
+    def retreat(self, report: ActionReport | None = None) -> None:
+        """Raise both tools and take them home (kinematic; wedged cable comes along)."""
+        rep = report or ActionReport(
+            arms={s: ArmReport(s, "idle", (0.0, 0.0)) for s in ("right", "left")}
+        )
+        physics = bool(self._wedged)
+        up = {}
+        for side in ("right", "left"):
+            pos, _ = self.robot.tips[side].pose()
+            up[side] = (np.array([pos[0], pos[1], TRAVEL_HEIGHT]), 0.0)
+        self._move(up, TRAVEL_SPEED, rep, physics=physics)
+        home = {side: (np.array(self.robot.arm(side).home), 0.0) for side in ("right", "left")}
+        self._move(home, TRAVEL_SPEED, rep, physics=physics)
+
+    def _finish(self, report: ActionReport, timings: dict[str, float], t0: float) -> ActionReport:
+        report.wall_time = time.perf_counter() - t0
+        report.timings = timings
+        if report.jaw_collision:
+            for side in ("right", "left"):
+                self.robot.tips[side].release()
+        return report
+
+    # -- recovery -------------------------------------------------------------------------
+
+    @property
+    def wedged_arms(self) -> list[str]:
+        """Arms whose jaws still have a cable segment wedged between them."""
+        return [s for s, caught in self._wedged.items() if caught]
+
+    def wedge_recovery(self, side: str) -> ActionReport:
+        """SPiDERMan wedge recovery: carry the wedged cable to w_c, pin it, open, go home."""
+        t0 = time.perf_counter()
+        other = "left" if side == "right" else "right"
+        report = ActionReport(
+            arms={
+                side: ArmReport(side, "grasp", self.scene.workspace.w_c),
+                other: ArmReport(other, "pin", self.scene.workspace.w_c),
+            }
+        )
+        cx, cy = self.scene.workspace.w_c
+        self._move(
+            {side: (np.array([cx, cy, TRAVEL_HEIGHT]), 0.0)}, PULL_SPEED, report, physics=True
+        )
+        self._move({side: (np.array([cx, cy, LIFT]), 0.0)}, PULL_SPEED, report, physics=True)
+        pin_at = np.array([cx - 0.035 if side == "right" else cx + 0.035, cy, CABLE_RADIUS])
+        pin = loki_refine(
+            self.scene, ArmAction(float(pin_at[0]), float(pin_at[1]), 0.0, 0.0, 0.0, False)
+        )
+        self._move(
+            {other: (np.array([pin.x, pin.y, CABLE_RADIUS]), pin.theta)},
+            TRAVEL_SPEED,
+            report,
+            physics=True,
+        )
+        self._hold(0.2, report)
+        c = self.scene.client
+        for cid in self._wedged.pop(side, []):
+            p.removeConstraint(cid, physicsClientId=c)
+        self.robot.tips[side].release()
+        self.robot.arm(side).set_jaw(0.6)
+        self._move(
+            {side: (np.array(self.robot.arm(side).home), 0.0)}, TRAVEL_SPEED, report, physics=True
+        )
+        self.robot.tips[other].release()
+        self.retreat(report)
+        self.scene.settle(max_time=1.0)
+        report.wall_time = time.perf_counter() - t0
+        return report
+
+    def repose(self) -> ActionReport:
+        """SPiDERMan re-posing (translation): grasp the cable mass at its centre, move it to w_c."""
+        lines = self.scene.centrelines()
+        pts = np.concatenate(list(lines.values()))
+        centroid = pts[:, :2].mean(axis=0)
+        cx, cy = self.scene.workspace.w_c
+        side = "right" if centroid[0] >= cx else "left"
+        other = "left" if side == "right" else "right"
+        grab = ArmAction(float(centroid[0]), float(centroid[1]), 0.0, 0.0, 0.0, True)
+        grab = loki_refine(self.scene, grab._replace(), prefer_top=True)
+        move = grab._replace(dx=cx - grab.x, dy=cy - grab.y)
+        action = BimanualAction(right=move, left=move)
+        return self.execute(action, refine=False, idle=frozenset({other}))
