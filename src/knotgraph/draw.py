@@ -895,10 +895,10 @@ def _marker(ax: Axes, art: MoveArtists, where: Point, role: str) -> None:
         ax.annotate(
             role,
             where,
-            xytext=(0, -14),
+            xytext=(9, -11),
             textcoords="offset points",
             fontsize=7,
-            ha="center",
+            ha="left",
             color=colour,
             fontweight="bold",
             zorder=9,
