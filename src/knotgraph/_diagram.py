@@ -32,6 +32,15 @@ MergeMode = Literal["drop", "join"]
 
 NONE = -1  # "no pass": the cable's end lies here
 
+# Half-edges are immutable; sharing instances keeps rebuilding planar maps cheap.
+_HALF_EDGES = [(HalfEdge(d, 0), HalfEdge(d, 1)) for d in range(64)]
+
+
+def _half_edge(depth: int, side: int) -> HalfEdge:
+    if depth < len(_HALF_EDGES):
+        return _HALF_EDGES[depth][side]
+    return HalfEdge(depth, 1 if side else 0)
+
 
 class _Diagram:
     """Passes as integers ``0..P-1`` in configuration order, with per-cable linked lists."""
@@ -67,6 +76,9 @@ class _Diagram:
                 self.prev[self.first[ci]] = NONE
                 self.next[self.last[ci]] = NONE
         self.alive = [True] * count
+        # What removals changed, so that untouched cables and rotations are reused as they are.
+        self.touched_crossings: set[int] = set()
+        self.touched_cables: set[int] = set()
         self.stacks = [[s[d] for d in range(len(s))] for s in slots]
         self.rotation: list[list[tuple[int, int]]] | None = None
         if config.planar_map is not None:
@@ -139,6 +151,8 @@ class _Diagram:
 
     def _unlink(self, p: int, mode: MergeMode) -> None:
         c = self.pass_cable[p]
+        self.touched_cables.add(c)
+        self.touched_crossings.add(self.pass_crossing[p])
         a, b = self.prev[p], self.next[p]
         before = self.seg0[c] if a == NONE else self.seg_after[a]
         after = self.seg_after[p]
@@ -219,8 +233,15 @@ class _Diagram:
         """The current diagram as a `Configuration` (correct by construction, not re-validated)."""
         dropped = set(drop_cables)
         kept = [c for c in range(len(self.cable_names)) if c not in dropped]
+        dirty = set(self.touched_cables)
+        for x in self.touched_crossings:  # depths changed here, so these cables' passes did
+            dirty.update(self.pass_cable[p] for p in self.stacks[x])
+        old_cables = self.config.cables
         cables = []
         for c in kept:
+            if c not in dirty:
+                cables.append(old_cables[c])
+                continue
             passes = tuple(
                 Pass(self.crossing_names[self.pass_crossing[p]], self.depth(p))
                 for p in self.passes_of(c)
@@ -229,13 +250,18 @@ class _Diagram:
         live = [x for x in range(len(self.crossing_names)) if self.crossing_alive(x)]
         planar_map = None
         if self.rotation is not None:
-            planar_map = {
-                self.crossing_names[x]: tuple(
-                    HalfEdge(self.stacks[x].index(p), side)  # type: ignore[arg-type]
-                    for p, side in self.rotation[x]
+            old_map = self.config.planar_map
+            assert old_map is not None
+            planar_map = {}
+            for x in live:
+                name = self.crossing_names[x]
+                if x not in self.touched_crossings:
+                    planar_map[name] = old_map[name]
+                    continue
+                stack = self.stacks[x]
+                planar_map[name] = tuple(
+                    _half_edge(stack.index(p), side) for p, side in self.rotation[x]
                 )
-                for x in live
-            }
         geometry = None
         if self.ends is not None:
             old = self.config.geometry

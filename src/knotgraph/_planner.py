@@ -215,12 +215,7 @@ def plan_next_move_hulk(config: Configuration, *, state: PlannerState | None = N
 
 
 def _iron_man_target(config: Configuration, right: EndRef) -> PassRef | None:
-    result = classify(config)
-    passes = result.reduced.cable(right.cable).passes
-    if not passes:
-        return None
-    index = 0 if right.end == 0 else len(passes) - 1
-    return result.origin[PassRef(right.cable, index)]
+    return classify(config).first_nontrivial_pass(right.cable, right.end)
 
 
 def _hulk_target(config: Configuration, right: EndRef) -> PassRef | None:

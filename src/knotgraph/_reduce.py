@@ -21,7 +21,8 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Collection, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal
 
 from knotgraph._diagram import NONE, MergeMode, _Diagram
@@ -52,7 +53,7 @@ class ReductionStep:
     passes: tuple[PassRef, ...]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Classification:
     """Which passes and crossings of a configuration are trivial, and why.
 
@@ -71,10 +72,30 @@ class Classification:
     """
 
     configuration: Configuration
-    reduced: Configuration
     steps: tuple[ReductionStep, ...]
     removed_by: Mapping[PassRef, int]
-    origin: Mapping[PassRef, PassRef]
+    _diagram: _Diagram = field(repr=False)
+
+    @cached_property
+    def reduced(self) -> Configuration:
+        """The reduced configuration."""
+        return self._diagram.to_configuration()
+
+    @cached_property
+    def origin(self) -> Mapping[PassRef, PassRef]:
+        """Each pass of `reduced` to the pass of `configuration` it is."""
+        d = self._diagram
+        return {
+            PassRef(name, index): d.origin[p]
+            for c, name in enumerate(d.cable_names)
+            for index, p in enumerate(d.passes_of(c))
+        }
+
+    def first_nontrivial_pass(self, cable: str, end: int) -> PassRef | None:
+        """The first non-trivial pass met walking `cable` in from `end`, or ``None``."""
+        d = self._diagram
+        p = d.end_pass(self.configuration.cable_position(cable), end)
+        return None if p == NONE else d.origin[p]
 
     def is_trivial(self, ref: PassRef) -> bool:
         """Whether the pass `ref` of the classified configuration is trivial."""
@@ -191,9 +212,7 @@ def is_semi_disentangled(config: Configuration, cable: str) -> bool:
     >>> is_semi_disentangled(lying_across, "b")
     True
     """
-    config.cable(cable)  # raises on an unknown cable
-    reduced = classify(config).reduced
-    return not reduced.cable(cable).passes
+    return classify(config).first_nontrivial_pass(cable, 0) is None
 
 
 def is_disentangled(config: Configuration) -> bool:
@@ -388,16 +407,9 @@ def _connected_without(d: _Diagram, x: int, y: int, cut: set[tuple[int, int]]) -
 def _run(config: Configuration, moves: frozenset[SimplifyingMove]) -> Classification:
     reducer = _Reducer(config, moves)
     reducer.run()
-    d = reducer.d
-    reduced = d.to_configuration()
-    origin = {}
-    for c, name in enumerate(d.cable_names):
-        for index, p in enumerate(d.passes_of(c)):
-            origin[PassRef(name, index)] = d.origin[p]
     return Classification(
         configuration=config,
-        reduced=reduced,
         steps=tuple(reducer.steps),
         removed_by=reducer.removed_by,
-        origin=origin,
+        _diagram=reducer.d,
     )
