@@ -3,7 +3,6 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 export MPLBACKEND := Agg
-export PYTHONHASHSEED := 0
 
 .PHONY: demo test lint typecheck pytest docs bench clean
 
