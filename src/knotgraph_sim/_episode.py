@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+import knotgraph
 from knotgraph import (
     CableExtraction,
     Configuration,
@@ -409,6 +410,8 @@ def _check_extraction(scene: Scene, name: str) -> bool:
     if inside.mean() < 0.7:
         return False  # the pull did not get it there; it is still in play
     cable.extracted = True
+    if _self_entangled(line):
+        return True
     for other in scene.cables:
         if other.extracted:
             continue
@@ -417,6 +420,16 @@ def _check_extraction(scene: Scene, name: str) -> bool:
         if dragged or _crosses(line, oline):
             return True
     return False
+
+
+def _self_entangled(line: FloatArray) -> bool:
+    """Whether a dropped cable still holds a knot: exact crossings (no merging), then the
+    reduction; any crossing the reduction keeps means it was dropped entangled."""
+    try:
+        config = knotgraph.from_polylines([line], merge_radius=0.0)
+    except KnotGraphError:
+        return True
+    return knotgraph.reduce(config).crossing_count > 0
 
 
 def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> str:

@@ -227,7 +227,7 @@ class Executor:
         self.robot.arm(side).set_jaw(0.0)
         if not touched:
             return
-        _, body = touched[0]
+        top_z, body = touched[0]
         tip.attach(body, GRASP_FORCE)
         report.grasped = True
         cable_of = {b: cb for cb in self.scene.cables for b in cb.links}
@@ -235,9 +235,10 @@ class Executor:
         report.grasped_cable = cb.name
         idx = cb.links.index(body)
         others = []
-        for _, other in touched[1:]:
+        for z, other in touched[1:]:
             oc = cable_of[other]
-            if oc is not cb or abs(oc.links.index(other) - idx) > 3:
+            beside = abs(z - top_z) < CABLE_RADIUS  # side by side, not the strand underneath
+            if beside and (oc is not cb or abs(oc.links.index(other) - idx) > 3):
                 others.append(other)
         if others:
             # The jaws closed on a second segment too: it is pinched between them (a wedge).

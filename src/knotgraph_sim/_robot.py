@@ -394,6 +394,8 @@ class ToolTip:
     """(constraint id, cable link body) while the jaws hold a link."""
     pins: dict[int, tuple[int, FloatArray]] = field(default_factory=dict)
     """Per pinned link body: (constraint id, anchor in tool-tip frame)."""
+    slipped: set[int] = field(default_factory=set)
+    """Links that slipped out of the soft pin during this action (not pinned again)."""
 
     def __post_init__(self) -> None:
         c = self.scene.client
@@ -450,12 +452,14 @@ class ToolTip:
         for cid, _ in self.pins.values():
             p.removeConstraint(cid, physicsClientId=c)
         self.pins.clear()
+        self.slipped.clear()
 
     def update_pins(self, candidates: list[int], max_force: float, slip: float) -> None:
         """Soft pin: hold the links under the open jaws with force-bounded constraints.
 
-        Links that left the footprint are let go; a link that slipped more than `slip` metres
-        from its anchor is re-anchored where it is, so the bound acts like sliding friction.
+        Links that left the footprint are let go; a link pulled more than `slip` metres from its
+        anchor has overcome the (force-bounded) static friction and slides freely through the
+        jaws for the rest of the action.
         """
         c = self.scene.client
         gp, go = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
@@ -467,11 +471,16 @@ class ToolTip:
         for link in candidates:
             lp = p.getBasePositionAndOrientation(link, physicsClientId=c)[0]
             local = np.array(p.multiplyTransforms(inv_p, inv_o, lp, [0, 0, 0, 1])[0])
+            if link in self.slipped:
+                continue
             if link in self.pins:
                 cid, anchor = self.pins[link]
-                if float(np.linalg.norm(local - anchor)) > slip:
-                    p.changeConstraint(cid, jointChildPivot=local.tolist(), maxForce=max_force)
-                    self.pins[link] = (cid, local)
+                if float(np.linalg.norm(local - anchor)) <= slip:
+                    continue
+                # Slipped: static friction is overcome; the link slides through the open jaws.
+                p.removeConstraint(cid, physicsClientId=c)
+                del self.pins[link]
+                self.slipped.add(link)
                 continue
             cid = p.createConstraint(
                 self.body,

@@ -354,8 +354,8 @@ class Scene:
 
         The polyline is resampled to ``physics.links_per_cable`` equal segments; each becomes a
         capsule body and consecutive links are joined by point-to-point constraints. Collisions
-        between links less than three apart along the cable are disabled (their rounded ends
-        overlap by design); all other pairs, within and across cables, collide.
+        between joined links are disabled (their rounded ends overlap by design); all other
+        pairs, within and across cables, collide.
         """
         c = self.client
         n = self.physics.links_per_cable
@@ -363,7 +363,10 @@ class Scene:
         pts[:, 2] += lift
         seg = float(np.mean(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
         r = CABLE_RADIUS
-        col = p.createCollisionShape(p.GEOM_CAPSULE, radius=r, height=seg, physicsClientId=c)
+        # The collision capsule's straight part is one radius shorter than the segment: joined
+        # links still overlap at their joint (by half a radius each), and links two apart keep a
+        # 2.5 mm gap when straight, so they can collide (stopping sharp folds) without touching.
+        col = p.createCollisionShape(p.GEOM_CAPSULE, radius=r, height=seg - r, physicsClientId=c)
         rgba = list(CABLE_COLOURS[colour])
         vis = p.createVisualShape(
             p.GEOM_CAPSULE, radius=r, length=seg, rgbaColor=rgba, physicsClientId=c
@@ -391,7 +394,7 @@ class Scene:
             )
             links.append(body)
         for i in range(n):
-            for j in range(i + 1, min(i + 3, n)):
+            for j in range(i + 1, min(i + 2, n)):
                 p.setCollisionFilterPair(links[i], links[j], -1, -1, 0, physicsClientId=c)
         joints: list[int] = []
         for i in range(n - 1):
