@@ -1,0 +1,350 @@
+"""The typer application behind :mod:`knotgraph.cli` (imported only when typer is installed)."""
+
+import contextlib
+import json
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from pydantic import ValidationError
+
+from knotgraph._execute import Trace, disentangle
+from knotgraph._json import from_json
+from knotgraph._model import Configuration
+from knotgraph._moves import CableExtraction, Done, NodeDeletion, Reidemeister
+from knotgraph._planner import PlannerState, plan_next_move, plan_next_move_hulk
+from knotgraph._reduce import classify
+from knotgraph.exceptions import KnotGraphError
+
+__all__ = ["build_app"]
+
+AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
+
+#: The demo's fallback when the catalogue is missing: DESIGN's overhand worked example.
+OVERHAND = {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3", 1)]}
+#: The catalogue knot the demo solves by default, when it exists.
+DEMO_KNOT = "square_knot"
+
+
+class _UserError(Exception):
+    """An error already worded for the user."""
+
+
+@contextlib.contextmanager
+def _errors() -> Iterator[None]:
+    """Turn the errors a user can cause into one line on stderr and exit status 1."""
+    try:
+        yield
+    except (KnotGraphError, ValidationError, OSError, _UserError) as err:
+        text = " ".join(str(err).split()) if not isinstance(err, ValidationError) else _pyd(err)
+        if isinstance(err, OSError) and err.filename is not None and err.strerror:
+            text = f"{err.filename}: {err.strerror}"
+        typer.echo(f"knotgraph: error: {text}", err=True)
+        raise typer.Exit(1) from None
+
+
+def _pyd(err: ValidationError) -> str:
+    first = err.errors()[0]
+    where = ".".join(str(p) for p in first.get("loc", ()))
+    more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
+    return f"invalid input at {where or 'top level'}: {first.get('msg', '')}{more}"
+
+
+def _load(path: Path) -> Configuration:
+    text = sys.stdin.read() if str(path) == "-" else path.read_text(encoding="utf-8")
+    return from_json(text)
+
+
+def _describe(move: AnyMove) -> str:
+    if isinstance(move, Reidemeister):
+        return (
+            f"Reidemeister: pull {move.right.cable}:{move.right.end} (v_r) right and "
+            f"{move.left.cable}:{move.left.end} (v_l) left"
+        )
+    if isinstance(move, NodeDeletion):
+        return (
+            f"Node Deletion at {move.crossing}: draw {move.end.cable}:{move.end.end} back through "
+            f"it, undoing pass {move.target.index} of {move.cable} (hold {move.hold.cable} pass "
+            f"{move.hold.index} on top)"
+        )
+    if isinstance(move, CableExtraction):
+        pin = f", soft-pin {move.pin_end.cable}:{move.pin_end.end}" if move.pin_end else ""
+        return (
+            f"Cable Extraction of {move.cable}: grasp {move.grasp_end.cable}:{move.grasp_end.end}"
+            f"{pin}"
+        )
+    return "Done: no cable left"
+
+
+def _action_lines(move: AnyMove) -> list[str]:
+    action = getattr(move, "action", None)
+    if action is None:
+        return []
+    out = []
+    for side, arm in (("right", action.right), ("left", action.left)):
+        kind = "grasp" if arm.grasp else "soft pin"
+        out.append(
+            f"    {side:5} arm: ({arm.x:.4f}, {arm.y:.4f}) theta={arm.theta:+.3f} "
+            f"move ({arm.dx:+.4f}, {arm.dy:+.4f}) {kind}"
+        )
+    return out
+
+
+def _summary(config: Configuration) -> str:
+    result = classify(config)
+    return (
+        f"{_plural(len(config.cables), 'cable')}, {_plural(config.crossing_count, 'crossing')} "
+        f"({len(result.nontrivial_crossings)} non-trivial), {_plural(config.pass_count, 'pass')}"
+    )
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}{'es' if word.endswith('s') else 's'}"
+
+
+def _print_trace(trace: Trace) -> None:
+    for step, (before, move) in enumerate(zip(trace.configurations, trace.moves, strict=True)):
+        typer.echo(f"step {step + 1}: {_describe(move)}")
+        for line in _action_lines(move):
+            typer.echo(line)
+        if not isinstance(move, Done):
+            after = trace.configurations[step + 1]
+            typer.echo(f"    now: {_summary(after)}" if after.cables else "    now: scene done")
+        del before
+    typer.echo(
+        f"{trace.move_count} moves: {trace.count('reidemeister')} Reidemeister, "
+        f"{trace.count('node_deletion')} Node Deletion, "
+        f"{trace.count('cable_extraction')} Cable Extraction"
+    )
+
+
+def _catalog() -> Any:
+    try:
+        from knotgraph import catalog
+    except ImportError:
+        return None
+    return catalog
+
+
+FileArg = Annotated[Path, typer.Argument(help="Configuration JSON file ('-' for stdin).")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")]
+
+
+def build_app() -> typer.Typer:
+    """The typer application with every command."""
+    app = typer.Typer(
+        name="knotgraph",
+        help="Plan and check IRON-MAN disentangling moves for knotted cables.",
+        no_args_is_help=True,
+        add_completion=False,
+        pretty_exceptions_enable=False,
+    )
+    catalog_app = typer.Typer(help="The built-in knot catalogue.", no_args_is_help=True)
+    app.add_typer(catalog_app, name="catalog")
+
+    @app.command()
+    def validate(file: FileArg) -> None:
+        """Check FILE against the diagram model; print a summary."""
+        with _errors():
+            config = _load(file)
+            extras = [
+                "geometry" if config.geometry is not None else "no geometry",
+                "planar map" if config.planar_map is not None else "no planar map",
+            ]
+            typer.echo(f"{file}: valid: {_summary(config)}; {', '.join(extras)}")
+
+    @app.command()
+    def plan(
+        file: FileArg,
+        reidemeister_done: Annotated[
+            bool, typer.Option(help="The opening Reidemeister move was already made.")
+        ] = False,
+        hulk: Annotated[bool, typer.Option(help="Use the HULK baseline.")] = False,
+        as_json: JsonOpt = False,
+    ) -> None:
+        """Print the next move for FILE."""
+        with _errors():
+            config = _load(file)
+            planner = plan_next_move_hulk if hulk else plan_next_move
+            move = planner(config, state=PlannerState(reidemeister_done=reidemeister_done))
+            if as_json:
+                typer.echo(move.model_dump_json())
+                return
+            typer.echo(_describe(move))
+            for line in _action_lines(move):
+                typer.echo(line)
+
+    @app.command()
+    def solve(
+        file: FileArg,
+        hulk: Annotated[bool, typer.Option(help="Use the HULK baseline.")] = False,
+        as_json: JsonOpt = False,
+    ) -> None:
+        """Run the planner on FILE until done; print the trace step by step."""
+        with _errors():
+            config = _load(file)
+            trace = disentangle(config, planner=plan_next_move_hulk if hulk else plan_next_move)
+            if as_json:
+                typer.echo(trace.model_dump_json())
+                return
+            typer.echo(f"start: {_summary(config)}")
+            _print_trace(trace)
+
+    @app.command()
+    def draw(
+        file: FileArg,
+        output: Annotated[Path, typer.Option("--output", "-o", help="The image to write.")],
+        labels: Annotated[bool, typer.Option(help="Write the X(v, e) labels.")] = False,
+        move: Annotated[bool, typer.Option(help="Overlay the next IRON-MAN move.")] = False,
+        reidemeister_done: Annotated[
+            bool, typer.Option(help="With --move: the Reidemeister move was made.")
+        ] = False,
+        dpi: Annotated[int, typer.Option(help="Resolution.")] = 120,
+    ) -> None:
+        """Draw FILE's diagram to an image (PNG, SVG or PDF, by OUTPUT's suffix)."""
+        with _errors():
+            config = _load(file)
+            from knotgraph import draw as kd
+
+            if move:
+                state = PlannerState(reidemeister_done=reidemeister_done)
+                art = kd.draw_move(config, plan_next_move(config, state=state), labels=labels)
+                fig = art.ax.get_figure(root=True)
+            else:
+                fig = kd.draw_configuration(config, labels=labels).ax.get_figure(root=True)
+            assert fig is not None
+            try:
+                fig.savefig(output, dpi=dpi, bbox_inches="tight")
+            except ValueError as err:  # an unknown image format
+                raise _UserError(f"cannot write {output}: {err}") from None
+            finally:
+                import matplotlib.pyplot as plt
+
+                plt.close("all")
+            typer.echo(f"wrote {output}")
+
+    @catalog_app.command("list")
+    def catalog_list(as_json: JsonOpt = False) -> None:
+        """List the catalogue's knots by tier."""
+        with _errors():
+            catalog = _require_catalog()
+            entries = [catalog.get(name) for name in catalog.list_knots()]
+            if as_json:
+                rows = [{"name": e.name, "tier": e.tier, "cables": e.n_cables} for e in entries]
+                typer.echo(json.dumps(rows))
+                return
+            for e in entries:
+                typer.echo(f"tier {e.tier}  {e.name:24} {e.n_cables} cables")
+
+    @catalog_app.command("show")
+    def catalog_show(
+        name: Annotated[str, typer.Argument(help="The knot's name (see 'catalog list').")],
+        variant: Annotated[str, typer.Option(help="'loose' or 'dense'.")] = "loose",
+        as_json: JsonOpt = False,
+    ) -> None:
+        """Describe one catalogue knot and how IRON-MAN solves it."""
+        with _errors():
+            catalog = _require_catalog()
+            if variant not in ("loose", "dense"):
+                raise _UserError(f"variant must be 'loose' or 'dense', not {variant!r}")
+            entry = catalog.get(name)
+            config = entry.configuration(variant=variant)
+            if as_json:
+                from knotgraph._json import to_json
+
+                typer.echo(to_json(config))
+                return
+            trace = disentangle(config)
+            typer.echo(f"{entry.name} (tier {entry.tier}, {variant})")
+            description = getattr(entry, "description", "")
+            if description:
+                typer.echo(f"  {description}")
+            typer.echo(f"  {_summary(config)}")
+            typer.echo(
+                f"  IRON-MAN: {trace.move_count} moves "
+                f"({trace.count('node_deletion')} Node Deletion); "
+                f"HULK: {disentangle(config, planner=plan_next_move_hulk).move_count} moves"
+            )
+
+    @app.command()
+    def demo(
+        output: Annotated[Path, typer.Option("--output", "-o", help="Folder for the images.")] = (
+            Path("demo-output")
+        ),
+        knot: Annotated[str | None, typer.Option(help="A catalogue knot to solve.")] = None,
+        sim: Annotated[bool, typer.Option(help="Also run the simulated episode.")] = True,
+    ) -> None:
+        """Solve a catalogue knot step by step, writing a PNG per step and a strip."""
+        with _errors():
+            _demo(output, knot, sim)
+
+    return app
+
+
+def _require_catalog() -> Any:
+    catalog = _catalog()
+    if catalog is None:
+        raise _UserError("the knot catalogue (knotgraph.catalog) is not available")
+    return catalog
+
+
+def _demo(output: Path, knot: str | None, sim: bool) -> None:
+    from knotgraph._builders import from_pass_sequences
+
+    started = time.monotonic()
+    catalog = _catalog()
+    if catalog is not None:
+        names = catalog.list_knots()
+        name = knot or (DEMO_KNOT if DEMO_KNOT in names else names[0])
+        config = catalog.get(name).configuration(variant="loose")
+        title = f"catalogue knot {name!r}"
+    elif knot is not None:
+        raise _UserError("the knot catalogue (knotgraph.catalog) is not available")
+    else:
+        name = "overhand"
+        config = from_pass_sequences(OVERHAND)
+        title = "the overhand worked example (no catalogue installed)"
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from knotgraph import draw as kd
+
+    output.mkdir(parents=True, exist_ok=True)
+    typer.echo(f"solving {title}: {_summary(config)}")
+    trace = disentangle(config)
+    _print_trace(trace)
+    for step, (before, move) in enumerate(zip(trace.configurations, trace.moves, strict=True)):
+        art = kd.draw_move(before, move, title=f"step {step + 1}. {kd._describe(move)}")
+        path = output / f"{name}_step{step + 1:02d}.png"
+        art.ax.get_figure(root=True).savefig(path, dpi=110)  # type: ignore[union-attr]
+        plt.close("all")
+        typer.echo(f"wrote {path}")
+    strip = kd.draw_trace(trace, ncols=min(4, len(trace.moves)))
+    strip.figure.tight_layout()
+    strip_path = output / f"{name}_strip.png"
+    strip.figure.savefig(strip_path, dpi=90)
+    plt.close("all")
+    typer.echo(f"wrote {strip_path}")
+    if sim:
+        _demo_sim(output)
+    typer.echo(f"demo finished in {time.monotonic() - started:.1f} s")
+
+
+def _demo_sim(output: Path) -> None:
+    try:
+        import knotgraph_sim
+    except ImportError as err:  # includes MissingDependencyError (no pybullet)
+        typer.echo(f"simulation skipped: {' '.join(str(err).split())}")
+        return
+    episode = getattr(knotgraph_sim, "demo_episode", None)
+    if episode is None:
+        typer.echo("simulation skipped: knotgraph_sim has no demo_episode yet")
+        return
+    typer.echo("running the simulated episode ...")
+    gif = episode(str(output))
+    typer.echo(f"simulated episode: {gif}")
