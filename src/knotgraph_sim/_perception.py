@@ -41,11 +41,12 @@ class GroundTruthPerception:
     def observe(self, scene: Scene) -> Configuration:
         """Return the configuration of the cables still in play, with geometry and bounds."""
         lines = scene.centrelines()
+        b = scene.workspace.bounds
         if not lines:
             return Configuration(cables=())
         return knotgraph.from_polylines(
             list(lines.values()),
             names=list(lines),
             merge_radius=self.merge_radius,
-            bounds=tuple(scene.workspace.bounds),
+            bounds=(b.xmin, b.ymin, b.xmax, b.ymax),
         )

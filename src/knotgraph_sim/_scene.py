@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
+from numpy.typing import NDArray
 
 from knotgraph import Bounds
 from knotgraph_sim._geometry import FloatArray, quat_from_z_to, resample_polyline, segment_distances
@@ -594,7 +595,7 @@ class Scene:
         img = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         return np.ascontiguousarray(img)
 
-    def render_segmentation(self) -> FloatArray:
+    def render_segmentation(self) -> NDArray[np.int64]:
         """Render the overhead segmentation mask (body id per pixel, -1 = nothing)."""
         cam = self.camera
         _, _, _, _, seg = p.getCameraImage(

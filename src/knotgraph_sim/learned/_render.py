@@ -1,0 +1,217 @@
+"""Domain-randomised rendering: lighting, cable and stage colours, camera jitter, blur, noise.
+
+Nothing here needs torch. The randomisation only changes what the camera sees (visual shapes,
+light, the camera pose and image post-processing), never the physics.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pybullet as p
+from PIL import Image, ImageFilter
+
+from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._scene import Camera, Scene
+
+__all__ = [
+    "RenderStyle",
+    "cable_mask",
+    "random_style",
+    "render_styled",
+    "resize_image",
+]
+
+
+@dataclass(frozen=True)
+class RenderStyle:
+    """One draw of the domain randomisation.
+
+    Attributes
+    ----------
+    camera : Camera
+        The (jittered) camera: centre shifted by a few millimetres, eye height by a centimetre.
+    light_direction, light_color : tuple of float
+        PyBullet's TinyRenderer light.
+    ambient, diffuse, specular : float
+        Light coefficients.
+    cable_rgb : dict of str to tuple of float
+        Per cable name, its rendered colour (a random red or white shade).
+    stage_tint : float
+        Multiplier on the stage colour (0.85-1.15).
+    blur : float
+        Gaussian blur radius in pixels at 640 x 480 (0 = none).
+    noise : float
+        Standard deviation of additive pixel noise (uint8 units).
+    gain, bias : float
+        Brightness / contrast: ``out = gain * in + bias``.
+    """
+
+    camera: Camera
+    light_direction: tuple[float, float, float] = (0.3, 0.5, 1.0)
+    light_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    ambient: float = 0.6
+    diffuse: float = 0.35
+    specular: float = 0.05
+    cable_rgb: dict[str, tuple[float, float, float]] = dataclasses.field(default_factory=dict)
+    stage_tint: float = 1.0
+    blur: float = 0.0
+    noise: float = 0.0
+    gain: float = 1.0
+    bias: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready description (the camera as centre and eye height)."""
+        d = dataclasses.asdict(self)
+        d["camera"] = {
+            "centre": list(self.camera.centre),
+            "eye_height": self.camera.eye_height,
+            "view_height": self.camera.view_height,
+        }
+        return d
+
+
+def _shade(colour: str, rng: np.random.Generator) -> tuple[float, float, float]:
+    if colour == "red":
+        return (
+            float(rng.uniform(0.62, 0.95)),
+            float(rng.uniform(0.02, 0.18)),
+            float(rng.uniform(0.02, 0.18)),
+        )
+    base = float(rng.uniform(0.82, 1.0))
+    return tuple(float(np.clip(base + rng.uniform(-0.04, 0.04), 0, 1)) for _ in range(3))  # type: ignore[return-value]
+
+
+def random_style(
+    scene: Scene, rng: np.random.Generator, *, strength: float = 1.0
+) -> RenderStyle:
+    """Draw a randomised style for `scene` (``strength=0`` gives the nominal rendering).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its camera and cable colours are the starting point).
+    rng : numpy.random.Generator
+        Source of randomness.
+    strength : float
+        Scales every perturbation (0 = none, 1 = the default ranges).
+    """
+    s = float(strength)
+    cam = scene.camera
+    jitter = dataclasses.replace(
+        cam,
+        centre=(
+            cam.centre[0] + s * float(rng.uniform(-0.005, 0.005)),
+            cam.centre[1] + s * float(rng.uniform(-0.005, 0.005)),
+        ),
+        eye_height=cam.eye_height + s * float(rng.uniform(-0.015, 0.015)),
+    )
+    if s == 0.0:
+        return RenderStyle(camera=jitter)
+    light = (
+        float(rng.uniform(-1.0, 1.0)),
+        float(rng.uniform(-1.0, 1.0)),
+        float(rng.uniform(0.6, 1.6)),
+    )
+    tint = tuple(float(rng.uniform(0.9, 1.0)) for _ in range(3))
+    cable_rgb = {cb.name: _shade(cb.colour, rng) for cb in scene.cables}
+    return RenderStyle(
+        camera=jitter,
+        light_direction=light,
+        light_color=tint,  # type: ignore[arg-type]
+        ambient=float(rng.uniform(0.45, 0.8)),
+        diffuse=float(rng.uniform(0.2, 0.6)),
+        specular=float(rng.uniform(0.0, 0.25)),
+        cable_rgb=cable_rgb,
+        stage_tint=float(rng.uniform(0.85, 1.15)),
+        blur=float(rng.uniform(0.0, 1.5)) if rng.random() < 0.5 else 0.0,
+        noise=float(rng.uniform(0.0, 5.0)),
+        gain=float(rng.uniform(0.85, 1.15)),
+        bias=float(rng.uniform(-12.0, 12.0)),
+    )
+
+
+def render_styled(scene: Scene, style: RenderStyle) -> FloatArray:
+    """Render the scene's overhead image (camera size, uint8 (H, W, 3)) in `style`.
+
+    Cable colours are changed on the visual shapes for this render and restored afterwards.
+    """
+    c = scene.client
+    cam = style.camera
+    changed: list[tuple[int, list[float]]] = []
+    for cb in scene.cables:
+        rgb = style.cable_rgb.get(cb.name)
+        if rgb is None:
+            continue
+        for body in cb.links:
+            old = list(p.getVisualShapeData(body, physicsClientId=c)[0][7])
+            p.changeVisualShape(body, -1, rgbaColor=[*rgb, 1.0], physicsClientId=c)
+            changed.append((body, old))
+    stage_old: list[float] | None = None
+    stage = getattr(scene, "stage_id", None)
+    if stage is not None and style.stage_tint != 1.0:
+        stage_old = list(p.getVisualShapeData(stage, physicsClientId=c)[0][7])
+        new = [min(1.0, v * style.stage_tint) for v in stage_old[:3]] + [1.0]
+        p.changeVisualShape(stage, -1, rgbaColor=new, physicsClientId=c)
+    try:
+        _, _, rgba, _, _ = p.getCameraImage(
+            cam.width,
+            cam.height,
+            viewMatrix=cam.view_matrix(),
+            projectionMatrix=cam.projection_matrix(),
+            renderer=p.ER_TINY_RENDERER,
+            lightDirection=list(style.light_direction),
+            lightColor=list(style.light_color),
+            lightAmbientCoeff=style.ambient,
+            lightDiffuseCoeff=style.diffuse,
+            lightSpecularCoeff=style.specular,
+            shadow=0,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=c,
+        )
+    finally:
+        for body, old in changed:
+            p.changeVisualShape(body, -1, rgbaColor=old, physicsClientId=c)
+        if stage is not None and stage_old is not None:
+            p.changeVisualShape(stage, -1, rgbaColor=stage_old, physicsClientId=c)
+    img = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[:, :, :3]
+    return _post(np.ascontiguousarray(img), style)
+
+
+def _post(img: FloatArray, style: RenderStyle) -> FloatArray:
+    out = img
+    if style.blur > 0.05:
+        out = np.asarray(Image.fromarray(out).filter(ImageFilter.GaussianBlur(style.blur)))
+    if style.gain != 1.0 or style.bias != 0.0 or style.noise > 0.0:
+        f = out.astype(np.float32) * style.gain + style.bias
+        if style.noise > 0.0:
+            seed = int(abs(hash((style.noise, style.bias))) % (2**31))
+            f += np.random.default_rng(seed).normal(0.0, style.noise, size=f.shape)
+        out = np.clip(f, 0, 255).astype(np.uint8)
+    return out
+
+
+def resize_image(img: FloatArray, width: int, height: int) -> FloatArray:
+    """Area-average downscale (or bilinear upscale) of a uint8 (H, W, 3) image."""
+    if img.shape[1] == width and img.shape[0] == height:
+        return img
+    resample = Image.Resampling.BOX if width < img.shape[1] else Image.Resampling.BILINEAR
+    return np.asarray(Image.fromarray(img).resize((width, height), resample))
+
+
+def cable_mask(img: FloatArray) -> FloatArray:
+    """Pixels that look like cable (red or white), by colour thresholding: bool (H, W).
+
+    Red: the red channel clearly above green and blue. White: bright and unsaturated, and
+    brighter than the light-grey robot tools (which the threshold is tuned to reject).
+    """
+    f = np.asarray(img, dtype=np.int16)
+    r, g, b = f[..., 0], f[..., 1], f[..., 2]
+    hi = np.maximum(np.maximum(r, g), b)
+    lo = np.minimum(np.minimum(r, g), b)
+    red = (r - np.maximum(g, b) > 70) & (r > 110)
+    white = (lo > 185) & (hi - lo < 45)
+    return np.asarray(red | white, dtype=bool)
