@@ -210,6 +210,8 @@ def test_matches_brute_force_on_random_walks(seed: int, n_cables: int, points: i
     assert sequences(config) == reference_sequences(n_cables, events)
     check_geometry(config, cables)
     check_rotation_matches_geometry(config)
+    # the polylines are attached without revalidation: the full validator must accept them
+    assert Configuration.model_validate(config.model_dump()) == config
 
 
 # -- invariance --------------------------------------------------------------------------------

@@ -473,8 +473,8 @@ class _Detection:
     run_s_out: FloatArray
     run_segment: IntArray
     #: the crossing clusters (>= 2 runs): per cluster, its kept events and its runs (run order)
-    cluster_events: list[IntArray]
-    cluster_runs: list[IntArray]
+    cluster_events: list[list[int]]
+    cluster_runs: list[list[int]]
     cluster_point: FloatArray  # (C, 2)
 
 
@@ -512,16 +512,24 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     run_of[order] = run
     run_i, run_j = run_of[:n_events], run_of[n_events:]
     kept = np.flatnonzero(run_i != run_j)
-    clusters: dict[int, list[int]] = {}
-    for e in kept[np.argsort(cluster[kept], kind="stable")].tolist():
-        clusters.setdefault(int(cluster[e]), []).append(e)
-    cluster_events = [np.array(v, dtype=np.int64) for v in clusters.values()]
-    cluster_runs = [np.unique(np.r_[run_i[v], run_j[v]]) for v in cluster_events]
+    kept = kept[np.argsort(cluster[kept], kind="stable")]
+    label = cluster[kept]
+    starts = np.flatnonzero(np.r_[True, label[1:] != label[:-1]]) if len(kept) else kept
+    sizes = np.diff(np.r_[starts, len(kept)])
     cluster_point = (
-        np.array([events.point[v].mean(axis=0) for v in cluster_events])
-        if cluster_events
+        np.add.reduceat(events.point[kept], starts, axis=0) / sizes[:, None]
+        if len(kept)
         else np.zeros((0, 2))
     )
+    kept_list, ri, rj = kept.tolist(), run_i[kept].tolist(), run_j[kept].tolist()
+    cluster_events: list[list[int]] = []
+    cluster_runs: list[list[int]] = []
+    for s, n in zip(starts.tolist(), sizes.tolist(), strict=True):
+        cluster_events.append(kept_list[s : s + n])
+        if n == 1:
+            cluster_runs.append(sorted((ri[s], rj[s])))
+        else:
+            cluster_runs.append(sorted(set(ri[s : s + n]) | set(rj[s : s + n])))
     return _Detection(
         seg=seg,
         events=events,
@@ -540,11 +548,11 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
 # -- assembly ----------------------------------------------------------------------------------
 
 
-def _rotation(runs: Sequence[int], tangent_angle: FloatArray) -> tuple[HalfEdge, ...]:
+def _rotation(runs: Sequence[int], tangent_angle: Sequence[float]) -> tuple[HalfEdge, ...]:
     """Counter-clockwise half-edges of a crossing whose passes (top to bottom) are `runs`."""
     lower: list[tuple[float, int, Literal[0, 1]]] = []
     for depth, r in enumerate(runs):
-        phi = float(tangent_angle[r])  # direction towards end 1, in (-pi, pi]
+        phi = tangent_angle[r]  # direction towards end 1, in (-pi, pi]
         if 0.0 <= phi < math.pi:
             lower.append((phi, depth, 1))
         else:
@@ -574,7 +582,7 @@ def _assemble(
     crossing_name = [f"x{int(rank[c])}" for c in range(len(stacks))]
 
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
-    tangent = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
+    tangent: list[float] = np.arctan2(d[:, 1], d[:, 0]).tolist() if n_runs else []
     planar_map = {crossing_name[c]: _rotation(stack, tangent) for c, stack in enumerate(stacks)}
     point_list: list[Point] = [(float(x), float(y)) for x, y in det.cluster_point.tolist()]
     crossings = {crossing_name[c]: point_list[c] for c in np.argsort(rank).tolist()}
@@ -583,21 +591,22 @@ def _assemble(
     ends: list[tuple[Point, Point]] = []
     edges: list[tuple[Polyline | None, ...]] = []
     by_cable: list[list[int]] = [[] for _ in seg.names]
+    cable_of = det.run_cable.tolist()
     for r in passes.tolist():
-        by_cable[int(det.run_cable[r])].append(r)
+        by_cable[cable_of[r]].append(r)
+    cluster_of, depth_of = run_cluster.tolist(), run_depth.tolist()
+    s_in_of, s_out_of = det.run_s_in.tolist(), det.run_s_out.tolist()
     for index, (name, xy) in enumerate(zip(seg.names, seg.xy, strict=True)):
         vertices: list[Point] = list(map(tuple, xy.tolist()))
         runs = by_cable[index]
-        cable_passes = tuple(
-            Pass(crossing_name[int(run_cluster[r])], int(run_depth[r])) for r in runs
-        )
+        cable_passes = tuple(Pass(crossing_name[cluster_of[r]], depth_of[r]) for r in runs)
         cables.append(Cable.model_construct(name=name, passes=cable_passes))
         ends.append((vertices[0], vertices[-1]))
         lines: list[Polyline | None] = []
         prev_point, prev_s = vertices[0], 0.0
         for r in runs:
-            s_in, s_out = float(det.run_s_in[r]), float(det.run_s_out[r])
-            point = point_list[int(run_cluster[r])]
+            s_in, s_out = s_in_of[r], s_out_of[r]
+            point = point_list[cluster_of[r]]
             lo, hi = math.floor(prev_s) + 1, math.ceil(s_in)
             lines.append((prev_point, *vertices[lo:hi], point))
             prev_point, prev_s = point, s_out
@@ -605,15 +614,33 @@ def _assemble(
         last = len(vertices) - 1
         lines.append((prev_point, *vertices[lo:last], vertices[last]))
         edges.append(tuple(lines))
-    geometry = Geometry.model_construct(
+    # Everything but the edge polylines goes through the normal validator (stacks, names, planar
+    # map, ends, crossing positions, bounds). The polylines are correct by construction -- each
+    # starts and ends exactly at its vertices and holds input points already checked finite -- and
+    # checking their 1e5 points one by one in Python would cost more than finding the crossings,
+    # so the final configuration is assembled from the validated parts with model_construct.
+    skeleton = Geometry(
         ends=tuple(ends),
         crossings=crossings,
-        edges=tuple(edges),
-        bounds=Bounds(*map(float, bounds)) if bounds is not None else None,
+        bounds=None if bounds is None else _bounds(bounds),
     )
-    # The stacks, names and planar map are correct by construction, but a configuration is cheap
-    # to check next to the geometry work, so the normal validator still runs on everything.
-    return Configuration(cables=tuple(cables), planar_map=planar_map, geometry=geometry)
+    config = Configuration(cables=tuple(cables), planar_map=planar_map, geometry=skeleton)
+    geometry = Geometry.model_construct(
+        ends=skeleton.ends, crossings=skeleton.crossings, edges=tuple(edges), bounds=skeleton.bounds
+    )
+    return Configuration.model_construct(
+        cables=config.cables, planar_map=config.planar_map, geometry=geometry
+    )
+
+
+def _bounds(bounds: Any) -> Bounds:
+    try:
+        xmin, ymin, xmax, ymax = (float(v) for v in bounds)
+    except (TypeError, ValueError):
+        raise _fail(
+            f"bounds must be (xmin, ymin, xmax, ymax), not {bounds!r}", "bounds-format"
+        ) from None
+    return Bounds(xmin, ymin, xmax, ymax)
 
 
 def _describe_runs(det: _Detection, runs: Iterable[int]) -> str:
@@ -639,11 +666,17 @@ def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> 
             "equal-heights",
         )
     stacks: list[list[int]] = []
+    run_i, run_j, zi_list, zj_list = (
+        det.run_i.tolist(),
+        det.run_j.tolist(),
+        zi.tolist(),
+        zj.tolist(),
+    )
     for events, runs in zip(det.cluster_events, det.cluster_runs, strict=True):
         if len(events) == 1:
-            e = int(events[0])
-            ri, rj = int(det.run_i[e]), int(det.run_j[e])
-            stacks.append([ri, rj] if zi[e] > zj[e] else [rj, ri])
+            e = events[0]
+            ri, rj = run_i[e], run_j[e]
+            stacks.append([ri, rj] if zi_list[e] > zj_list[e] else [rj, ri])
             continue
         stacks.append(_order_cluster(det, events, runs, zi, zj))
     return stacks
@@ -659,12 +692,12 @@ def _height(seg: _Segments, z: list[FloatArray], g: IntArray, t: FloatArray) -> 
 
 
 def _order_cluster(
-    det: _Detection, events: IntArray, runs: IntArray, zi: FloatArray, zj: FloatArray
+    det: _Detection, events: list[int], runs: list[int], zi: FloatArray, zj: FloatArray
 ) -> list[int]:
     above: dict[int, set[int]] = {int(r): set() for r in runs}
     indegree = dict.fromkeys(above, 0)
     heights: dict[int, list[float]] = {int(r): [] for r in runs}
-    for e in events.tolist():
+    for e in events:
         ri, rj = int(det.run_i[e]), int(det.run_j[e])
         heights[ri].append(float(zi[e]))
         heights[rj].append(float(zj[e]))
@@ -851,7 +884,7 @@ def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> li
         owner[c] = position
         runs = det.cluster_runs[c]
         occurrences: dict[str, list[int]] = {}
-        for r in runs.tolist():
+        for r in runs:
             occurrences.setdefault(names[int(det.run_cable[r])], []).append(r)
         expected = sorted(
             f"({n!r}, {i})" if len(rs) > 1 else repr(n)
@@ -890,7 +923,7 @@ def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> li
         c = missing[0]
         raise _fail(
             f"the crossing detected at {_fmt(points[c])} (passes: "
-            f"{_describe_runs(det, det.cluster_runs[c].tolist())}) has no stack; "
+            f"{_describe_runs(det, det.cluster_runs[c])}) has no stack; "
             f"{len(missing)} detected crossing(s) lack one",
             "stack-missing",
         )
@@ -1001,7 +1034,7 @@ def _call_stacks(
     for point, runs in zip(det.cluster_point.tolist(), det.cluster_runs, strict=True):
         seen: dict[str, int] = {}
         passes: list[tuple[str, int]] = []
-        for r in runs.tolist():
+        for r in runs:
             cable = names[int(det.run_cable[r])]
             passes.append((cable, seen.get(cable, 0)))
             seen[cable] = seen.get(cable, 0) + 1
