@@ -77,9 +77,30 @@ class _Branch:
         self.geometry = geometry
 
 
+def _tie_code(config: Configuration, branch: _Branch, keep_geometry: bool) -> tuple[object, ...]:
+    """The tie-break code of a (partial) order: rotations, then geometry, by crossing number."""
+    by_number = sorted(branch.names, key=branch.names.__getitem__)
+    planar: tuple[object, ...] = ()
+    if config.planar_map is not None:
+        planar = tuple(canonical_rotation(config.planar_map[c]) for c in by_number)
+    geometry: tuple[object, ...] = ()
+    if keep_geometry and config.geometry is not None:
+        positions = config.geometry.crossings
+        geometry = (branch.geometry, tuple(positions.get(c, ()) for c in by_number))
+    return (planar, geometry)
+
+
 def _canonical_orders(config: Configuration, keep_geometry: bool) -> list[_Branch]:
-    """Return the surviving full cable orders of the prefix search (all with the least code)."""
+    """Return the surviving full cable orders of the prefix search (all with the least code).
+
+    Two prefixes with the same encoding, the same set of cables used and the same numbers for
+    the crossings that the *remaining* cables meet have identical futures; of those only the one
+    with the least tie-break code so far is kept. The tie-break codes (rotations, then cable and
+    crossing geometry, each listed by crossing number) of such prefixes differ only in entries
+    already fixed, so comparing them now decides the final comparison.
+    """
     n = len(config.cables)
+    meets = [frozenset(p.crossing for p in cable.passes) for cable in config.cables]
     branches: list[_Branch] = [_Branch((), {}, ())]
     for _ in range(n):
         best: _CableCode | None = None
@@ -99,10 +120,18 @@ def _canonical_orders(config: Configuration, keep_geometry: bool) -> list[_Branc
                 geometry = (
                     (*branch.geometry, _geometry_code(config, position)) if keep_geometry else ()
                 )
-                state = (frozenset(order), frozenset(names.items()))
+                ahead = frozenset().union(*(meets[p] for p in range(n) if p not in order))
+                state = (
+                    frozenset(order),
+                    frozenset((c, i) for c, i in names.items() if c in ahead),
+                )
+                candidate = _Branch(order, names, geometry)
                 old = found.get(state)
-                if old is None or (keep_geometry and _less(geometry, old.geometry)):
-                    found[state] = _Branch(order, names, geometry)
+                if old is None or _less(
+                    _tie_code(config, candidate, keep_geometry),
+                    _tie_code(config, old, keep_geometry),
+                ):
+                    found[state] = candidate
         branches = list(found.values())
     return branches
 
@@ -127,12 +156,9 @@ def _renamed(
     )
     by_number = sorted(branch.names, key=branch.names.__getitem__)
     planar_map = None
-    planar_code: tuple[object, ...] = ()
     if config.planar_map is not None:
         planar_map = {rename[old]: canonical_rotation(config.planar_map[old]) for old in by_number}
-        planar_code = tuple(planar_map.values())
     geometry = None
-    geometry_code: tuple[object, ...] = ()
     if keep_geometry and config.geometry is not None:
         source = config.geometry
         crossings: dict[str, Point] = {
@@ -147,9 +173,8 @@ def _renamed(
             edges=edges,
             bounds=source.bounds,
         )
-        geometry_code = (branch.geometry, tuple(sorted(crossings.items())))
     result = Configuration(cables=cables, planar_map=planar_map, geometry=geometry)
-    return result, (planar_code, geometry_code)
+    return result, _tie_code(config, branch, keep_geometry)
 
 
 def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Configuration:
@@ -174,9 +199,10 @@ def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Con
     Notes
     -----
     Exact for every number of cables. Each level of the prefix search costs ``O(B * n * P)``
-    for ``B`` surviving prefixes, ``n`` cables and ``P`` passes; ``B`` stays small unless many
-    cables are structurally alike *and* distinguished only by crossing names (it is at most
-    ``2**n`` for cables that share no crossings, at most ``n!`` in any case).
+    for ``B`` surviving prefixes, ``n`` cables and ``P`` passes. ``B`` is at most the number of
+    sets of cables that tie on the encoding (``2**n`` for ``n`` interchangeable cables that
+    share no crossing) times the ways the crossings still ahead could have been numbered; it
+    stays small for real scenes but is exponential for large, highly symmetric ones.
 
     Examples
     --------
