@@ -236,12 +236,25 @@ def _box_pairs(
     ix0, iy0, ix1, iy1 = index(x0, ox), index(y0, oy), index(x1, ox), index(y1, oy)
     nx = ix1 - ix0 + 1
     ny = iy1 - iy0 + 1
-    counts = nx * ny
-    box = np.repeat(np.arange(n, dtype=np.int64), counts)
-    k = np.arange(len(box), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
-    cx = ix0[box] + k % nx[box]
-    cy = iy0[box] + k // nx[box]
-    key = cx * (int(iy1.max()) + 1) + cy
+    width = int(iy1.max()) + 1
+    if int(nx.max()) <= 2 and int(ny.max()) <= 2:  # the usual case: at most 2 x 2 cells a box
+        ids = np.arange(n, dtype=np.int64)
+        right, up = nx == 2, ny == 2
+        corner = right & up
+        box = np.concatenate([ids, ids[right], ids[up], ids[corner]])
+        key = np.concatenate(
+            [
+                ix0 * width + iy0,
+                (ix0[right] + 1) * width + iy0[right],
+                ix0[up] * width + iy0[up] + 1,
+                (ix0[corner] + 1) * width + iy0[corner] + 1,
+            ]
+        )
+    else:
+        counts = nx * ny
+        box = np.repeat(np.arange(n, dtype=np.int64), counts)
+        k = np.arange(len(box), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
+        key = (ix0[box] + k % nx[box]) * width + iy0[box] + k // nx[box]
     order = np.argsort(key, kind="stable")
     key = key[order]
     box = box[order]
@@ -263,9 +276,7 @@ def _box_pairs(
     cell_key = key[first]
     keep = (x0[a] <= x1[b]) & (x0[b] <= x1[a]) & (y0[a] <= y1[b]) & (y0[b] <= y1[a])
     a, b, cell_key = a[keep], b[keep], cell_key[keep]
-    ref = index(np.maximum(x0[a], x0[b]), ox) * (int(iy1.max()) + 1) + index(
-        np.maximum(y0[a], y0[b]), oy
-    )
+    ref = index(np.maximum(x0[a], x0[b]), ox) * width + index(np.maximum(y0[a], y0[b]), oy)
     keep = ref == cell_key
     a, b = a[keep], b[keep]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
@@ -289,12 +300,15 @@ def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
     )
     cell = max(float(extent.mean()), span / 2.0**20, 4 * TOUCH_TOLERANCE)
     pieces = np.maximum(1, np.ceil(extent / cell)).astype(np.int64)
-    parent = np.repeat(np.arange(len(extent), dtype=np.int64), pieces)
-    k = np.arange(len(parent), dtype=np.int64) - np.repeat(np.cumsum(pieces) - pieces, pieces)
-    m = pieces[parent].astype(np.float64)
-    d = e[parent] - s[parent]
-    p0 = s[parent] + d * (k / m)[:, None]
-    p1 = s[parent] + d * ((k + 1) / m)[:, None]
+    if int(pieces.max()) == 1:
+        parent, p0, p1 = np.arange(len(extent), dtype=np.int64), s, e
+    else:
+        parent = np.repeat(np.arange(len(extent), dtype=np.int64), pieces)
+        k = np.arange(len(parent), dtype=np.int64) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+        m = pieces[parent].astype(np.float64)
+        d = e[parent] - s[parent]
+        p0 = s[parent] + d * (k / m)[:, None]
+        p1 = s[parent] + d * ((k + 1) / m)[:, None]
     tol = 2 * TOUCH_TOLERANCE
     a, b = _box_pairs(
         np.minimum(p0[:, 0], p1[:, 0]) - tol,
@@ -597,7 +611,7 @@ def _assemble(
     cluster_of, depth_of = run_cluster.tolist(), run_depth.tolist()
     s_in_of, s_out_of = det.run_s_in.tolist(), det.run_s_out.tolist()
     for index, (name, xy) in enumerate(zip(seg.names, seg.xy, strict=True)):
-        vertices: list[Point] = list(map(tuple, xy.tolist()))
+        vertices: list[Point] = list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True))
         runs = by_cable[index]
         cable_passes = tuple(Pass(crossing_name[cluster_of[r]], depth_of[r]) for r in runs)
         cables.append(Cable.model_construct(name=name, passes=cable_passes))
