@@ -13,47 +13,7 @@ each crossing, which is what a perception system outputs. Both share one impleme
 4. order each crossing's passes (by height, or from the given stack) and assemble the
    :class:`~knotgraph.Configuration` with its geometry and planar map.
 
-Degenerate geometry
--------------------
-Every rule below raises :class:`~knotgraph.exceptions.GeometryError`; its ``rule`` attribute is
-the identifier in brackets and its message names the cable, segment (segment ``i`` joins points
-``i`` and ``i + 1`` of the cable's polyline) and point.
-
-* ``[polyline-shape]`` a polyline that is not an ``(N, 3)`` (``(N, 2)`` for 2D input) array of
-  numbers, or no cable at all, or `names` of the wrong length;
-* ``[polyline-two-points]`` fewer than two points;
-* ``[finite-coordinates]`` a NaN or infinite coordinate;
-* ``[zero-length-segment]`` two consecutive points whose projections are closer than
-  :data:`TOUCH_TOLERANCE` (a vertical segment is also zero-length on the table);
-* ``[collinear-overlap]`` two segments whose projections overlap along a stretch longer than
-  :data:`TOUCH_TOLERANCE` (including a cable folding straight back onto itself);
-* ``[vertex-on-segment]`` a polyline point within :data:`TOUCH_TOLERANCE` of a segment of the
-  projection other than the (at most two) segments it ends: the curves touch rather than cross,
-  so whether they cross is undecidable;
-* ``[equal-heights]`` (:func:`from_polylines`) two passes of a crossing whose interpolated
-  heights differ by at most `height_tolerance`;
-* ``[merge-ambiguous]`` a merged crossing whose passes do not form a strict stack (see below);
-* ``[stack-*]`` (:func:`from_stacked_polylines`) a detected crossing without a stack, a stack
-  without a detected crossing, or a stack that does not list the crossing's passes.
-
-Merging
--------
-Two pairwise crossings closer than `merge_radius` (strictly) are joined; the connected groups of
-this relation are the *clusters*, and a cluster becomes one crossing at the mean position of its
-pairwise crossings. Walking a cable from end 0, consecutive pairwise crossings in the same
-cluster belong to the same *run* when the cable's arc length between them is at most
-``merge_radius`` plus their straight-line distance (the cable goes straight through); a cable
-that leaves the cluster and comes back makes a new run. Each run is one pass of the crossing.
-When one run crosses itself inside the cluster (a kink tighter than `merge_radius`), that
-pairwise crossing is dropped: removing it is a Reidemeister I move, which does not change the
-knot. When two runs cross each other several times inside a cluster, all those pairwise
-crossings must agree on which run is above (a bigon tighter than `merge_radius`, collapsed by a
-Reidemeister II move); if they disagree (a twist or clasp tighter than `merge_radius`) a
-``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`. The stack of a
-cluster is the order the pairwise "above" relations induce; it must be acyclic
-(``[merge-ambiguous]`` otherwise). Runs that do not cross each other directly are ordered by
-their mean height there. A cluster that is left with fewer than two runs is no crossing.
-``merge_radius=0`` disables merging.
+The rules for degenerate geometry and for merging are documented in :func:`from_polylines`.
 """
 
 from __future__ import annotations
@@ -772,7 +732,7 @@ def from_polylines(
         from end 0 to end 1. ``N >= 2``.
     merge_radius : float, default 0.005
         Pairwise crossings closer than this (metres; default the cable diameter) are merged into
-        one stacked crossing; 0 disables merging. See the module notes for the exact rule.
+        one stacked crossing; 0 disables merging. See Notes for the exact rule.
     names : sequence of str, optional
         Cable names; ``"0"``, ``"1"``, ... by default.
     bounds : (xmin, ymin, xmax, ymax), optional
@@ -791,7 +751,7 @@ def from_polylines(
     Raises
     ------
     GeometryError
-        On degenerate geometry (module notes list the rules); the message names the cable,
+        On degenerate geometry (Notes list the rules); the message names the cable,
         segment and point.
 
     See Also
@@ -800,9 +760,53 @@ def from_polylines(
 
     Notes
     -----
-    The higher pass at a crossing is its top (depth 0). Each crossing's planar map is the
-    counter-clockwise order of its half-edges taken from the tangents of the passes' segments,
-    so a pass's two half-edges are exactly opposite.
+    **Degenerate geometry.** Every rule below raises :class:`~knotgraph.exceptions.GeometryError`;
+    its ``rule`` attribute is the identifier in brackets and its message names the cable, segment
+    (segment ``i`` joins points ``i`` and ``i + 1`` of the cable's polyline) and point. Nothing is
+    repaired silently.
+
+    * ``[polyline-shape]`` a polyline that is not an ``(N, 3)`` (``(N, 2)`` for 2D input) array of
+      numbers, or no cable at all, or `names` of the wrong length;
+    * ``[polyline-two-points]`` fewer than two points;
+    * ``[finite-coordinates]`` a NaN or infinite coordinate;
+    * ``[zero-length-segment]`` two consecutive points whose projections are closer than
+      :data:`TOUCH_TOLERANCE` (a vertical segment is also zero-length on the table);
+    * ``[collinear-overlap]`` two segments whose projections overlap along a stretch longer than
+      :data:`TOUCH_TOLERANCE` (including a cable folding straight back onto itself);
+    * ``[vertex-on-segment]`` a polyline point within :data:`TOUCH_TOLERANCE` of a segment of the
+      projection other than the (at most two) segments it ends: the curves touch rather than cross,
+      so whether they cross is undecidable;
+    * ``[equal-heights]`` (:func:`from_polylines`) two passes of a crossing whose interpolated
+      heights differ by at most `height_tolerance`;
+    * ``[merge-ambiguous]`` a merged crossing whose passes do not form a strict stack (see below);
+    * ``[stack-*]`` (:func:`from_stacked_polylines`) a detected crossing without a stack, a stack
+      without a detected crossing, or a stack that does not list the crossing's passes;
+    * ``[merge-radius]`` a negative or non-finite `merge_radius`; ``[bounds-format]`` bounds that
+      are not four numbers (inverted bounds fail the model's own ``[bounds-order]``).
+
+    **Merging.** Two pairwise crossings closer than `merge_radius` (strictly) are joined; the
+    connected groups of this relation are the *clusters* (union-find), and a cluster becomes one
+    crossing at the mean position of its pairwise crossings. Walking a cable from end 0,
+    consecutive pairwise crossings in the same cluster belong to the same *run* when the cable's
+    arc length between them is at most ``merge_radius`` plus their straight-line distance (the
+    cable goes straight through); a cable that leaves the cluster and comes back makes a new run. Each run is one pass of the crossing.
+    When one run crosses itself inside the cluster (a kink tighter than `merge_radius`), that
+    pairwise crossing is dropped: removing it is a Reidemeister I move, which does not change the
+    knot. When two runs cross each other several times inside a cluster, all those pairwise
+    crossings must agree on which run is above (a bigon tighter than `merge_radius`, collapsed by a
+    Reidemeister II move); if they disagree (a twist or clasp tighter than `merge_radius`) a
+    ``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`. The stack of a
+    cluster is the order the pairwise "above" relations induce; it must be acyclic
+    (``[merge-ambiguous]`` otherwise). Runs that do not cross each other directly are ordered by
+    their mean height there. A cluster that is left with fewer than two runs is no crossing.
+    ``merge_radius=0`` disables merging.
+
+    **Stacks and planar map.** The higher pass at a crossing is its top (depth 0). Each crossing's
+    planar map is the counter-clockwise order of its half-edges taken from the tangents of the
+    passes' segments (for a merged pass, the segment of its first pairwise crossing), so a pass's
+    two half-edges are exactly opposite. Edge polylines are the input points between two
+    vertices, with the crossing point inserted where the cable is cut (the merged point for a
+    merged crossing; input points inside a merged pass are left out).
 
     Complexity: the crossing search buckets the segments' bounding boxes in a uniform grid whose
     cell is the mean segment extent (long segments are split into cell-sized pieces), so for
