@@ -786,17 +786,17 @@ def from_polylines(
 
     **Merging.** Two pairwise crossings closer than `merge_radius` (strictly) are joined; the
     connected groups of this relation are the *clusters* (union-find), and a cluster becomes one
-    crossing at the mean position of its pairwise crossings. Walking a cable from end 0,
-    consecutive pairwise crossings in the same cluster belong to the same *run* when the cable's
-    arc length between them is at most ``merge_radius`` plus their straight-line distance (the
-    cable goes straight through); a cable that leaves the cluster and comes back makes a new run. Each run is one pass of the crossing.
-    When one run crosses itself inside the cluster (a kink tighter than `merge_radius`), that
-    pairwise crossing is dropped: removing it is a Reidemeister I move, which does not change the
-    knot. When two runs cross each other several times inside a cluster, all those pairwise
-    crossings must agree on which run is above (a bigon tighter than `merge_radius`, collapsed by a
-    Reidemeister II move); if they disagree (a twist or clasp tighter than `merge_radius`) a
-    ``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`. The stack of a
-    cluster is the order the pairwise "above" relations induce; it must be acyclic
+    crossing at the mean position of its pairwise crossings. Walking a cable from end 0, consecutive
+    pairwise crossings in the same cluster belong to the same *run* when the cable's arc length
+    between them is at most ``merge_radius`` plus their straight-line distance (the cable goes
+    straight through); a cable that leaves the cluster and comes back makes a new run. Each run is
+    one pass of the crossing. When one run crosses itself inside the cluster (a kink tighter than
+    `merge_radius`), that pairwise crossing is dropped: removing it is a Reidemeister I move, which
+    does not change the knot. When two runs cross each other several times inside a cluster, all
+    those pairwise crossings must agree on which run is above (a bigon tighter than `merge_radius`,
+    collapsed by a Reidemeister II move); if they disagree (a twist or clasp tighter than
+    `merge_radius`) a ``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`.
+    The stack of a cluster is the order the pairwise "above" relations induce; it must be acyclic
     (``[merge-ambiguous]`` otherwise). Runs that do not cross each other directly are ordered by
     their mean height there. A cluster that is left with fewer than two runs is no crossing.
     ``merge_radius=0`` disables merging.
