@@ -267,11 +267,24 @@ def test_rule_rotation_opposite() -> None:
 
 @rule_test("finite-coordinates")
 def test_rule_finite_coordinates() -> None:
-    # pydantic already refuses NaN in a Geometry built normally (a ValidationError naming the
-    # field); the model's own rule is the second line of defence for unvalidated geometry.
-    nan_ends = Geometry.model_construct(ends=(((0.0, math.nan), (1.0, 1.0)),), crossings={})
-    build = lambda: Configuration(cables=(Cable(name="a"),), geometry=nan_ends)  # noqa: E731
+    build = lambda: from_pass_sequences(  # noqa: E731
+        {"a": []}, end_positions=[((0.0, math.nan), (1.0, 1.0))]
+    )
     _raises(build, GeometryError, "finite-coordinates", "cable 'a' end 0", "nan")
+    inf_crossing = _geo(ends=(((0, 0), (1, 1)), ((0, 1), (1, 0))), crossings={"x": (math.inf, 0)})
+    build = lambda: Configuration(  # noqa: E731
+        cables=from_pass_sequences(TWIST).cables, geometry=inf_crossing
+    )
+    _raises(build, GeometryError, "finite-coordinates", "crossing 'x'", "inf")
+
+
+@rule_test("planar-map-on-sphere")
+def test_rule_planar_map_on_sphere() -> None:
+    # One cable, Gauss word x y x y, both crossings turned the same way: only a torus has it.
+    seq = {"a": [("x", 0), ("y", 0), ("x", 1), ("y", 1)]}
+    turn = [(0, 0), (1, 0), (0, 1), (1, 1)]
+    build = lambda: from_pass_sequences(seq, planar_map={"x": turn, "y": turn})  # noqa: E731
+    _raises(build, NotPlanarError, "planar-map-on-sphere", "['a']", "Euler characteristic 0")
 
 
 @rule_test("geometry-ends-per-cable")

@@ -108,7 +108,9 @@ class Geometry(BaseModel):
         The workspace rectangle.
     """
 
-    model_config = _FROZEN
+    # NaN and infinities pass pydantic here so that the configuration's own rule
+    # ("finite-coordinates") can name the cable or crossing that holds them.
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=True)
 
     ends: tuple[tuple[Point, Point], ...]
     crossings: dict[str, Point] = {}
@@ -312,6 +314,7 @@ def _check_configuration(config: Configuration) -> None:
     depths = _check_stacks(config)
     if config.planar_map is not None:
         _check_planar_map(config.planar_map, depths)
+        _check_genus(config, config.planar_map)
     if config.geometry is not None:
         _check_geometry(config, config.geometry)
 
@@ -485,3 +488,92 @@ def _check_edges(
                         "polyline-joins-vertices",
                         GeometryError,
                     )
+
+
+def _check_genus(config: Configuration, planar_map: Mapping[str, tuple[HalfEdge, ...]]) -> None:
+    """Check that the rotations draw each connected piece on the sphere: V - E + F = 2.
+
+    Locally consistent rotations can still describe a diagram on a torus (crossings that no
+    drawing in the plane has). Faces are traced dart by dart: arriving at a crossing by a
+    half-edge, leave by the next half-edge counter-clockwise; at an endpoint, turn back.
+    """
+    # A dart is (cable position, segment, direction); direction 1 runs towards end 1.
+    position: dict[tuple[str, int, int], int] = {}  # (crossing, depth, side) -> rotation index
+    for crossing, rotation in planar_map.items():
+        for i, half in enumerate(rotation):
+            position[(crossing, half.depth, half.side)] = i
+    cables = config.cables
+
+    def head(c: int, segment: int, direction: int) -> tuple[str, int, int] | None:
+        """The half-edge by which the dart arrives, or None at an endpoint."""
+        passes = cables[c].passes
+        index = segment if direction == 1 else segment - 1
+        if not 0 <= index < len(passes):
+            return None
+        crossing, depth = passes[index]
+        return (crossing, depth, 0 if direction == 1 else 1)
+
+    leaving: dict[tuple[str, int, int], tuple[int, int, int]] = {}
+    for c, cable in enumerate(cables):
+        for index, (crossing, depth) in enumerate(cable.passes):
+            leaving[(crossing, depth, 0)] = (c, index, 0)  # back along segment `index`
+            leaving[(crossing, depth, 1)] = (c, index + 1, 1)
+
+    seen: set[tuple[int, int, int]] = set()
+    faces: dict[int, int] = {}
+    component = _components(config)
+    for c, cable in enumerate(cables):
+        for segment in range(len(cable.passes) + 1):
+            for direction in (0, 1):
+                dart = (c, segment, direction)
+                if dart in seen:
+                    continue
+                faces[component[c]] = faces.get(component[c], 0) + 1
+                while dart not in seen:
+                    seen.add(dart)
+                    dc, dseg, ddir = dart
+                    arrive = head(dc, dseg, ddir)
+                    if arrive is None:
+                        dart = (dc, dseg, 1 - ddir)
+                        continue
+                    crossing = arrive[0]
+                    rotation = planar_map[crossing]
+                    nxt = rotation[(position[arrive] + 1) % len(rotation)]
+                    dart = leaving[(crossing, nxt.depth, nxt.side)]
+    vertices: dict[int, int] = {}
+    edges: dict[int, int] = {}
+    for c, cable in enumerate(cables):
+        k = component[c]
+        vertices[k] = vertices.get(k, 0) + 2
+        edges[k] = edges.get(k, 0) + len(cable.passes) + 1
+    for crossing in planar_map:
+        first = config._stacks[crossing][0]
+        k = component[config._cable_index[first.cable]]
+        vertices[k] += 1
+    for k, count in faces.items():
+        euler = vertices[k] - edges[k] + count
+        if euler != 2:
+            names = [cable.name for c, cable in enumerate(cables) if component[c] == k]
+            _fail(
+                f"the planar map of the piece with cables {names} has Euler characteristic "
+                f"{euler}, not 2: no drawing in the plane has these rotations",
+                "planar-map-on-sphere",
+                NotPlanarError,
+            )
+
+
+def _components(config: Configuration) -> list[int]:
+    """Per cable, the index of its connected piece (cables joined by shared crossings)."""
+    parent = list(range(len(config.cables)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for stack in config._stacks.values():
+        first = find(config._cable_index[stack[0].cable])
+        for ref in stack[1:]:
+            parent[find(config._cable_index[ref.cable])] = first
+    return [find(i) for i in range(len(config.cables))]
