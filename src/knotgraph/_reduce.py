@@ -158,9 +158,17 @@ def reduce(
     unconnected cables), R2 only when the two crossings stay connected without the bigon's
     segments (then the bigon's inside holds nothing connected); such an R2 check costs O(P).
 
-    The reduction is sound: every move it applies is an isotopy of the overpass closure, so it
-    never changes the closure's knot and link types. It is conservative: a crossing that needs an
-    R3 move, or a move that adds crossings, before it can go is reported non-trivial.
+    The reduction is sound: each move it applies is an isotopy of the cables in space with their
+    ends free (R1 and R2 away from the ends, a lift sliding a free end over everything). For one
+    cable this keeps the overpass closure (:func:`~knotgraph.closure_pd`) unchanged, as in knotoid
+    theory. For several cables the closure with closing arcs stacked in cable order is *not*
+    invariant under lifts (one crossing with cable 0 on top closes to a Hopf link, although the
+    lift removes it); the ``"mirror"`` stacking of :func:`~knotgraph.closure_pd` is invariant under
+    all three moves for any number of cables, and R1 / R2 keep every stacking. The reduction is
+    conservative: a crossing that needs an R3 move, or a move that adds crossings, before it can
+    go is reported non-trivial; at a stacked crossing R2 is not tried (removing two whole passes
+    there would also remove their crossings with the others) and R1 needs the kink's two passes
+    to be adjacent in the stack.
 
     Examples
     --------
