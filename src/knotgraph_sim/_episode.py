@@ -27,6 +27,7 @@ from knotgraph import (
     Reidemeister,
     plan_next_move,
 )
+from knotgraph_sim._adapt import adapt_node_deletion, arm_cables
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
 from knotgraph_sim._primitives import ActionReport, Executor
@@ -71,6 +72,25 @@ def _scaled(curve: FloatArray, length: float = CABLE_LENGTH) -> FloatArray:
     steps = np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()
     out = curve * (length / steps)
     return np.asarray(out - np.array([*out[:, :2].mean(axis=0), 0.0]), dtype=float)
+
+
+def _to_length(
+    curves: Sequence[FloatArray], length: float = CABLE_LENGTH
+) -> tuple[FloatArray, ...]:
+    """Scale a layout in the plane, about its centre, so its longest cable is `length` long.
+
+    The catalogue's curves come out a few per cent longer than its nominal 15 cm (tails are
+    extended after a seeded perturbation); the simulated cable is `length`. One factor for all
+    cables keeps their relative placement (and so every crossing).
+    """
+    longest = max(float(np.linalg.norm(np.diff(c[:, :2], axis=0), axis=1).sum()) for c in curves)
+    centre = np.concatenate(curves)[:, :2].mean(axis=0)
+    out = []
+    for c in curves:
+        scaled = np.asarray(c, dtype=float).copy()
+        scaled[:, :2] = centre + (c[:, :2] - centre) * (length / longest)
+        out.append(scaled)
+    return tuple(out)
 
 
 def builtin_knot(name: str) -> KnotSpec:
@@ -124,7 +144,9 @@ def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
     except ImportError as err:
         raise KeyError(f"no built-in knot {knot!r} and knotgraph.catalog is not available") from err
     entry = catalog.get(knot)
-    curves = tuple(np.asarray(c, dtype=float) for c in entry.curves(variant="loose", seed=seed))
+    curves = _to_length(
+        [np.asarray(c, dtype=float) for c in entry.curves(variant="loose", seed=seed)]
+    )
     return KnotSpec(knot, curves, int(getattr(entry, "tier", 1)))
 
 
@@ -244,8 +266,12 @@ def _crosses(a: FloatArray, b: FloatArray) -> bool:
     return bool(hit.any())
 
 
-def _action_record(kind: str, report: ActionReport) -> dict[str, Any]:
-    return {
+def _action_record(
+    kind: str, report: ActionReport, config: Configuration | None = None, move: Any = None
+) -> dict[str, Any]:
+    """One action's record: timing, arm outcomes and, for planner moves, what was perceived
+    before it (crossings, crossings the reduction keeps) and what was planned."""
+    out: dict[str, Any] = {
         "kind": kind,
         "wall_time": round(report.wall_time, 4),
         "sim_time": round(report.sim_time, 4),
@@ -254,7 +280,23 @@ def _action_record(kind: str, report: ActionReport) -> dict[str, Any]:
         "grasped": {s: a.grasped for s, a in report.arms.items()},
         "tension_stop": {s: a.tension_stop for s, a in report.arms.items()},
         "jaw_collision": report.jaw_collision,
+        "wedged": {s: a.wedged for s, a in report.arms.items()},
+        "slipped": {s: a.slipped for s, a in report.arms.items()},
+        "grasped_cable": {s: a.grasped_cable for s, a in report.arms.items()},
+        "targets": {s: [round(v, 4) for v in a.target] for s, a in report.arms.items()},
     }
+    if config is not None:
+        out["crossings_before"] = config.crossing_count
+        out["reduced_before"] = knotgraph.reduce(config).crossing_count
+        out["cables_before"] = len(config.cables)
+    if move is not None:
+        out["move"] = move.model_dump(mode="json", exclude={"action"})
+        if move.action is not None:
+            out["action"] = {
+                side: [round(float(v), 4) for v in arm[:5]] + [bool(arm[5])]
+                for side, arm in zip(("right", "left"), move.action, strict=True)
+            }
+    return out
 
 
 def run_episode(
@@ -362,21 +404,27 @@ def run_episode(
                 result.failure_mode = "perception"
                 result.note = f"{move.kind} without an action tuple"
                 break
+            action = move.action
             hold_top = (False, False)
             if isinstance(move, NodeDeletion):
+                action = adapt_node_deletion(config, move, scene.workspace)
                 # The arm with the zero-motion grasp holds the top pass at the crossing.
                 hold_top = (
-                    move.action.right.dx == 0 and move.action.right.dy == 0,
-                    move.action.left.dx == 0 and move.action.left.dy == 0,
+                    action.right.dx == 0 and action.right.dy == 0,
+                    action.left.dx == 0 and action.left.dy == 0,
                 )
-            rep = executor.execute(move.action, hold_top=hold_top)
+            rep = executor.execute(action, hold_top=hold_top, cables=arm_cables(move, action))
             state = state.advance(move)
             repose_streak = 0
             if isinstance(move, Reidemeister):
                 result.reidemeister_actions += 1
             else:
                 result.disentangling_actions += 1
-            result.actions.append(_action_record(move.kind, rep))
+            result.actions.append(_action_record(move.kind, rep, config, move))
+            result.actions[-1]["executed"] = {
+                side: [round(float(v), 4) for v in arm[:5]]
+                for side, arm in zip(("right", "left"), action, strict=True)
+            }
             rec.key()
             if rep.jaw_collision:
                 result.failure_mode = "B"

@@ -83,19 +83,25 @@ def _cable_points(scene: Scene) -> list[tuple[str, FloatArray]]:
     return [(name, line) for name, line in scene.centrelines().items()]
 
 
-def loki_refine(scene: Scene, action: ArmAction, *, prefer_top: bool = False) -> ArmAction:
+def loki_refine(
+    scene: Scene, action: ArmAction, *, prefer_top: bool = False, cable: str | None = None
+) -> ArmAction:
     """LOKI-style geometric grasp refinement: centre on the cable, jaws perpendicular to it.
 
     The grasp point moves to the nearest point of a cable centreline within
     :data:`LOKI_RADIUS` (kept :data:`END_INSET` in from a cable end, so an endpoint grasp closes
     on cable, not past its tip); with `prefer_top`, among the points within one diameter the
     highest wins (the top pass of a crossing). Theta becomes perpendicular to the cable there.
-    Without a cable in reach the action is returned unchanged.
+    With `cable`, only that cable's centreline counts (the cable the move names: at a crossing
+    the nearest centreline is often another cable's). Without a cable in reach the action is
+    returned unchanged.
     """
     target = np.array([action.x, action.y])
     best: tuple[float, float, FloatArray, FloatArray] | None = None
     candidates: list[tuple[float, float, FloatArray, FloatArray]] = []
-    for _, line in _cable_points(scene):
+    for name, line in _cable_points(scene):
+        if cable is not None and name != cable:
+            continue
         seg = np.diff(line, axis=0)
         lengths = np.linalg.norm(seg, axis=1)
         arc = np.concatenate([[0.0], np.cumsum(lengths)])
@@ -219,18 +225,26 @@ class Executor:
                     self._update_pin(side)
             self._tick(True, report)
 
-    def _close(self, side: str, report: ArmReport) -> None:
-        """Close the jaws: grasp the highest link they touch (and note a wedge)."""
+    def _close(self, side: str, report: ArmReport, cable: str | None = None) -> None:
+        """Close the jaws: grasp the highest link they touch (and note a wedge).
+
+        With `cable`, the highest touched link of that cable wins when the jaws touch it (the
+        jaws close around the strand they were centred on, not a strand brushing their side).
+        """
         tip = self.robot.tips[side]
         pos, _ = tip.pose()
         touched = self.robot.links_near(pos, JAW_REACH, pos[2] + 2 * CABLE_RADIUS)
         self.robot.arm(side).set_jaw(0.0)
         if not touched:
             return
+        cable_of = {b: cb for cb in self.scene.cables for b in cb.links}
+        if cable is not None:
+            mine = [t for t in touched if cable_of[t[1]].name == cable]
+            if mine:
+                touched = mine + [t for t in touched if t not in mine]
         top_z, body = touched[0]
         tip.attach(body, GRASP_FORCE)
         report.grasped = True
-        cable_of = {b: cb for cb in self.scene.cables for b in cb.links}
         cb = cable_of[body]
         report.grasped_cable = cb.name
         idx = cb.links.index(body)
@@ -275,6 +289,7 @@ class Executor:
         refine: bool = True,
         hold_top: tuple[bool, bool] = (False, False),
         idle: frozenset[str] = frozenset(),
+        cables: tuple[str | None, str | None] = (None, None),
     ) -> ActionReport:
         """Execute `action` (both arms at once) and return what happened.
 
@@ -288,13 +303,17 @@ class Executor:
             Per arm (right, left): refine towards the top pass (for a hold at a crossing).
         idle : set of str
             Arms (``"right"``, ``"left"``) that stay parked and ignore their action.
+        cables : (str or None, str or None)
+            Per arm (right, left): the cable its grasp or pin is meant for; refinement and the
+            closing jaws then keep to that cable.
         """
         t0 = time.perf_counter()
         arms = {"right": action.right, "left": action.left}
+        target_cable = dict(zip(("right", "left"), cables, strict=True))
         if refine:
             arms = {
-                side: loki_refine(self.scene, a, prefer_top=top)
-                for (side, a), top in zip(arms.items(), hold_top, strict=True)
+                side: loki_refine(self.scene, a, prefer_top=top, cable=name)
+                for (side, a), top, name in zip(arms.items(), hold_top, cables, strict=True)
             }
         arms = {side: a for side, a in arms.items() if side not in idle}
         report = ActionReport(
@@ -331,7 +350,7 @@ class Executor:
             return self._finish(report, timings, t0)
         for side, a in arms.items():
             if a.grasp:
-                self._close(side, report.arms[side])
+                self._close(side, report.arms[side], target_cable.get(side))
             else:
                 self._update_pin(side)
         self._hold(0.1, report)

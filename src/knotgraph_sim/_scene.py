@@ -614,26 +614,33 @@ class Scene:
             p.disconnect(self.client)
 
 
-def _height_scale(curves: list[FloatArray], separation: float) -> float:
-    """The factor by which to scale heights so that overlapping passes are `separation` apart."""
+def _height_scale(curves: list[FloatArray], separation: float, cap: float = 3.0) -> float:
+    """The factor by which to scale heights so that passes crossing in the overhead view are
+    `separation` apart at their crossing points (at most `cap`, at least 1).
+
+    Only segment pairs that properly cross in the plane count, with both heights interpolated
+    at the crossing point. Strands lying side by side (common in dense knots) never cross and
+    must not count: a near-zero height difference between them would otherwise always force
+    the cap, stretching every cable up and down by centimetres (and lengthening it).
+    """
     segs_a = np.concatenate([cv[:-1] for cv in curves])
     segs_b = np.concatenate([cv[1:] for cv in curves])
     owner = np.concatenate([np.full(len(cv) - 1, k) for k, cv in enumerate(curves)])
     index = np.concatenate([np.arange(len(cv) - 1) for cv in curves])
-    mid = (segs_a + segs_b) / 2
-    i, j = np.triu_indices(len(mid), k=1)
-    keep = (owner[i] != owner[j]) | (np.abs(index[i] - index[j]) > 3)
+    i, j = np.triu_indices(len(segs_a), k=1)
+    keep = (owner[i] != owner[j]) | (np.abs(index[i] - index[j]) > 1)
     i, j = i[keep], j[keep]
-    flat_a = segs_a.copy()
-    flat_b = segs_b.copy()
-    flat_a[:, 2] = 0.0
-    flat_b[:, 2] = 0.0
-    dxy = segment_distances(flat_a[i], flat_b[i], flat_a[j], flat_b[j])
-    close = dxy < separation
-    if not close.any():
+    p0, r = segs_a[i, :2], (segs_b[i] - segs_a[i])[:, :2]
+    q0, sv = segs_a[j, :2], (segs_b[j] - segs_a[j])[:, :2]
+    rxs = r[:, 0] * sv[:, 1] - r[:, 1] * sv[:, 0]
+    qp = q0 - p0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[:, 0] * sv[:, 1] - qp[:, 1] * sv[:, 0]) / rxs
+        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / rxs
+    hit = (np.abs(rxs) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    if not hit.any():
         return 1.0
-    dz = np.abs(mid[i[close], 2] - mid[j[close], 2])
-    dz = np.maximum(dz, 1e-6)
-    zrange = max(float(np.ptp(cv[:, 2])) for cv in curves)
-    cap = 0.03 / zrange if zrange > 0 else 1.0
+    za = segs_a[i[hit], 2] + t[hit] * (segs_b[i[hit], 2] - segs_a[i[hit], 2])
+    zb = segs_a[j[hit], 2] + u[hit] * (segs_b[j[hit], 2] - segs_a[j[hit], 2])
+    dz = np.maximum(np.abs(za - zb), 1e-6)
     return float(min(cap, max(1.0, (separation / dz).max())))
