@@ -352,34 +352,36 @@ def test_cable_crossing_another_twice() -> None:
     assert config.geometry.edges[1][1] == (x0, (0.3, -0.5), (0.7, -0.5), x1)
 
 
-def test_tight_bigon_collapses_and_tight_twist_is_refused() -> None:
+def test_clusters_that_are_not_stacks_stay_unmerged() -> None:
+    """Merged, every two passes cross once; a tight bigon, twist or hairpin would change that."""
     a = [(0.0, 0.0, 0.5), (1.0, 0.0, 0.5)]
     bigon = [(0.5, 0.002, 1.0), (0.501, -0.002, 1.0), (0.502, 0.002, 1.0)]
-    config = from_polylines([a, bigon], names=["a", "b"])
-    assert [c.passes for c in config.cables] == [(Pass("x0", 1),), (Pass("x0", 0),)]
-    # a deeper dip (arc between the crossings > merge_radius + their distance) is two passes
-    deep = [(0.5, 0.01, 1.0), (0.501, -0.01, 1.0), (0.502, 0.01, 1.0)]
-    config = from_polylines([a, deep], names=["a", "b"])
-    assert [c.passes for c in config.cables] == [
-        (Pass("x0", 2),),
-        (Pass("x0", 0), Pass("x0", 1)),
-    ]
     twist = [(0.5, 0.002, 1.0), (0.501, -0.002, 1.0), (0.502, 0.002, -1.0)]
-    with pytest.raises(GeometryError, match=r"cable 'a'.*cable 'b'|cable 'b'.*cable 'a'") as err:
-        from_polylines([a, twist], names=["a", "b"])
-    assert err.value.rule == "merge-ambiguous"
-    assert from_polylines([a, twist], names=["a", "b"], merge_radius=0).crossing_count == 2
+    for b, depths in ((bigon, (1, 1)), (twist, (1, 0))):
+        config = from_polylines([a, b], names=["a", "b"])
+        assert config.crossing_count == 2
+        assert tuple(p.depth for p in config.cables[0].passes) == depths
+        assert Configuration.model_validate(config.model_dump()) == config
 
 
-def test_cable_returning_to_a_cluster_makes_a_second_pass() -> None:
+def test_cable_returning_to_a_cluster_is_not_merged_with_itself() -> None:
     b = [(0.0, 0.0, 0.5), (1.0, 0.0, 0.5)]
     a = [(0.5, 0.1, 1.0), (0.5, -0.1, 1.0), (0.9, -0.1, 0.0), (0.9, 0.2, 0.0), (0.501, 0.2, 0.0),
          (0.501, -0.05, 0.0)]  # fmt: skip
     config = from_polylines([a, b], names=["a", "b"])
-    # b crosses a's last segment at (0.9, 0): that one is far; the two near x = 0.5 merge
-    stacks = {name: [ref.cable for ref in config.stack(name)] for name in config.crossing_names}
-    assert stacks == {"x0": ["a", "b", "a"], "x1": ["b", "a"]}
-    assert config.cables[0].passes == (Pass("x0", 0), Pass("x1", 1), Pass("x0", 2))
+    # a's two passes near x = 0.5 do not cross each other, so they are no stack: three crossings
+    assert config.cables[0].passes == (Pass("x0", 0), Pass("x1", 1), Pass("x2", 1))
+    assert config.cables[1].passes == (Pass("x0", 1), Pass("x2", 0), Pass("x1", 0))
+
+
+def test_merged_planar_map_follows_the_drawing() -> None:
+    """Three curved runs through one cluster: the planar map is the order the cables leave it."""
+    lines = _three_lines()
+    lines[0] = [lines[0][0], (0.0, -2e-4, 0.03), lines[0][1]]  # bend cable a inside the cluster
+    config = from_polylines(lines, names=["a", "b", "c"])
+    assert config.crossing_count == 1
+    assert Configuration.model_validate(config.model_dump()) == config
+    assert config.planar_map is not None and len(config.planar_map["x0"]) == 6
 
 
 # -- from_stacked_polylines --------------------------------------------------------------------

@@ -450,6 +450,103 @@ class _Detection:
     cluster_events: list[list[int]]
     cluster_runs: list[list[int]]
     cluster_point: FloatArray  # (C, 2)
+    #: for a merged crossing, its (run, side) half-edges counter-clockwise as the cables leave it
+    cluster_exits: list[list[tuple[int, int]] | None]
+
+
+def _improper_clusters(
+    cluster: IntArray, run_i: IntArray, run_j: IntArray, kept: IntArray
+) -> list[int]:
+    """Clusters whose runs are not a stack: some two runs cross there other than exactly once.
+
+    Collapsed to one vertex, every two passes of a stacked crossing cross once; two runs that
+    cross there twice (a tight bigon or twist) or not at all (a hairpin, a cable coming back)
+    would change the diagram, so such clusters are not merged.
+    """
+    if len(kept) < 2:
+        return []
+    labels = cluster[kept]
+    multi = np.flatnonzero(np.bincount(labels - labels.min()) > 1) + labels.min()
+    if not multi.size:
+        return []
+    pairs: dict[int, list[tuple[int, int]]] = {}
+    chosen = kept[np.isin(labels, multi)]
+    for c, a, b in zip(
+        cluster[chosen].tolist(), run_i[chosen].tolist(), run_j[chosen].tolist(), strict=True
+    ):
+        pairs.setdefault(c, []).append((min(a, b), max(a, b)))
+    improper = []
+    for c, found in pairs.items():
+        runs = {r for pair in found for r in pair}
+        distinct = set(found)
+        if len(distinct) != len(found) or len(distinct) != len(runs) * (len(runs) - 1) // 2:
+            improper.append(c)
+    return improper
+
+
+def _exit_angle(
+    seg: _Segments, cable: int, s: float, centre: FloatArray, radius: float, step: int
+) -> float:
+    """Angle (about `centre`) at which the cable, from parameter `s`, first leaves the disc."""
+    xy = seg.xy[cable]
+    k = min(math.floor(s), len(xy) - 2)
+    prev = xy[k] + (s - k) * (xy[k + 1] - xy[k])
+    vertices = range(k + 1, len(xy)) if step > 0 else range(k, -1, -1)
+    for v in vertices:
+        q = xy[v]
+        if math.dist(q, centre) > radius:
+            d, f = q - prev, prev - centre
+            a, b, c = float(d @ d), float(2 * (f @ d)), float(f @ f) - radius * radius
+            u = (-b + math.sqrt(max(b * b - 4 * a * c, 0.0))) / (2 * a)
+            prev = prev + min(max(u, 0.0), 1.0) * d
+            break
+        prev = q
+    return math.atan2(float(prev[1] - centre[1]), float(prev[0] - centre[0])) % (2 * math.pi)
+
+
+def _exit_orders(
+    seg: _Segments,
+    events: _Events,
+    cluster: IntArray,
+    kept: IntArray,
+    run_i: IntArray,
+    run_j: IntArray,
+    run_cable: IntArray,
+    run_s_in: FloatArray,
+    run_s_out: FloatArray,
+    merge_radius: float,
+    exits: dict[int, list[tuple[int, int]]],
+) -> list[int]:
+    """Fill `exits` with the CCW order of the runs' exits around each merged cluster.
+
+    A merged crossing's planar map is the order in which its cables leave a disc around it (so
+    the map stays the drawing's); when that order does not put each pass's two exits opposite,
+    the cluster is returned as improper and left unmerged.
+    """
+    labels = cluster[kept]
+    if len(kept) < 2:
+        return []
+    counts = np.bincount(labels - labels.min())
+    members: dict[int, list[int]] = {}
+    for e in kept[counts[labels - labels.min()] > 1].tolist():
+        members.setdefault(int(cluster[e]), []).append(e)
+    improper = []
+    for c, evs in members.items():
+        centre = events.point[evs].mean(axis=0)
+        radius = float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius
+        runs = sorted({int(run_i[e]) for e in evs} | {int(run_j[e]) for e in evs})
+        ends = []
+        for r in runs:
+            cable = int(run_cable[r])
+            ends.append((_exit_angle(seg, cable, float(run_s_in[r]), centre, radius, -1), r, 0))
+            ends.append((_exit_angle(seg, cable, float(run_s_out[r]), centre, radius, 1), r, 1))
+        ends.sort()
+        k = len(runs)
+        if any(ends[p][1] != ends[p + k][1] for p in range(k)):
+            improper.append(c)
+        else:
+            exits[c] = [(r, side) for _, r, side in ends]
+    return improper
 
 
 def _detect(seg: _Segments, merge_radius: float) -> _Detection:
@@ -465,27 +562,38 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     order = np.lexsort((inc_s, inc_cable))
     inc_seg, inc_t, inc_event = inc_seg[order], inc_t[order], inc_event[order]
     inc_cable, inc_s = inc_cable[order], inc_s[order]
-    inc_cluster = cluster[inc_event]
     inc_arc = seg.arc0[inc_seg] + inc_t * seg.length[inc_seg]
     inc_point = events.point[inc_event]
     if len(inc_s):
         gap = np.diff(inc_arc)
         dist = np.hypot(*(np.diff(inc_point, axis=0).T))
-        same = (
-            (inc_cable[1:] == inc_cable[:-1])
-            & (inc_cluster[1:] == inc_cluster[:-1])
-            & (gap <= merge_radius + dist)
-        )
-        run = np.r_[0, np.cumsum(~same)].astype(np.int64)
-    else:
-        run = np.zeros(0, dtype=np.int64)
-    n_runs = int(run[-1]) + 1 if len(run) else 0
-    first = np.flatnonzero(np.r_[True, run[1:] != run[:-1]]) if len(run) else run
-    last = np.r_[first[1:] - 1, len(run) - 1] if len(run) else run
-    run_of = np.empty(2 * n_events, dtype=np.int64)
-    run_of[order] = run
-    run_i, run_j = run_of[:n_events], run_of[n_events:]
-    kept = np.flatnonzero(run_i != run_j)
+        straight = (inc_cable[1:] == inc_cable[:-1]) & (gap <= merge_radius + dist)
+    while True:  # each round unmerges at least one cluster, so this ends
+        if len(inc_s):
+            inc_cluster = cluster[inc_event]
+            same = straight & (inc_cluster[1:] == inc_cluster[:-1])
+            run = np.r_[0, np.cumsum(~same)].astype(np.int64)
+        else:
+            run = np.zeros(0, dtype=np.int64)
+        run_of = np.empty(2 * n_events, dtype=np.int64)
+        run_of[order] = run
+        run_i, run_j = run_of[:n_events], run_of[n_events:]
+        kept = np.flatnonzero(run_i != run_j)
+        improper = _improper_clusters(cluster, run_i, run_j, kept)
+        exits: dict[int, list[tuple[int, int]]] = {}
+        if not improper:
+            n_runs = int(run[-1]) + 1 if len(run) else 0
+            first = np.flatnonzero(np.r_[True, run[1:] != run[:-1]]) if len(run) else run
+            last = np.r_[first[1:] - 1, len(run) - 1] if len(run) else run
+            improper = _exit_orders(
+                seg, events, cluster, kept, run_i, run_j, inc_cable[first], inc_s[first],
+                inc_s[last], merge_radius, exits,
+            )  # fmt: skip
+        if not improper:
+            break
+        # leave those clusters unmerged: each of their pairwise crossings is its own crossing
+        split = np.isin(cluster, np.array(improper, dtype=np.int64))
+        cluster = np.where(split, n_events + np.arange(n_events, dtype=np.int64), cluster)
     kept = kept[np.argsort(cluster[kept], kind="stable")]
     label = cluster[kept]
     starts = np.flatnonzero(np.r_[True, label[1:] != label[:-1]]) if len(kept) else kept
@@ -498,8 +606,10 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     kept_list, ri, rj = kept.tolist(), run_i[kept].tolist(), run_j[kept].tolist()
     cluster_events: list[list[int]] = []
     cluster_runs: list[list[int]] = []
+    cluster_exits: list[list[tuple[int, int]] | None] = []
     for s, n in zip(starts.tolist(), sizes.tolist(), strict=True):
         cluster_events.append(kept_list[s : s + n])
+        cluster_exits.append(exits.get(int(cluster[kept_list[s]])))
         if n == 1:
             cluster_runs.append(sorted((ri[s], rj[s])))
         else:
@@ -516,6 +626,7 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         cluster_events=cluster_events,
         cluster_runs=cluster_runs,
         cluster_point=cluster_point,
+        cluster_exits=cluster_exits,
     )
 
 
@@ -557,7 +668,16 @@ def _assemble(
 
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
     tangent: list[float] = np.arctan2(d[:, 1], d[:, 0]).tolist() if n_runs else []
-    planar_map = {crossing_name[c]: _rotation(stack, tangent) for c, stack in enumerate(stacks)}
+    planar_map = {}
+    for c, stack in enumerate(stacks):
+        order = det.cluster_exits[c]
+        if order is None:
+            planar_map[crossing_name[c]] = _rotation(stack, tangent)
+        else:
+            depth = {r: d for d, r in enumerate(stack)}
+            planar_map[crossing_name[c]] = tuple(
+                HalfEdge(depth[r], 1 if side else 0) for r, side in order
+            )
     point_list: list[Point] = [(float(x), float(y)) for x, y in det.cluster_point.tolist()]
     crossings = {crossing_name[c]: point_list[c] for c in np.argsort(rank).tolist()}
 
@@ -778,33 +898,33 @@ def from_polylines(
       so whether they cross is undecidable;
     * ``[equal-heights]`` (:func:`from_polylines`) two passes of a crossing whose interpolated
       heights differ by at most `height_tolerance`;
-    * ``[merge-ambiguous]`` a merged crossing whose passes do not form a strict stack (see below);
+    * ``[merge-ambiguous]`` a merged crossing whose passes lie cyclically over one another;
     * ``[stack-*]`` (:func:`from_stacked_polylines`) a detected crossing without a stack, a stack
       without a detected crossing, or a stack that does not list the crossing's passes;
     * ``[merge-radius]`` a negative or non-finite `merge_radius`; ``[bounds-format]`` bounds that
       are not four numbers (inverted bounds fail the model's own ``[bounds-order]``).
 
     **Merging.** Two pairwise crossings closer than `merge_radius` (strictly) are joined; the
-    connected groups of this relation are the *clusters* (union-find), and a cluster becomes one
-    crossing at the mean position of its pairwise crossings. Walking a cable from end 0, consecutive
-    pairwise crossings in the same cluster belong to the same *run* when the cable's arc length
-    between them is at most ``merge_radius`` plus their straight-line distance (the cable goes
-    straight through); a cable that leaves the cluster and comes back makes a new run. Each run is
-    one pass of the crossing. When one run crosses itself inside the cluster (a kink tighter than
-    `merge_radius`), that pairwise crossing is dropped: removing it is a Reidemeister I move, which
-    does not change the knot. When two runs cross each other several times inside a cluster, all
-    those pairwise crossings must agree on which run is above (a bigon tighter than `merge_radius`,
-    collapsed by a Reidemeister II move); if they disagree (a twist or clasp tighter than
-    `merge_radius`) a ``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`.
-    The stack of a cluster is the order the pairwise "above" relations induce; it must be acyclic
-    (``[merge-ambiguous]`` otherwise). Runs that do not cross each other directly are ordered by
-    their mean height there. A cluster that is left with fewer than two runs is no crossing.
+    connected groups of this relation are the *clusters* (union-find). Walking a cable from end 0,
+    consecutive pairwise crossings in the same cluster belong to the same *run* when the cable's arc
+    length between them is at most ``merge_radius`` plus their straight-line distance (the cable
+    goes straight through); a cable that leaves the cluster and comes back makes a new run. Each run
+    is one pass. A run crossing itself inside its cluster (a kink tighter than `merge_radius`) loses
+    that pairwise crossing: a Reidemeister I move, which does not change the knot. A cluster becomes
+    one stacked crossing, at the mean position of its pairwise crossings, only when it is a true
+    stack: every two of its runs cross there exactly once, and the cables leave a disc around it
+    with each pass's two exits opposite; the planar map is then that exit order, so it is the
+    drawing's. Otherwise -- two runs crossing there twice (a tight bigon or twist) or not at all (a
+    hairpin, a cable coming back), which collapsing would change into a different diagram -- the
+    cluster is left unmerged: each of its pairwise crossings is its own crossing. The stack of a
+    merged crossing is the order of the pairwise "above" relations (higher = above); if they are
+    cyclic a ``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`.
     ``merge_radius=0`` disables merging.
 
     **Stacks and planar map.** The higher pass at a crossing is its top (depth 0). Each crossing's
     planar map is the counter-clockwise order of its half-edges taken from the tangents of the
-    passes' segments (for a merged pass, the segment of its first pairwise crossing), so a pass's
-    two half-edges are exactly opposite. Edge polylines are the input points between two
+    passes' segments (for a merged crossing, the order the cables leave it), so a pass's two
+    half-edges are exactly opposite. Edge polylines are the input points between two
     vertices, with the crossing point inserted where the cable is cut (the merged point for a
     merged crossing; input points inside a merged pass are left out).
 
