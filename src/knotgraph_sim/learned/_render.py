@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pybullet as p
 from PIL import Image, ImageFilter
 
@@ -48,6 +49,8 @@ class RenderStyle:
         Standard deviation of additive pixel noise (uint8 units).
     gain, bias : float
         Brightness / contrast: ``out = gain * in + bias``.
+    noise_seed : int
+        Seed of the pixel noise.
     """
 
     camera: Camera
@@ -62,6 +65,7 @@ class RenderStyle:
     noise: float = 0.0
     gain: float = 1.0
     bias: float = 0.0
+    noise_seed: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready description (the camera as centre and eye height)."""
@@ -85,9 +89,7 @@ def _shade(colour: str, rng: np.random.Generator) -> tuple[float, float, float]:
     return tuple(float(np.clip(base + rng.uniform(-0.04, 0.04), 0, 1)) for _ in range(3))  # type: ignore[return-value]
 
 
-def random_style(
-    scene: Scene, rng: np.random.Generator, *, strength: float = 1.0
-) -> RenderStyle:
+def random_style(scene: Scene, rng: np.random.Generator, *, strength: float = 1.0) -> RenderStyle:
     """Draw a randomised style for `scene` (``strength=0`` gives the nominal rendering).
 
     Parameters
@@ -131,6 +133,7 @@ def random_style(
         noise=float(rng.uniform(0.0, 5.0)),
         gain=float(rng.uniform(0.85, 1.15)),
         bias=float(rng.uniform(-12.0, 12.0)),
+        noise_seed=int(rng.integers(2**31)),
     )
 
 
@@ -188,8 +191,8 @@ def _post(img: FloatArray, style: RenderStyle) -> FloatArray:
     if style.gain != 1.0 or style.bias != 0.0 or style.noise > 0.0:
         f = out.astype(np.float32) * style.gain + style.bias
         if style.noise > 0.0:
-            seed = int(abs(hash((style.noise, style.bias))) % (2**31))
-            f += np.random.default_rng(seed).normal(0.0, style.noise, size=f.shape)
+            noise = np.random.default_rng(style.noise_seed).normal(0.0, style.noise, f.shape)
+            f += noise.astype(np.float32)
         out = np.clip(f, 0, 255).astype(np.uint8)
     return out
 
@@ -202,7 +205,7 @@ def resize_image(img: FloatArray, width: int, height: int) -> FloatArray:
     return np.asarray(Image.fromarray(img).resize((width, height), resample))
 
 
-def cable_mask(img: FloatArray) -> FloatArray:
+def cable_mask(img: FloatArray) -> npt.NDArray[np.bool_]:
     """Pixels that look like cable (red or white), by colour thresholding: bool (H, W).
 
     Red: the red channel clearly above green and blue. White: bright and unsaturated, and

@@ -1,0 +1,115 @@
+"""Learned perception for the simulator: dataset generation, networks, training, inference.
+
+Generating data needs only the ``sim`` extra; the networks need the ``perception`` extra
+(``pip install 'knotgraph[sim,perception]'``: torch and torchvision). torch is imported lazily,
+on first use of a name that needs it; without it that raises
+:class:`knotgraph.exceptions.MissingDependencyError`.
+
+Command line: ``python -m knotgraph_sim.learned {generate,train,evaluate,bench,episodes}``.
+
+Examples
+--------
+>>> from knotgraph_sim.learned import KEYPOINTS, TRAIN_KNOTS
+>>> KEYPOINTS
+('hold', 'pull', 'right', 'left')
+>>> TRAIN_KNOTS
+('two_cable_twist', 'square_knot')
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from knotgraph_sim.learned._dataset import (
+    CROP_SIZE,
+    KEYPOINTS,
+    LABEL_FIELDS,
+    RESOLUTIONS,
+    TRAIN_KNOTS,
+    UNSEEN_KNOTS,
+    GenerateConfig,
+    generate_dataset,
+    label_scene,
+    load_labels,
+    make_sample,
+)
+from knotgraph_sim.learned._loop import (
+    LoopResult,
+    Step,
+    ground_truth_policy,
+    learned_policy,
+    run_policy_episode,
+)
+from knotgraph_sim.learned._render import RenderStyle, cable_mask, random_style, render_styled
+
+__all__ = [
+    "CROP_SIZE",
+    "KEYPOINTS",
+    "LABEL_FIELDS",
+    "RESOLUTIONS",
+    "TRAIN_KNOTS",
+    "UNSEEN_KNOTS",
+    "GenerateConfig",
+    "GraspNet",
+    "KeypointNet",
+    "LearnedPerception",
+    "LoopResult",
+    "Prediction",
+    "Proposal",
+    "RenderStyle",
+    "Step",
+    "TrainConfig",
+    "cable_mask",
+    "evaluate",
+    "generate_dataset",
+    "ground_truth_policy",
+    "inference_benchmark",
+    "label_scene",
+    "learned_policy",
+    "load_checkpoint",
+    "load_labels",
+    "make_sample",
+    "random_style",
+    "render_styled",
+    "require_torch",
+    "run_policy_episode",
+    "train",
+]
+
+_TORCH_NAMES = {
+    "GraspNet": "_models",
+    "KeypointNet": "_models",
+    "LearnedPerception": "_infer",
+    "Prediction": "_infer",
+    "Proposal": "_infer",
+    "load_checkpoint": "_infer",
+    "TrainConfig": "_train",
+    "evaluate": "_train",
+    "inference_benchmark": "_train",
+    "train": "_train",
+}
+
+
+def require_torch() -> None:
+    """Raise :class:`~knotgraph.exceptions.MissingDependencyError` unless torch and torchvision
+    import."""
+    from knotgraph.exceptions import MissingDependencyError
+
+    try:
+        import torch  # noqa: F401
+        import torchvision  # noqa: F401
+    except ImportError as err:
+        raise MissingDependencyError(
+            "knotgraph_sim.learned (learned perception)", "perception", "torch"
+        ) from err
+
+
+def __getattr__(name: str) -> Any:
+    module = _TORCH_NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    require_torch()
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value

@@ -1,0 +1,196 @@
+"""``python -m knotgraph_sim.learned``: generate data, train, evaluate, time, run episodes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+
+def _resolution(text: str) -> tuple[int, int]:
+    w, _, h = text.lower().partition("x")
+    return int(w), int(h)
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m knotgraph_sim.learned", description=__doc__)
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate", help="render and label a dataset")
+    g.add_argument("--out", required=True)
+    g.add_argument("--count", type=int, default=100)
+    g.add_argument("--knots", default=None, help="comma-separated catalogue names")
+    g.add_argument("--unseen", action="store_true", help="use the held-out knot types")
+    g.add_argument("--split", default="train")
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--workers", type=int, default=1)
+    g.add_argument("--dense-fraction", type=float, default=0.3)
+    g.add_argument("--move-fraction", type=float, default=0.2)
+    g.add_argument("--randomise", type=float, default=1.0)
+    g.add_argument("--extra-crops", type=int, default=2)
+    g.add_argument("--no-progress", action="store_true")
+
+    t = sub.add_parser("train", help="train the keypoint, classifier and grasp networks")
+    t.add_argument("--data", nargs="+", required=True)
+    t.add_argument("--val", nargs="*", default=[])
+    t.add_argument("--out", required=True)
+    t.add_argument("--resolution", type=_resolution, default=(160, 120))
+    t.add_argument("--epochs", type=int, default=5)
+    t.add_argument("--max-steps", type=int, default=None)
+    t.add_argument("--batch", type=int, default=8)
+    t.add_argument("--lr", type=float, default=1e-3)
+    t.add_argument("--backbone", choices=("resnet34", "resnet18"), default="resnet34")
+    t.add_argument("--width", type=int, default=64)
+    t.add_argument("--crop", type=int, default=64)
+    t.add_argument("--threads", type=int, default=1)
+    t.add_argument("--device", choices=("cpu", "cuda", "auto"), default="cpu")
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--fp32", action="store_true", help="store float32 weights")
+    t.add_argument("--no-progress", action="store_true")
+
+    e = sub.add_parser("evaluate", help="keypoint / classifier / grasp metrics")
+    e.add_argument("--checkpoint", required=True)
+    e.add_argument("--data", nargs="+", required=True)
+    e.add_argument("--out", default=None, help="write the metrics JSON here")
+    e.add_argument("--threads", type=int, default=1)
+
+    b = sub.add_parser("bench", help="inference time of all networks on one image")
+    b.add_argument("--checkpoint", required=True)
+    b.add_argument("--image", default=None, help="a 640 x 480 PNG (default: a flat image)")
+    b.add_argument("--repeats", type=int, default=20)
+    b.add_argument("--threads", type=int, default=1)
+
+    c = sub.add_parser("episodes", help="closed loop: learned vs ground-truth perception")
+    c.add_argument("--checkpoint", required=True)
+    c.add_argument("--knots", default="two_cable_twist,square_knot")
+    c.add_argument("--seeds", type=int, default=3)
+    c.add_argument("--policies", default="learned,ground-truth")
+    c.add_argument("--out", default=None, help="write the results JSON here")
+    c.add_argument("--threads", type=int, default=1)
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line."""
+    args = _parser().parse_args(argv)
+    if args.command == "generate":
+        from knotgraph_sim.learned._dataset import (
+            TRAIN_KNOTS,
+            UNSEEN_KNOTS,
+            GenerateConfig,
+            generate_dataset,
+        )
+
+        knots = UNSEEN_KNOTS if args.unseen else TRAIN_KNOTS
+        if args.knots:
+            knots = tuple(k.strip() for k in args.knots.split(",") if k.strip())
+        path = generate_dataset(
+            GenerateConfig(
+                out=args.out,
+                count=args.count,
+                knots=knots,
+                split=args.split,
+                seed=args.seed,
+                workers=args.workers,
+                dense_fraction=args.dense_fraction,
+                move_fraction=args.move_fraction,
+                randomise=args.randomise,
+                extra_crops=args.extra_crops,
+                progress=not args.no_progress,
+            )
+        )
+        print(path.parent / "DATACARD.md")
+        return 0
+    from knotgraph_sim.learned import require_torch
+
+    require_torch()
+    if args.command == "train":
+        from knotgraph_sim.learned._train import TrainConfig, train
+
+        record = train(
+            TrainConfig(
+                data=tuple(args.data),
+                val=tuple(args.val),
+                out=args.out,
+                resolution=args.resolution,
+                epochs=args.epochs,
+                max_steps=args.max_steps,
+                batch=args.batch,
+                lr=args.lr,
+                backbone=args.backbone,
+                width=args.width,
+                crop=args.crop,
+                threads=args.threads,
+                device=args.device,
+                seed=args.seed,
+                fp16_checkpoint=not args.fp32,
+                progress=not args.no_progress,
+            )
+        )
+        print(json.dumps(record, indent=2))
+        return 0
+    import torch
+
+    torch.set_num_threads(args.threads)
+    if args.command == "evaluate":
+        from knotgraph_sim.learned._train import evaluate
+
+        result = evaluate(args.checkpoint, data=tuple(args.data))
+        text = json.dumps(result, indent=2)
+        if args.out:
+            Path(args.out).write_text(text + "\n")
+        print(text)
+        return 0
+    if args.command == "bench":
+        import numpy as np
+        from PIL import Image
+
+        from knotgraph_sim.learned._train import inference_benchmark
+
+        image = None
+        if args.image:
+            image = np.asarray(Image.open(args.image).convert("RGB"))
+        print(
+            json.dumps(
+                inference_benchmark(
+                    args.checkpoint, image=image, repeats=args.repeats, threads=args.threads
+                ),
+                indent=2,
+            )
+        )
+        return 0
+    if args.command == "episodes":
+        from knotgraph_sim.learned._infer import LearnedPerception
+        from knotgraph_sim.learned._loop import (
+            ground_truth_policy,
+            learned_policy,
+            run_policy_episode,
+        )
+
+        perception = LearnedPerception(args.checkpoint, threads=args.threads)
+        policies = {"learned": learned_policy(perception), "ground-truth": ground_truth_policy}
+        rows = []
+        for knot in [k.strip() for k in args.knots.split(",") if k.strip()]:
+            for seed in range(args.seeds):
+                for name in args.policies.split(","):
+                    res = run_policy_episode(knot, policies[name], policy_name=name, seed=seed)
+                    rows.append(res.to_dict())
+                    print(json.dumps(rows[-1]), flush=True)
+        summary: dict[str, dict[str, float]] = {}
+        for name in args.policies.split(","):
+            mine = [r for r in rows if r["policy"] == name]
+            summary[name] = {
+                "episodes": len(mine),
+                "success_rate": round(sum(r["success"] for r in mine) / max(len(mine), 1), 3),
+            }
+        print(json.dumps(summary, indent=2))
+        if args.out:
+            Path(args.out).write_text(json.dumps({"episodes": rows, "summary": summary}, indent=2))
+        return 0
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,582 @@
+"""The simulator-rendered, self-labelled perception dataset (no torch needed to generate it).
+
+On-disk format (one directory per split)::
+
+    DIR/
+      DATACARD.md              what is in it, how it was made, the label definitions
+      meta.json                the generation arguments and counts
+      labels.jsonl             one JSON object per image (see LABEL_FIELDS), sorted by id
+      images/640x480/ID.png    the rendered RGB image
+      images/320x240/ID.png    area-downscaled copies (for training on a CPU)
+      images/160x120/ID.png
+      crops/ID_K.png           200 x 200 crops of the 640 x 480 image (grasp refinement)
+
+Every pixel coordinate is ``[u, v]`` in the 640 x 480 image (u right, v down, pixel centres at
+integers); at another resolution ``W x H`` a point maps to ``(u + 0.5) * W / 640 - 0.5``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing as mp
+import os
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image
+
+import knotgraph
+from knotgraph import (
+    CableExtraction,
+    Configuration,
+    KnotGraphError,
+    NodeDeletion,
+    PlannerState,
+    leftmost_endpoint,
+    plan_next_move,
+    rightmost_endpoint,
+)
+from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._perception import GroundTruthPerception
+from knotgraph_sim._primitives import END_INSET, Executor
+from knotgraph_sim._robot import Robot
+from knotgraph_sim._scene import Camera, Scene
+from knotgraph_sim.learned._render import RenderStyle, random_style, render_styled, resize_image
+
+__all__ = [
+    "CROP_SIZE",
+    "KEYPOINTS",
+    "LABEL_FIELDS",
+    "RESOLUTIONS",
+    "TRAIN_KNOTS",
+    "UNSEEN_KNOTS",
+    "GenerateConfig",
+    "generate_dataset",
+    "label_scene",
+    "load_labels",
+    "make_sample",
+]
+
+KEYPOINTS = ("hold", "pull", "right", "left")
+"""The heatmap channels, in order: g1 = (hold, pull), g2 = (right, left)."""
+RESOLUTIONS = ((640, 480), (320, 240), (160, 120))
+"""The image sizes stored for every sample."""
+CROP_SIZE = 200
+"""Side of a grasp-refinement crop, pixels of the 640 x 480 image."""
+TRAIN_KNOTS = ("two_cable_twist", "square_knot")
+"""Two-cable Tier-1 catalogue knots: the only types trained on."""
+UNSEEN_KNOTS = ("overhand", "figure_eight", "three_cable_braid")
+"""Catalogue knots never trained on (held out to test generalisation)."""
+
+LABEL_FIELDS = {
+    "id": "sample id; the image file is images/WxH/ID.png",
+    "split": "the split name given to the generator",
+    "knot": "catalogue knot name",
+    "tier": "the paper's tier of the knot (0 = single-cable knots)",
+    "variant": "'loose' or 'dense'",
+    "knot_seed": "seed of the catalogue's smooth perturbation",
+    "moves_before": "ground-truth planner moves executed before the image was taken",
+    "n_cables": "cables still in play (extracted cables left out)",
+    "crossings": "crossings of the ground-truth configuration",
+    "colours": "nominal colour per cable ('red' / 'white')",
+    "keypoints": "{hold, pull, right, left}: [u, v] at 640 x 480, or null when undefined",
+    "keypoints_xy": "the same points in workspace metres [x, y] (null when undefined)",
+    "semi_disentangled": "whether v_r's cable is semi-disentangled (the classifier's target)",
+    "move": "the planner's move with the Reidemeister move done: node_deletion / cable_extraction",
+    "action": "that move's bimanual action tuples {right, left}: [x, y, theta, dx, dy, grasp]",
+    "crops": "list of {file, kind, centre [u, v], offset [du, dv], angle}: the crop's centre in "
+    "the 640 x 480 image, the offset (px) from it to the grasp point, the jaw angle "
+    "(radians, workspace frame, modulo pi)",
+    "grasps": "{hold, pull, right, left}: [[x, y, z], jaw angle] where that grasp closes "
+    "(an end grasp 5 mm in from the tip), or null",
+    "style": "the domain randomisation drawn for the image",
+}
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    """Arguments of :func:`generate_dataset`.
+
+    Attributes
+    ----------
+    out : str
+        Output directory (created).
+    count : int
+        Number of images.
+    knots : tuple of str
+        Catalogue knot names, drawn uniformly.
+    split : str
+        Name stored in every label (``train``, ``val``, ``unseen`` ...).
+    seed : int
+        Base seed; sample ``i`` uses ``seed * 1_000_003 + i``.
+    workers : int
+        Parallel processes.
+    dense_fraction : float
+        Fraction of layouts in the catalogue's dense variant.
+    move_fraction : float
+        Fraction of samples taken after 1-2 ground-truth planner moves (mid-episode states).
+    randomise : float
+        Strength of the domain randomisation (0 = nominal renders).
+    extra_crops : int
+        Crops at random cable points per image, besides the keypoint crops.
+    progress : bool
+        Show a tqdm progress bar.
+    """
+
+    out: str
+    count: int
+    knots: tuple[str, ...] = TRAIN_KNOTS
+    split: str = "train"
+    seed: int = 0
+    workers: int = 1
+    dense_fraction: float = 0.3
+    move_fraction: float = 0.35
+    randomise: float = 1.0
+    extra_crops: int = 2
+    progress: bool = True
+
+
+# -- labels ----------------------------------------------------------------------------------
+
+
+def _dense_lines(scene: Scene) -> list[tuple[str, FloatArray]]:
+    from knotgraph_sim._geometry import resample_polyline
+
+    return [(n, resample_polyline(line, 121)) for n, line in scene.centrelines().items()]
+
+
+def _z_at(lines: list[tuple[str, FloatArray]], xy: Sequence[float], top: bool) -> float:
+    """Height of the cable seen at `xy`: the highest point within 3 mm (`top`) or the nearest."""
+    pts = np.concatenate([line for _, line in lines])
+    d = np.hypot(pts[:, 0] - xy[0], pts[:, 1] - xy[1])
+    if top:
+        near = d < 0.003
+        if near.any():
+            return float(pts[near, 2].max())
+    return float(pts[int(np.argmin(d)), 2])
+
+
+def _tangent_angle(line: FloatArray, xy: Sequence[float] | FloatArray) -> tuple[float, int]:
+    """Jaw angle (perpendicular to the cable, modulo pi) at the point of `line` nearest `xy`."""
+    d = np.hypot(line[:, 0] - xy[0], line[:, 1] - xy[1])
+    i = int(np.argmin(d))
+    a, b = line[max(i - 2, 0)], line[min(i + 2, len(line) - 1)]
+    return _jaw(float(b[0] - a[0]), float(b[1] - a[1])), i
+
+
+def _jaw(dx: float, dy: float) -> float:
+    theta = math.atan2(dy, dx) + math.pi / 2
+    while theta > math.pi / 2:
+        theta -= math.pi
+    while theta <= -math.pi / 2:
+        theta += math.pi
+    return theta
+
+
+def _inset(line: FloatArray, end: int) -> FloatArray:
+    """The point END_INSET along `line` from its end `end` (where an end grasp closes)."""
+    pts = line if end == 0 else line[::-1]
+    seg = np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    k = int(np.searchsorted(arc, END_INSET))
+    k = min(max(k, 1), len(pts) - 1)
+    t = (END_INSET - arc[k - 1]) / max(seg[k - 1], 1e-12)
+    return np.asarray(pts[k - 1] + min(max(t, 0.0), 1.0) * (pts[k] - pts[k - 1]), dtype=float)
+
+
+def label_scene(
+    scene: Scene, config: Configuration, camera: Camera | None = None
+) -> dict[str, Any]:
+    """Labels of the current scene from its ground-truth configuration and the planner.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its centrelines give heights and tangents).
+    config : Configuration
+        Its ground-truth configuration (:class:`~knotgraph_sim.GroundTruthPerception`).
+    camera : Camera, optional
+        The camera the image was taken with (default: the scene's).
+
+    Returns
+    -------
+    dict
+        ``keypoints`` and ``keypoints_xy`` (hold, pull, right, left), ``semi_disentangled``,
+        ``move``, ``action`` and ``grasps`` (per keypoint: grasp point [x, y, z] and jaw angle),
+        as described in :data:`LABEL_FIELDS`.
+    """
+    cam = camera or scene.camera
+    lines = _dense_lines(scene)
+    by_name = dict(lines)
+    right = rightmost_endpoint(config)
+    left = leftmost_endpoint(config, besides=right.cable)
+    semi = knotgraph.is_semi_disentangled(config, right.cable)
+    state = PlannerState(reidemeister_done=True, termination_point=scene.workspace.p_term)
+    move = plan_next_move(config, state=state)
+    points: dict[str, tuple[float, float, float] | None] = dict.fromkeys(KEYPOINTS)
+    grasps: dict[str, tuple[list[float], float] | None] = dict.fromkeys(KEYPOINTS)
+    for key, ref in (("right", right), ("left", left)):
+        line = by_name[ref.cable]
+        tip = line[0] if ref.end == 0 else line[-1]
+        points[key] = (float(tip[0]), float(tip[1]), float(tip[2]))
+        g = _inset(line, ref.end)
+        theta, _ = _tangent_angle(line, g[:2])
+        grasps[key] = ([float(g[0]), float(g[1]), float(g[2])], theta)
+    action_d: dict[str, list[float]] | None = None
+    if isinstance(move, NodeDeletion) and move.action is not None:
+        act = move.action
+        right_holds = act.right.dx == 0 and act.right.dy == 0
+        hold_arm, pull_arm = (act.right, act.left) if right_holds else (act.left, act.right)
+        z_hold = _z_at(lines, (hold_arm.x, hold_arm.y), top=True)
+        pull_line = by_name[move.cable]
+        i = int(np.argmin(np.hypot(pull_line[:, 0] - pull_arm.x, pull_line[:, 1] - pull_arm.y)))
+        z_pull = float(pull_line[i, 2])
+        points["hold"] = (hold_arm.x, hold_arm.y, z_hold)
+        points["pull"] = (pull_arm.x, pull_arm.y, z_pull)
+        grasps["hold"] = ([hold_arm.x, hold_arm.y, z_hold], hold_arm.theta)
+        grasps["pull"] = ([pull_arm.x, pull_arm.y, z_pull], pull_arm.theta)
+    if isinstance(move, NodeDeletion | CableExtraction) and move.action is not None:
+        action_d = {
+            side: [float(v) for v in getattr(move.action, side)] for side in ("right", "left")
+        }
+    pix: dict[str, list[float] | None] = {}
+    xy: dict[str, list[float] | None] = {}
+    for key, pt in points.items():
+        if pt is None:
+            pix[key] = None
+            xy[key] = None
+            continue
+        u, v = cam.workspace_to_pixel(*pt)
+        pix[key] = [round(u, 2), round(v, 2)]
+        xy[key] = [round(pt[0], 5), round(pt[1], 5)]
+    return {
+        "keypoints": pix,
+        "keypoints_xy": xy,
+        "semi_disentangled": bool(semi),
+        "move": move.kind,
+        "action": action_d,
+        "grasps": grasps,
+        "crossings": config.crossing_count,
+        "n_cables": len(config.cables),
+    }
+
+
+# -- one sample ------------------------------------------------------------------------------
+
+
+def _mark_extracted(scene: Scene) -> None:
+    ws = scene.workspace
+    for cb in scene.cables:
+        if not cb.extracted:
+            line = scene.centreline(cb)
+            if ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01).mean() >= 0.7:
+                cb.extracted = True
+
+
+def _random_layout(curves: list[FloatArray], rng: np.random.Generator) -> list[FloatArray]:
+    angle = float(rng.uniform(-0.5, 0.5))
+    shift = rng.uniform(-0.012, 0.012, size=2)
+    c, s = math.cos(angle), math.sin(angle)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*shift, 0.0]) for cv in curves]
+
+
+def _colours(count: int, rng: np.random.Generator) -> list[str]:
+    if rng.random() < 0.3:
+        return ["white"] * count
+    first = "red" if rng.random() < 0.5 else "white"
+    other = "white" if first == "red" else "red"
+    return [first if k % 2 == 0 else other for k in range(count)]
+
+
+def _random_cable_points(scene: Scene, rng: np.random.Generator, count: int) -> list[list[float]]:
+    """`count` random points [x, y, z, jaw angle] on the cables in play (ends avoided)."""
+    lines = [line for _, line in _dense_lines(scene)]
+    out = []
+    for _ in range(count):
+        line = lines[int(rng.integers(len(lines)))]
+        i = int(rng.integers(6, len(line) - 6))
+        theta, _ = _tangent_angle(line, line[i, :2])
+        out.append([float(line[i, 0]), float(line[i, 1]), float(line[i, 2]), theta])
+    return out
+
+
+def crop(img: FloatArray, centre: Sequence[float], size: int = CROP_SIZE) -> FloatArray:
+    """The `size` x `size` crop of `img` centred on pixel `centre` (zero padded at borders)."""
+    h, w = img.shape[:2]
+    cu, cv = round(centre[0]), round(centre[1])
+    half = size // 2
+    out = np.zeros((size, size, img.shape[2]), dtype=img.dtype)
+    u0, v0 = cu - half, cv - half
+    su0, sv0 = max(u0, 0), max(v0, 0)
+    su1, sv1 = min(u0 + size, w), min(v0 + size, h)
+    if su1 > su0 and sv1 > sv0:
+        out[sv0 - v0 : sv1 - v0, su0 - u0 : su1 - u0] = img[sv0:sv1, su0:su1]
+    return out
+
+
+def make_sample(index: int, cfg: GenerateConfig) -> tuple[dict[str, Any], FloatArray] | None:
+    """Build one scene, render and label it; ``None`` when it cannot be labelled.
+
+    Returns the label record (without crops) and the 640 x 480 image.
+    """
+    from knotgraph.catalog import get
+
+    rng = np.random.default_rng(cfg.seed * 1_000_003 + index)
+    name = cfg.knots[int(rng.integers(len(cfg.knots)))]
+    entry = get(name)
+    variant = "dense" if rng.random() < cfg.dense_fraction else "loose"
+    knot_seed = int(rng.integers(1_000_000))
+    curves = entry.curves(
+        "dense" if variant == "dense" else "loose",
+        seed=knot_seed,
+        jitter=float(rng.uniform(0.0, 0.003)),
+    )
+    colours = _colours(len(curves), rng)
+    scene = Scene()
+    try:
+        scene.lay_curves(_random_layout(curves, rng), colours)
+        robot = Robot(scene)
+        perception = GroundTruthPerception()
+        moves_before = 0
+        if rng.random() < cfg.move_fraction:
+            executor = Executor(scene, robot)
+            state = PlannerState(termination_point=scene.workspace.p_term)
+            for _ in range(int(rng.integers(1, 3))):
+                try:
+                    config = perception.observe(scene)
+                except KnotGraphError:
+                    break
+                move = plan_next_move(config, state=state)
+                if move.kind == "done" or move.action is None:
+                    break
+                hold_top = (False, False)
+                if isinstance(move, NodeDeletion):
+                    hold_top = (
+                        move.action.right.dx == 0 and move.action.right.dy == 0,
+                        move.action.left.dx == 0 and move.action.left.dy == 0,
+                    )
+                report = executor.execute(move.action, hold_top=hold_top)
+                state = state.advance(move)
+                moves_before += 1
+                _mark_extracted(scene)
+                if report.jaw_collision or executor.wedged_arms:
+                    break
+        try:
+            config = perception.observe(scene)
+        except KnotGraphError:
+            return None
+        if not config.cables:
+            return None
+        style: RenderStyle = random_style(scene, rng, strength=cfg.randomise)
+        labels = label_scene(scene, config, style.camera)
+        img = render_styled(scene, style)
+        labels["_cable_points"] = _random_cable_points(scene, rng, 8)
+    finally:
+        scene.close()
+    record: dict[str, Any] = {
+        "id": f"{index:06d}",
+        "split": cfg.split,
+        "knot": name,
+        "tier": entry.tier,
+        "variant": variant,
+        "knot_seed": knot_seed,
+        "moves_before": moves_before,
+        "colours": colours,
+        **labels,
+        "style": style.to_dict(),
+    }
+    return record, img
+
+
+def _crops_for(
+    record: dict[str, Any], img: FloatArray, rng: np.random.Generator, extra: int, camera: Camera
+) -> list[tuple[dict[str, Any], FloatArray]]:
+    out: list[tuple[dict[str, Any], FloatArray]] = []
+    wanted: list[tuple[str, list[float], float]] = []
+    for key in KEYPOINTS:
+        g = record["grasps"].get(key)
+        if g is not None:
+            wanted.append((key, g[0], g[1]))
+    cable_pts = record.pop("_cable_points", [])
+    for k in range(extra):
+        if not cable_pts:
+            break
+        pt = cable_pts[int(rng.integers(len(cable_pts)))]
+        wanted.append(("random", pt[:3], pt[3]))
+        del k
+    for k, (kind, xyz, theta) in enumerate(wanted):
+        gu, gv = camera.workspace_to_pixel(*xyz)
+        jitter = np.clip(rng.normal(0.0, 8.0, size=2), -24.0, 24.0)
+        cu, cv = round(gu + jitter[0]), round(gv + jitter[1])
+        piece = crop(img, (cu, cv))
+        info = {
+            "file": f"crops/{record['id']}_{k}.png",
+            "kind": kind,
+            "centre": [cu, cv],
+            "offset": [round(gu - cu, 2), round(gv - cv, 2)],
+            "angle": round(float(theta), 4),
+        }
+        out.append((info, piece))
+    return out
+
+
+def _worker(args: tuple[int, GenerateConfig]) -> dict[str, Any] | None:
+    index, cfg = args
+    made = make_sample(index, cfg)
+    if made is None:
+        return None
+    record, img = made
+    root = Path(cfg.out)
+    for w, h in RESOLUTIONS:
+        target = root / "images" / f"{w}x{h}" / f"{record['id']}.png"
+        Image.fromarray(resize_image(img, w, h)).save(target)
+    rng = np.random.default_rng(cfg.seed * 7_919 + index)
+    cam = Camera(
+        centre=(record["style"]["camera"]["centre"][0], record["style"]["camera"]["centre"][1]),
+        eye_height=record["style"]["camera"]["eye_height"],
+    )
+    crops = _crops_for(record, img, rng, cfg.extra_crops, cam)
+    record["crops"] = []
+    for info, piece in crops:
+        Image.fromarray(piece).save(root / info["file"])
+        record["crops"].append(info)
+    return record
+
+
+def _init_worker() -> None:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def generate_dataset(cfg: GenerateConfig) -> Path:
+    """Generate `cfg.count` samples into `cfg.out` (in parallel) and write the data card.
+
+    Samples that cannot be labelled (a scene the ground-truth perception cannot read, or no
+    cable left after the moves) are skipped, so the directory may hold fewer than `count`.
+
+    Returns
+    -------
+    pathlib.Path
+        The label file.
+    """
+    root = Path(cfg.out)
+    for w, h in RESOLUTIONS:
+        (root / "images" / f"{w}x{h}").mkdir(parents=True, exist_ok=True)
+    (root / "crops").mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    jobs = [(i, cfg) for i in range(cfg.count)]
+    records: list[dict[str, Any]] = []
+    bar: Any = None
+    if cfg.progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=cfg.count, desc=f"generate {cfg.split}", unit="img")
+    path = root / "labels.jsonl"
+    # Records are appended as they arrive (an interrupted run leaves usable data), then sorted.
+    with path.open("w") as fh:
+
+        def take(rec: dict[str, Any] | None) -> None:
+            if rec is not None:
+                records.append(rec)
+                fh.write(json.dumps(rec, sort_keys=True) + "\n")
+                fh.flush()
+            if bar is not None:
+                bar.update(1)
+
+        if cfg.workers <= 1:
+            for job in jobs:
+                take(_worker(job))
+        else:
+            ctx = mp.get_context("spawn")
+            with ctx.Pool(cfg.workers, initializer=_init_worker) as pool:
+                for rec in pool.imap_unordered(_worker, jobs, chunksize=1):
+                    take(rec)
+    if bar is not None:
+        bar.close()
+    records.sort(key=lambda r: r["id"])
+    with path.open("w") as fh:
+        for rec in records:
+            fh.write(json.dumps(rec, sort_keys=True) + "\n")
+    seconds = time.perf_counter() - t0
+    meta = {
+        "config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()},
+        "images": len(records),
+        "skipped": cfg.count - len(records),
+        "crops": sum(len(r["crops"]) for r in records),
+        "seconds": round(seconds, 1),
+    }
+    (root / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    (root / "DATACARD.md").write_text(_data_card(cfg, records, seconds))
+    return path
+
+
+def load_labels(root: str | Path) -> list[dict[str, Any]]:
+    """Read a dataset's ``labels.jsonl`` (one dict per image)."""
+    with (Path(root) / "labels.jsonl").open() as fh:
+        records = [json.loads(line) for line in fh if line.strip()]
+    return sorted(records, key=lambda r: str(r["id"]))
+
+
+def _data_card(cfg: GenerateConfig, records: list[dict[str, Any]], seconds: float) -> str:
+    by_knot: dict[str, int] = {}
+    for r in records:
+        by_knot[r["knot"]] = by_knot.get(r["knot"], 0) + 1
+    semi = sum(r["semi_disentangled"] for r in records)
+    moved = sum(r["moves_before"] > 0 for r in records)
+    rows = "\n".join(f"| {k} | {n} |" for k, n in sorted(by_knot.items()))
+    fields = "\n".join(f"- `{k}`: {v}" for k, v in LABEL_FIELDS.items())
+    return f"""# Data card: knotgraph_sim learned-perception dataset (split `{cfg.split}`)
+
+Synthetic overhead RGB images of knotted cables rendered by the knotgraph_sim PyBullet scene
+(ER_TINY_RENDERER, 640 x 480) and labelled automatically from the simulator's ground truth:
+the cable centrelines are read into a knotgraph configuration (GroundTruthPerception) and the
+IRON-MAN planner (`knotgraph.plan_next_move`) gives the keypoints. No human labels, no real
+images, no downloaded data.
+
+- Images: {len(records)} ({cfg.count - len(records)} of {cfg.count} draws skipped: unreadable
+  scene or nothing left), {sum(len(r["crops"]) for r in records)} crops; generated in
+  {seconds:.0f} s with {cfg.workers} worker(s), base seed {cfg.seed}.
+- Knots (catalogue names, drawn uniformly; variant dense with p = {cfg.dense_fraction}):
+
+| knot | images |
+| --- | --- |
+{rows}
+
+- Semi-disentangled (v_r's cable): {semi} of {len(records)}. Mid-episode states (taken after
+  1-2 ground-truth planner moves executed by the simulated robot): {moved}.
+- Domain randomisation (strength {cfg.randomise}): light direction, colour and coefficients;
+  cable shades (red / white; both white with p = 0.3); stage tint; camera centre +-5 mm and
+  height +-1.5 cm (labels projected with the jittered camera); Gaussian blur (p = 0.5, radius
+  <= 1.5 px); gain / bias; pixel noise. Layouts rotated +-0.5 rad and shifted +-1.2 cm.
+
+## Files
+- `images/640x480/ID.png`, `images/320x240/ID.png`, `images/160x120/ID.png`: the same image
+  (the smaller ones area-downscaled).
+- `crops/ID_K.png`: 200 x 200 crops of the 640 x 480 image around a grasp point (jittered by
+  N(0, 8 px), clipped to 24 px), one per defined keypoint plus {cfg.extra_crops} at random cable
+  points.
+- `labels.jsonl`: one JSON object per image, sorted by id, with the fields below.
+
+## Label fields
+{fields}
+
+## Definitions
+- v_r (`right`): the rightmost cable endpoint; v_l (`left`): the leftmost endpoint on another
+  cable (the other end of the same cable when only one is left).
+- `hold` / `pull`: the planner's Node Deletion at the first non-trivial crossing from v_r (with
+  the opening Reidemeister move taken as done): hold at the crossing (top pass), pull 2 cm along
+  v_r's cable from it. Null when v_r's cable is semi-disentangled (the planner would extract it).
+- Pixel coordinates are at 640 x 480 (u right, v down); heights are taken into account in the
+  projection (the camera is a pinhole at ~0.6 m).
+
+## Known limits
+- Rendered cables are chains of capsules with flat shading: much simpler than real images.
+- Mid-episode states come from the ground-truth loop, so they are the states a good policy sees,
+  not the states a bad learned policy gets itself into.
+- The robot's tools are visible at their home poses in every image.
+"""

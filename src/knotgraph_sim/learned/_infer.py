@@ -1,0 +1,296 @@
+"""Learned perception from pixels only: keypoints, grasp refinement, the classifier, the move.
+
+How it plugs into the closed loop
+---------------------------------
+:class:`~knotgraph_sim.GroundTruthPerception` returns a full :class:`knotgraph.Configuration`
+and the planner derives the move from the graph. As in the paper, the learned perception does
+not reconstruct the graph: its networks are trained to output the planner's *decisions*
+(v_r, v_l, the hold and pull points of the planned Node Deletion, and whether v_r's cable is
+semi-disentangled). :meth:`LearnedPerception.propose` turns them into the move the planner
+would make, with the same action tuples as ``knotgraph``'s moves: a Reidemeister move first,
+then a Cable Extraction when h says semi-disentangled, else a Node Deletion. It therefore does
+not implement the :class:`~knotgraph_sim.Perception` protocol (``observe -> Configuration``);
+:func:`knotgraph_sim.learned.run_learned_episode` is the closed loop for it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import torch
+
+from knotgraph import ArmAction, BimanualAction
+from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
+from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
+from knotgraph_sim.learned._dataset import KEYPOINTS, crop
+from knotgraph_sim.learned._models import GraspNet, KeypointNet
+from knotgraph_sim.learned._render import cable_mask, resize_image
+
+__all__ = ["Keypoint", "LearnedPerception", "Prediction", "Proposal", "load_checkpoint"]
+
+AnyArray = npt.NDArray[Any]
+
+SNAP_RADIUS = 40.0
+"""Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
+MAX_OFFSET = 30.0
+"""Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
+
+
+@dataclass(frozen=True)
+class Keypoint:
+    """One predicted keypoint, in pixels of the 640 x 480 image.
+
+    Attributes
+    ----------
+    raw : (float, float)
+        The heatmap argmax.
+    snapped : (float, float)
+        `raw` projected onto the cable mask (colour threshold).
+    refined : (float, float)
+        `snapped` moved by the crop network's offset (the grasp point).
+    theta : float
+        The crop network's jaw angle (workspace frame, radians, in (-pi/2, pi/2]).
+    score : float
+        The heatmap's peak probability.
+    """
+
+    raw: tuple[float, float]
+    snapped: tuple[float, float]
+    refined: tuple[float, float]
+    theta: float
+    score: float
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Everything the networks say about one image."""
+
+    keypoints: dict[str, Keypoint]
+    semi_probability: float
+    cable_pixels: int
+    """Cable-mask pixels inside the workspace (0 means nothing left to do)."""
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def semi_disentangled(self) -> bool:
+        """Whether h classifies v_r's cable as semi-disentangled."""
+        return self.semi_probability >= 0.5
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """The move proposed from a prediction: its kind and the bimanual action."""
+
+    kind: str
+    """``"reidemeister"``, ``"node_deletion"``, ``"cable_extraction"`` or ``"done"``."""
+    action: BimanualAction | None
+    prediction: Prediction
+
+
+def _to_batch(images: list[AnyArray]) -> torch.Tensor:
+    arr = np.stack(images).astype(np.float32) / 255.0 - 0.5
+    return torch.from_numpy(arr).permute(0, 3, 1, 2).contiguous()
+
+
+def load_checkpoint(
+    path: str | Path, device: str = "cpu"
+) -> tuple[KeypointNet, GraspNet, dict[str, Any]]:
+    """Load a checkpoint written by :func:`knotgraph_sim.learned.train`: both nets (eval mode)
+    and its config dict."""
+    blob = torch.load(str(path), map_location=device, weights_only=False)
+    cfg = blob["config"]
+    net = KeypointNet(cfg["backbone"], cfg["width"])
+    net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
+    gnet = GraspNet(cfg["backbone"], cfg["crop"])
+    gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
+    net.to(device).eval()
+    gnet.to(device).eval()
+    return net, gnet, cfg
+
+
+class LearnedPerception:
+    """Predict keypoints, grasps and the semi-disentangled flag from an RGB image.
+
+    Parameters
+    ----------
+    checkpoint : str or Path, optional
+        A checkpoint from ``python -m knotgraph_sim.learned train``.
+    nets : (KeypointNet, GraspNet, dict), optional
+        Already loaded networks and their config (instead of `checkpoint`).
+    camera : Camera
+        The nominal camera (pixel <-> workspace).
+    workspace : Workspace
+        The workspace (only cable pixels inside its bounds, +- 1.5 cm, count).
+    device : str
+        ``"cpu"`` or ``"cuda"``.
+    threads : int
+        torch CPU threads (1 is steadiest on a shared machine).
+    """
+
+    def __init__(
+        self,
+        checkpoint: str | Path | None = None,
+        *,
+        nets: tuple[KeypointNet, GraspNet, dict[str, Any]] | None = None,
+        camera: Camera | None = None,
+        workspace: Workspace | None = None,
+        device: str = "cpu",
+        threads: int = 1,
+    ) -> None:
+        torch.set_num_threads(threads)
+        if nets is None:
+            if checkpoint is None:
+                raise ValueError("give a checkpoint or nets")
+            nets = load_checkpoint(checkpoint, device)
+        self.net, self.grasp_net, self.config = nets
+        self.device = device
+        self.camera = camera or Camera()
+        self.workspace = workspace or Workspace()
+        self.resolution = (int(self.config["resolution"][0]), int(self.config["resolution"][1]))
+
+    # -- pixels -------------------------------------------------------------------------------
+
+    def _workspace_mask(self, image: AnyArray) -> AnyArray:
+        mask = cable_mask(image)
+        b = self.workspace.bounds
+        u0, v0 = self.camera.workspace_to_pixel(b.xmin - 0.015, b.ymax + 0.015)
+        u1, v1 = self.camera.workspace_to_pixel(b.xmax + 0.015, b.ymin - 0.015)
+        keep = np.zeros(mask.shape, dtype=bool)
+        keep[max(int(v0), 0) : int(v1) + 1, max(int(u0), 0) : int(u1) + 1] = True
+        return np.asarray(mask & keep, dtype=bool)
+
+    @staticmethod
+    def _snap(point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
+        if len(coords) == 0:
+            return point
+        d = np.hypot(coords[:, 1] - point[0], coords[:, 0] - point[1])
+        i = int(np.argmin(d))
+        if d[i] > SNAP_RADIUS:
+            return point
+        return (float(coords[i, 1]), float(coords[i, 0]))
+
+    def predict(self, image: AnyArray) -> Prediction:
+        """Run all networks on one 640 x 480 RGB uint8 image."""
+        t0 = time.perf_counter()
+        w, h = self.resolution
+        full_h, full_w = image.shape[:2]
+        small = resize_image(image, w, h)
+        with torch.inference_mode():
+            heat, logit = self.net(_to_batch([small]).to(self.device))
+        heat = torch.sigmoid(heat[0]).cpu().numpy()
+        semi = float(torch.sigmoid(logit[0]).item())
+        t1 = time.perf_counter()
+        mask = self._workspace_mask(image)
+        coords = np.argwhere(mask).astype(float)
+        raw: dict[str, tuple[float, float]] = {}
+        scores: dict[str, float] = {}
+        for k, key in enumerate(KEYPOINTS):
+            idx = int(np.argmax(heat[k]))
+            v, u = divmod(idx, w)
+            raw[key] = ((u + 0.5) * full_w / w - 0.5, (v + 0.5) * full_h / h - 0.5)
+            scores[key] = float(heat[k].flat[idx])
+        snapped = {key: self._snap(pt, coords) for key, pt in raw.items()}
+        t2 = time.perf_counter()
+        size = int(self.config["crop"])
+        crops = [
+            resize_image(crop(image, (round(pt[0]), round(pt[1]))), size, size)
+            for pt in snapped.values()
+        ]
+        with torch.inference_mode():
+            out = self.grasp_net(_to_batch(crops).to(self.device)).cpu().numpy()
+        t3 = time.perf_counter()
+        keypoints = {}
+        for k, key in enumerate(KEYPOINTS):
+            c2, s2, du, dv = (float(x) for x in out[k])
+            theta = 0.5 * math.atan2(s2, c2)
+            off = np.array([du, dv]) * 32.0
+            norm = float(np.hypot(*off))
+            if norm > MAX_OFFSET:
+                off *= MAX_OFFSET / norm
+            su, sv = snapped[key]
+            cu, cv = round(su), round(sv)
+            refined = (cu + float(off[0]), cv + float(off[1]))
+            keypoints[key] = Keypoint(raw[key], snapped[key], refined, _wrap(theta), scores[key])
+        timings = {
+            "keypoint_net": t1 - t0,
+            "mask_and_argmax": t2 - t1,
+            "grasp_net": t3 - t2,
+            "total": t3 - t0,
+        }
+        return Prediction(keypoints, semi, int(mask.sum()), timings)
+
+    # -- the move -----------------------------------------------------------------------------
+
+    def _xy(self, point: tuple[float, float]) -> tuple[float, float]:
+        return self.camera.pixel_to_workspace(point[0], point[1], z=CABLE_RADIUS)
+
+    def propose(
+        self,
+        image: AnyArray,
+        *,
+        reidemeister_done: bool,
+        termination_point: tuple[float, float] | None = None,
+        min_cable_pixels: int = 150,
+    ) -> Proposal:
+        """The IRON-MAN move from the image's keypoints (see the module notes).
+
+        Parameters
+        ----------
+        image : numpy.ndarray
+            640 x 480 RGB uint8.
+        reidemeister_done : bool
+            Whether the opening Reidemeister move has been made.
+        termination_point : (x, y), optional
+            Where Cable Extraction pulls to (default: the workspace's ``p_term``).
+        min_cable_pixels : int
+            Fewer cable-mask pixels in the workspace than this means ``"done"``.
+        """
+        pred = self.predict(image)
+        if pred.cable_pixels < min_cable_pixels:
+            return Proposal("done", None, pred)
+        kp = pred.keypoints
+        b = self.workspace.bounds
+        r_xy, l_xy = self._xy(kp["right"].refined), self._xy(kp["left"].refined)
+        if not reidemeister_done:
+            right = ArmAction(
+                r_xy[0], r_xy[1], kp["right"].theta, b.xmax - BOUND_MARGIN - r_xy[0], 0.0, True
+            )
+            left = ArmAction(
+                l_xy[0], l_xy[1], kp["left"].theta, b.xmin + BOUND_MARGIN - l_xy[0], 0.0, True
+            )
+            return Proposal("reidemeister", BimanualAction(right, left), pred)
+        if pred.semi_disentangled:
+            term = termination_point or self.workspace.p_term
+            grasp = ArmAction(
+                r_xy[0], r_xy[1], kp["right"].theta, term[0] - r_xy[0], term[1] - r_xy[1], True
+            )
+            pin = ArmAction(l_xy[0], l_xy[1], kp["left"].theta, 0.0, 0.0, False)
+            return Proposal("cable_extraction", BimanualAction(grasp, pin), pred)
+        h_xy, p_xy = self._xy(kp["hold"].refined), self._xy(kp["pull"].refined)
+        away = (p_xy[0] - h_xy[0], p_xy[1] - h_xy[1])
+        norm = math.hypot(*away) or 1.0
+        hold = ArmAction(h_xy[0], h_xy[1], kp["hold"].theta, 0.0, 0.0, True)
+        pull = ArmAction(
+            p_xy[0],
+            p_xy[1],
+            kp["pull"].theta,
+            PULL_DISTANCE * away[0] / norm,
+            PULL_DISTANCE * away[1] / norm,
+            True,
+        )
+        action = BimanualAction(pull, hold) if pull.x >= hold.x else BimanualAction(hold, pull)
+        return Proposal("node_deletion", action, pred)
+
+
+def _wrap(theta: float) -> float:
+    while theta > math.pi / 2:
+        theta -= math.pi
+    while theta <= -math.pi / 2:
+        theta += math.pi
+    return theta

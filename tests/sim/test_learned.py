@@ -1,0 +1,147 @@
+"""Learned perception end to end: render and label, train a few steps, infer, plan, execute."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+pytest.importorskip("torch")
+pytest.importorskip("torchvision")
+
+from knotgraph import BimanualAction
+from knotgraph_sim import Executor, GroundTruthPerception, Robot, Scene, builtin_knot
+from knotgraph_sim.learned import (
+    KEYPOINTS,
+    GenerateConfig,
+    LearnedPerception,
+    TrainConfig,
+    cable_mask,
+    generate_dataset,
+    label_scene,
+    load_labels,
+    train,
+)
+
+pytestmark = pytest.mark.sim
+
+
+def test_importing_the_simulator_does_not_import_torch() -> None:
+    code = (
+        "import sys, knotgraph, knotgraph_sim, knotgraph_sim.learned;"
+        "assert 'torch' not in sys.modules, 'torch imported eagerly'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_missing_torch_raises_missing_dependency_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    from knotgraph.exceptions import MissingDependencyError
+    from knotgraph_sim import learned
+
+    monkeypatch.setitem(sys.modules, "torch", None)
+    with pytest.raises(MissingDependencyError, match="perception"):
+        learned.require_torch()
+
+
+def test_labels_land_on_the_cables_they_name() -> None:
+    scene = Scene()
+    try:
+        spec = builtin_knot("twist2")
+        scene.lay_curves(list(spec.curves), ["red", "white"])
+        config = GroundTruthPerception().observe(scene)
+        labels = label_scene(scene, config)
+        seg = scene.render_segmentation()
+        links = {body for cb in scene.cables for body in cb.links}
+        mask = cable_mask(scene.render())
+        for key in ("right", "left"):
+            u, v = labels["keypoints"][key]
+            assert seg[round(v), round(u)] in links, key
+            assert mask[round(v) - 2 : round(v) + 3, round(u) - 2 : round(u) + 3].any(), key
+        right = labels["keypoints"]["right"]
+        others = [
+            scene.camera.workspace_to_pixel(*line[end])
+            for line in scene.centrelines().values()
+            for end in (0, -1)
+        ]
+        assert right[0] >= max(p[0] for p in others) - 1.0  # v_r is the rightmost end
+        if not labels["semi_disentangled"]:
+            u, v = labels["keypoints"]["hold"]
+            assert seg[round(v), round(u)] in links
+    finally:
+        scene.close()
+
+
+def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
+    data = tmp_path / "data"
+    generate_dataset(
+        GenerateConfig(out=str(data), count=3, seed=5, move_fraction=0.0, progress=False)
+    )
+    records = load_labels(data)
+    assert records, "no sample could be labelled"
+    assert (data / "DATACARD.md").read_text().startswith("# Data card")
+    meta = json.loads((data / "meta.json").read_text())
+    assert meta["images"] == len(records)
+    for rec in records:
+        for size in ("640x480", "320x240", "160x120"):
+            assert (data / "images" / size / f"{rec['id']}.png").exists()
+        assert rec["keypoints"]["right"] is not None and rec["keypoints"]["left"] is not None
+        assert rec["semi_disentangled"] == (rec["keypoints"]["hold"] is None)
+        assert all((data / c["file"]).exists() for c in rec["crops"])
+        assert all(
+            abs(c["offset"][0]) <= 24.5 and abs(c["offset"][1]) <= 24.5 for c in rec["crops"]
+        )
+
+    out = tmp_path / "run"
+    record = train(
+        TrainConfig(
+            data=(str(data),),
+            out=str(out),
+            resolution=(64, 48),
+            epochs=1,
+            max_steps=2,
+            batch=2,
+            backbone="resnet18",
+            width=16,
+            crop=32,
+            progress=False,
+        )
+    )
+    assert record["step"] >= 1
+    assert all(math.isfinite(v) for v in record["train_loss"].values())
+    checkpoint = out / "checkpoint.pt"
+    assert checkpoint.exists()
+
+    perception = LearnedPerception(checkpoint)
+    scene = Scene()
+    try:
+        scene.lay_curves(list(builtin_knot("twist2").curves), ["red", "white"])
+        image = scene.render()
+        pred = perception.predict(image)
+        assert set(pred.keypoints) == set(KEYPOINTS)
+        for kp in pred.keypoints.values():
+            assert 0 <= kp.raw[0] < 640 and 0 <= kp.raw[1] < 480
+            assert -math.pi / 2 < kp.theta <= math.pi / 2
+        assert 0.0 <= pred.semi_probability <= 1.0
+        assert pred.cable_pixels > 150
+        first = perception.propose(image, reidemeister_done=False)
+        assert first.kind == "reidemeister"
+        assert isinstance(first.action, BimanualAction)
+        assert first.action.right.grasp and first.action.left.grasp
+        later = perception.propose(image, reidemeister_done=True)
+        assert later.kind in ("node_deletion", "cable_extraction")
+        # One planning step through the real executor (no ground-truth refinement).
+        before = np.concatenate(list(scene.centrelines().values()))
+        report = Executor(scene, Robot(scene)).execute(first.action, refine=False)
+        assert not report.jaw_collision
+        after = np.concatenate(list(scene.centrelines().values()))
+        assert np.isfinite(after).all() and after.shape == before.shape
+        empty = np.zeros_like(image) + 40
+        assert perception.propose(empty, reidemeister_done=True).kind == "done"
+    finally:
+        scene.close()
