@@ -537,3 +537,28 @@ def test_long_segments_among_short_ones() -> None:
     events = reference_events(cables)
     config = from_polylines(cables, merge_radius=0)
     assert config.crossing_count == len(events) == 3  # two with the wiggle, one self-crossing
+
+
+def test_cyclic_stack_is_refused() -> None:
+    """Three lines through a 1 mm triangle, each over the next: no stack exists."""
+    p_ab, p_bc, p_ca = np.array([0.0, 0.0]), np.array([1e-3, 0.0]), np.array([5e-4, 8.66e-4])
+
+    def line(p: np.ndarray, q: np.ndarray, zp: float, zq: float) -> list[tuple[float, ...]]:
+        d = (q - p) / np.linalg.norm(q - p)
+        out = []
+        for s in (-0.1, 0.1 + float(np.linalg.norm(q - p))):
+            t = s / float(np.linalg.norm(q - p))
+            x, y = p + s * d
+            out.append((float(x), float(y), zp + t * (zq - zp)))
+        return out
+
+    lines = [
+        line(p_ab, p_ca, 2.0, 0.0),  # a: over b at p_ab, under c at p_ca
+        line(p_ab, p_bc, 1.0, 2.0),  # b: under a at p_ab, over c at p_bc
+        line(p_bc, p_ca, 1.0, 2.0),  # c: under b at p_bc, over a at p_ca
+    ]
+    with pytest.raises(GeometryError, match="cyclically") as err:
+        from_polylines(lines, names=["a", "b", "c"])
+    assert err.value.rule == "merge-ambiguous"
+    assert "cable 'a'" in str(err.value) and "cable 'c'" in str(err.value)
+    assert from_polylines(lines, merge_radius=0).crossing_count == 3
