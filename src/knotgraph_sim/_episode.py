@@ -30,7 +30,7 @@ from knotgraph import (
 from knotgraph_sim._adapt import adapt_node_deletion, arm_cables
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
-from knotgraph_sim._primitives import ActionReport, Executor
+from knotgraph_sim._primitives import EXTRACT_SPEED, PULL_SPEED, ActionReport, Executor
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import CABLE_LENGTH, Scene
 
@@ -134,15 +134,21 @@ BUILTIN_KNOTS = ("straight", "twist2", "overhand")
 
 
 def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
-    """A knot by catalogue name (``knotgraph.catalog``), built-in name, or as given."""
+    """A knot by catalogue name (``knotgraph.catalog``), built-in name, or as given.
+
+    A name in both (``"overhand"``) means the catalogue's knot; :func:`builtin_knot` gives the
+    built-in scene.
+    """
     if isinstance(knot, KnotSpec):
         return knot
-    if knot in BUILTIN_KNOTS:
-        return builtin_knot(knot)
     try:
         from knotgraph import catalog  # type: ignore[attr-defined,unused-ignore]
     except ImportError as err:
+        if knot in BUILTIN_KNOTS:
+            return builtin_knot(knot)
         raise KeyError(f"no built-in knot {knot!r} and knotgraph.catalog is not available") from err
+    if knot in BUILTIN_KNOTS and knot not in catalog.list_knots():
+        return builtin_knot(knot)
     entry = catalog.get(knot)
     curves = _to_length(
         [np.asarray(c, dtype=float) for c in entry.curves(variant="loose", seed=seed)]
@@ -413,7 +419,10 @@ def run_episode(
                     action.right.dx == 0 and action.right.dy == 0,
                     action.left.dx == 0 and action.left.dy == 0,
                 )
-            rep = executor.execute(action, hold_top=hold_top, cables=arm_cables(move, action))
+            speed = EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED
+            rep = executor.execute(
+                action, hold_top=hold_top, cables=arm_cables(move, action), pull_speed=speed
+            )
             state = state.advance(move)
             repose_streak = 0
             if isinstance(move, Reidemeister):

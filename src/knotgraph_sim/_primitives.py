@@ -37,6 +37,8 @@ TRAVEL_HEIGHT = 0.03
 LIFT = 0.012
 TRAVEL_SPEED = 0.15
 PULL_SPEED = 0.06
+EXTRACT_SPEED = 0.12
+"""Drag speed (m/s) of Cable Extraction: the cable is free by then, and the drag is long."""
 JAW_REACH = 0.004
 """A link whose centre is this close (in the plane) to the closing jaws is touched and grasped."""
 PIN_RADIUS = 0.005
@@ -290,6 +292,7 @@ class Executor:
         hold_top: tuple[bool, bool] = (False, False),
         idle: frozenset[str] = frozenset(),
         cables: tuple[str | None, str | None] = (None, None),
+        pull_speed: float = PULL_SPEED,
     ) -> ActionReport:
         """Execute `action` (both arms at once) and return what happened.
 
@@ -306,6 +309,8 @@ class Executor:
         cables : (str or None, str or None)
             Per arm (right, left): the cable its grasp or pin is meant for; refinement and the
             closing jaws then keep to that cable.
+        pull_speed : float
+            Speed (m/s) of the (dx, dy) motion.
         """
         t0 = time.perf_counter()
         arms = {"right": action.right, "left": action.left}
@@ -363,7 +368,7 @@ class Executor:
         watch = {s: "grasp" for s in arms if report.arms[s].grasped}
         self._move(lifted, PULL_SPEED, report, physics=True, watch=watch)
         goal = {s: (lifted[s][0] + np.array([a.dx, a.dy, 0.0]), a.theta) for s, a in arms.items()}
-        self._move(goal, PULL_SPEED, report, physics=True, watch=watch)
+        self._move(goal, pull_speed, report, physics=True, watch=watch)
         t = mark("pull", t)
         if report.jaw_collision:
             return self._finish(report, timings, t0)

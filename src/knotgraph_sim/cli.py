@@ -22,6 +22,8 @@ __all__ = ["bench", "main", "wilson_interval"]
 
 PLANNERS = {"iron-man": plan_next_move, "hulk": plan_next_move_hulk}
 COLOURS = ("red-white", "white-white")
+#: Seed offset between colour rows (row r, trial k runs seed k + r * SEED_STRIDE).
+SEED_STRIDE = 1000
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -92,9 +94,12 @@ def bench(
     for planner in planners:
         for tier in tiers:
             knots = _tier_knots(tier)
-            for colours in COLOURS:
+            for row, colours in enumerate(COLOURS):
                 for k in range(trials if knots else 0):
-                    jobs.append((knots[k % len(knots)], k, colours, planner, tier))
+                    # Each colour row gets its own seeds: ground-truth perception ignores
+                    # colour, so shared seeds would replay the same episodes.
+                    seed = k + SEED_STRIDE * row
+                    jobs.append((knots[k % len(knots)], seed, colours, planner, tier))
     results: list[dict[str, Any]] = []
     bar: Any = None
     if progress:
