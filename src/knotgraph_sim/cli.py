@@ -80,16 +80,14 @@ def _median(values: list[int]) -> float | None:
     return float(statistics.median(values)) if values else None
 
 
-def bench(
-    *,
-    trials: int = 12,
-    tiers: tuple[int, ...] = (1, 2, 3),
-    planners: tuple[str, ...] = ("iron-man", "hulk"),
-    workers: int = 1,
-    output: str = "bench-output",
-    progress: bool = True,
-) -> list[dict[str, Any]]:
-    """Run the benchmark and write JSON, markdown and a plot into `output`; return the rows."""
+def _median_float(values: list[float]) -> float | None:
+    return round(float(statistics.median(values)), 2) if values else None
+
+
+def _jobs(
+    trials: int, tiers: tuple[int, ...], planners: tuple[str, ...]
+) -> list[tuple[str, int, str, str, int]]:
+    """The benchmark's episodes: (knot, seed, colours, planner, tier), in run order."""
     jobs: list[tuple[str, int, str, str, int]] = []
     for planner in planners:
         for tier in tiers:
@@ -100,6 +98,20 @@ def bench(
                     # colour, so shared seeds would replay the same episodes.
                     seed = k + SEED_STRIDE * row
                     jobs.append((knots[k % len(knots)], seed, colours, planner, tier))
+    return jobs
+
+
+def bench(
+    *,
+    trials: int = 12,
+    tiers: tuple[int, ...] = (1, 2, 3),
+    planners: tuple[str, ...] = ("iron-man", "hulk"),
+    workers: int = 1,
+    output: str = "bench-output",
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Run the benchmark and write JSON, markdown and a plot into `output`; return the rows."""
+    jobs = _jobs(trials, tiers, planners)
     results: list[dict[str, Any]] = []
     bar: Any = None
     if progress:
@@ -150,6 +162,13 @@ def bench(
                             Counter(r["failure_mode"] for r in group if not r["success"])
                         ),
                         "median_wall_s": _median([int(r["wall_time"]) for r in group]),
+                        "median_wall_per_action_s": _median_float(
+                            [
+                                r["wall_time"] / r["total_actions"]
+                                for r in group
+                                if r["total_actions"]
+                            ]
+                        ),
                     }
                 )
     os.makedirs(output, exist_ok=True)
@@ -157,8 +176,8 @@ def bench(
         json.dump({"rows": rows, "episodes": results}, fh, indent=1)
     lines = [
         "| planner | tier | colours | success | Wilson 95% | disentangling | recovery | total "
-        "| failure modes |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| s/action | failure modes |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lo, hi = r["wilson_95"]
@@ -166,7 +185,7 @@ def bench(
         lines.append(
             f"| {r['planner']} | {r['tier']} | {r['colours']} | {r['successes']}/{r['trials']} "
             f"| {lo:.2f}-{hi:.2f} | {r['median_disentangling']} | {r['median_recovery']} "
-            f"| {r['median_total']} | {modes} |"
+            f"| {r['median_total']} | {r['median_wall_per_action_s']} | {modes} |"
         )
     with open(os.path.join(output, "bench.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -20,15 +20,29 @@ from knotgraph import (
     PlannerState,
     plan_next_move,
 )
+from knotgraph._planner import PULL_DISTANCE
 from knotgraph_sim import (
+    CABLE_LENGTH,
+    CABLE_RADIUS,
     Executor,
     GroundTruthPerception,
     Robot,
     Scene,
+    Workspace,
     builtin_knot,
+    loki_refine,
     run_episode,
 )
-from knotgraph_sim._episode import _check_extraction
+from knotgraph_sim._adapt import (
+    MAX_PULL,
+    MIN_GRASP_SPACING,
+    PULL_MARGIN,
+    adapt_node_deletion,
+    cable_arc,
+)
+from knotgraph_sim._episode import _check_extraction, resolve_knot
+from knotgraph_sim._scene import _height_scale
+from knotgraph_sim.cli import _jobs
 
 pytestmark = pytest.mark.sim
 
@@ -152,10 +166,106 @@ def test_closed_loop_episode_on_a_catalogue_knot() -> None:
     names = [k for k in catalog.list_knots() if catalog.get(k).tier == 1]
     if not names:
         pytest.skip("the catalogue has no Tier 1 knot")
-    result = run_episode(names[0], seed=0, budget=6)
-    # The episode must end cleanly: a success or one of the paper's failure modes.
-    assert result.success or result.failure_mode in {"A", "B", "C", "D"}, result
-    assert result.total_actions >= 1
+    name = "square_knot" if "square_knot" in names else names[0]
+    result = run_episode(name, seed=0, budget=8)
+    # Progress, not just a clean end: the knot is undone and every cable extracted.
+    assert result.success, (result.failure_mode, result.note, result.actions)
+    moves = [a for a in result.actions if "crossings_before" in a]
+    assert moves[0]["crossings_before"] > 0
+    assert result.disentangling_actions >= len(catalog.get(name).curves(variant="loose"))
+
+
+def test_height_scale_counts_crossing_strands_not_side_by_side_ones() -> None:
+    t = np.linspace(-0.05, 0.05, 21)
+    flat = np.zeros_like(t)
+    # Two parallel strands 3 mm apart at the same height: they never cross.
+    a = np.stack([t, flat, flat + 0.003], axis=1)
+    b = np.stack([t, flat + 0.003, flat + 0.003], axis=1)
+    assert _height_scale([a, b], 2 * CABLE_RADIUS * 1.15) == 1.0
+    # A strand crossing `a` 2 mm above it: scaled so the crossing is 5.75 mm apart.
+    c = np.stack([flat, t, flat + 0.005], axis=1)
+    scale = _height_scale([a, c], 2 * CABLE_RADIUS * 1.15)
+    assert math.isclose(scale, 2 * CABLE_RADIUS * 1.15 / 0.002, rel_tol=1e-6)
+
+
+def test_catalogue_cables_are_laid_fifteen_centimetres_long() -> None:
+    catalog = pytest.importorskip("knotgraph.catalog")
+    names = [k for k in catalog.list_knots() if len(catalog.get(k).curves(variant="loose")) > 1]
+    if not names:
+        pytest.skip("the catalogue has no multi-cable knot")
+    spec = resolve_knot(names[0], seed=0)
+    planar = [float(np.linalg.norm(np.diff(c[:, :2], axis=0), axis=1).sum()) for c in spec.curves]
+    assert max(planar) == pytest.approx(CABLE_LENGTH, rel=1e-6)
+    scene = Scene()
+    try:
+        scene.lay_curves(list(spec.curves), ["red", "white"], settle_time=0.2)
+        for name, line in scene.centrelines().items():
+            length = float(np.linalg.norm(np.diff(line, axis=0), axis=1).sum())
+            assert length < 1.1 * CABLE_LENGTH, (name, length)
+    finally:
+        scene.close()
+
+
+def test_node_deletion_adapter_spaces_the_grasps_and_pulls_the_free_end_through() -> None:
+    catalog = pytest.importorskip("knotgraph.catalog")
+    ws = Workspace()
+    b = ws.bounds
+    checked = 0
+    for name in catalog.list_knots():
+        curves = catalog.get(name).curves(variant="dense", seed=1)
+        config = knotgraph.from_polylines(
+            [np.asarray(c) for c in curves], bounds=(b.xmin, b.ymin, b.xmax, b.ymax)
+        )
+        state = PlannerState(reidemeister_done=True, termination_point=ws.p_term)
+        move = plan_next_move(config, state=state)
+        if not isinstance(move, NodeDeletion):
+            continue
+        action = adapt_node_deletion(config, move, ws)
+        hold, pull = (
+            (action.right, action.left)
+            if action.right.dx == 0 and action.right.dy == 0
+            else (action.left, action.right)
+        )
+        assert (hold.x, hold.y) == config.geometry.crossings[move.crossing]  # type: ignore[union-attr]
+        assert math.dist((hold.x, hold.y), (pull.x, pull.y)) >= MIN_GRASP_SPACING - 1e-9
+        _, arc, at_pass = cable_arc(config, move.cable)
+        s_cross = at_pass[move.target.index]
+        free = arc[-1] - s_cross if move.end.end == 1 else s_cross
+        goal = (pull.x + pull.dx, pull.y + pull.dy)
+        clipped = not (b.xmin + 0.006 < goal[0] < b.xmax - 0.006) or not (
+            b.ymin + 0.006 < goal[1] < b.ymax - 0.006
+        )
+        want = min(MAX_PULL, max(PULL_DISTANCE, free + PULL_MARGIN))
+        assert clipped or math.hypot(pull.dx, pull.dy) == pytest.approx(want, abs=1e-9)
+        # The pull points away from the hold.
+        assert (pull.x - hold.x) * pull.dx + (pull.y - hold.y) * pull.dy > 0
+        checked += 1
+    assert checked > 0
+
+
+def test_targeted_refinement_keeps_to_the_named_cable() -> None:
+    scene = _scene("twist2")
+    try:
+        config = GroundTruthPerception().observe(scene)
+        assert config.geometry is not None and config.geometry.crossings
+        x, y = next(iter(config.geometry.crossings.values()))
+        for name in ("a", "b"):
+            refined = loki_refine(scene, ArmAction(x, y, 0.0, 0.0, 0.0, True), cable=name)
+            line = scene.centreline(scene.cable(name))[:, :2]
+            other = scene.centreline(scene.cable("b" if name == "a" else "a"))[:, :2]
+            here = np.array([refined.x, refined.y])
+            mine = float(np.min(np.linalg.norm(line - here, axis=1)))
+            assert mine < 0.003
+            # Away from the crossing itself, it is not simply the nearest centreline.
+            assert mine <= float(np.min(np.linalg.norm(other - here, axis=1))) + 0.003
+    finally:
+        scene.close()
+
+
+def test_bench_gives_each_colour_row_its_own_seeds() -> None:
+    jobs = _jobs(3, (1,), ("iron-man",))
+    seeds = [(knot, seed) for knot, seed, *_ in jobs]
+    assert len(set(seeds)) == len(seeds)
 
 
 def test_import_without_pybullet_raises_a_clear_install_hint() -> None:
