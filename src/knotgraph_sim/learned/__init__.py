@@ -41,7 +41,13 @@ from knotgraph_sim.learned._loop import (
     learned_policy,
     run_policy_episode,
 )
-from knotgraph_sim.learned._render import RenderStyle, cable_mask, random_style, render_styled
+from knotgraph_sim.learned._render import (
+    RenderStyle,
+    cable_mask,
+    random_style,
+    render_styled,
+    tool_mask,
+)
 
 __all__ = [
     "CROP_SIZE",
@@ -74,6 +80,7 @@ __all__ = [
     "render_styled",
     "require_torch",
     "run_policy_episode",
+    "tool_mask",
     "train",
 ]
 

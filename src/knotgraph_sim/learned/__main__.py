@@ -37,6 +37,12 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--val", nargs="*", default=[])
     t.add_argument("--out", required=True)
     t.add_argument("--resolution", type=_resolution, default=(160, 120))
+    t.add_argument(
+        "--roi",
+        choices=("full", "workspace"),
+        default="full",
+        help="what the network sees: the full frame or the workspace (+- 1.5 cm)",
+    )
     t.add_argument("--epochs", type=int, default=5)
     t.add_argument("--max-steps", type=int, default=None)
     t.add_argument("--batch", type=int, default=8)
@@ -107,6 +113,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     require_torch()
     if args.command == "train":
+        from knotgraph_sim.learned._infer import FULL_ROI, WORKSPACE_ROI
         from knotgraph_sim.learned._train import TrainConfig, train
 
         record = train(
@@ -115,6 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 val=tuple(args.val),
                 out=args.out,
                 resolution=args.resolution,
+                roi=WORKSPACE_ROI if args.roi == "workspace" else FULL_ROI,
                 epochs=args.epochs,
                 max_steps=args.max_steps,
                 batch=args.batch,

@@ -457,7 +457,8 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
     """Generate `cfg.count` samples into `cfg.out` (in parallel) and write the data card.
 
     Samples that cannot be labelled (a scene the ground-truth perception cannot read, or no
-    cable left after the moves) are skipped, so the directory may hold fewer than `count`.
+    cable left after the moves) are skipped, so the directory may hold fewer than `count`. An
+    interrupted run (SIGINT) keeps the samples made so far and still writes the data card.
 
     Returns
     -------
@@ -471,6 +472,7 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
     t0 = time.perf_counter()
     jobs = [(i, cfg) for i in range(cfg.count)]
     records: list[dict[str, Any]] = []
+    interrupted = False
     bar: Any = None
     if cfg.progress:
         from tqdm import tqdm
@@ -488,14 +490,18 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
             if bar is not None:
                 bar.update(1)
 
-        if cfg.workers <= 1:
-            for job in jobs:
-                take(_worker(job))
-        else:
-            ctx = mp.get_context("spawn")
-            with ctx.Pool(cfg.workers, initializer=_init_worker) as pool:
-                for rec in pool.imap_unordered(_worker, jobs, chunksize=1):
-                    take(rec)
+        try:
+            if cfg.workers <= 1:
+                for job in jobs:
+                    take(_worker(job))
+            else:
+                ctx = mp.get_context("spawn")
+                with ctx.Pool(cfg.workers, initializer=_init_worker) as pool:
+                    for rec in pool.imap_unordered(_worker, jobs, chunksize=1):
+                        take(rec)
+        except KeyboardInterrupt:
+            # Stopped early (Ctrl-C / SIGINT): keep what was made and still write the card.
+            interrupted = True
     if bar is not None:
         bar.close()
     records.sort(key=lambda r: r["id"])
@@ -509,6 +515,7 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
         "skipped": cfg.count - len(records),
         "crops": sum(len(r["crops"]) for r in records),
         "seconds": round(seconds, 1),
+        "interrupted": interrupted,
     }
     (root / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
     (root / "DATACARD.md").write_text(_data_card(cfg, records, seconds))

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,11 +31,16 @@ from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._dataset import KEYPOINTS, crop
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
-from knotgraph_sim.learned._render import cable_mask, resize_image
+from knotgraph_sim.learned._render import cable_mask, resize_image, tool_mask
 
 __all__ = ["Keypoint", "LearnedPerception", "Prediction", "Proposal", "load_checkpoint"]
 
 AnyArray = npt.NDArray[Any]
+
+FULL_ROI = (0, 0, 640, 480)
+"""The whole 640 x 480 frame as a region of interest ``(u0, v0, u1, v1)``."""
+WORKSPACE_ROI = (8, 96, 408, 384)
+"""The workspace bounds +- 1.5 cm in the nominal camera's 640 x 480 image."""
 
 SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
@@ -93,6 +99,28 @@ class Proposal:
     prediction: Prediction
 
 
+def roi_input(image: AnyArray, roi: Sequence[int], size: tuple[int, int]) -> AnyArray:
+    """The network input: region `roi` of a 640 x 480 image, resized to `size` (w, h)."""
+    u0, v0, u1, v1 = (int(x) for x in roi)
+    return resize_image(np.ascontiguousarray(image[v0:v1, u0:u1]), size[0], size[1])
+
+
+def to_input(
+    point: Sequence[float], roi: Sequence[int], size: tuple[int, int]
+) -> tuple[float, float]:
+    """A 640 x 480 pixel in the coordinates of the network input (see :func:`roi_input`)."""
+    su, sv = size[0] / (roi[2] - roi[0]), size[1] / (roi[3] - roi[1])
+    return ((point[0] - roi[0] + 0.5) * su - 0.5, (point[1] - roi[1] + 0.5) * sv - 0.5)
+
+
+def from_input(
+    point: Sequence[float], roi: Sequence[int], size: tuple[int, int]
+) -> tuple[float, float]:
+    """The inverse of :func:`to_input`."""
+    su, sv = size[0] / (roi[2] - roi[0]), size[1] / (roi[3] - roi[1])
+    return ((point[0] + 0.5) / su - 0.5 + roi[0], (point[1] + 0.5) / sv - 0.5 + roi[1])
+
+
 def _to_batch(images: list[AnyArray]) -> torch.Tensor:
     arr = np.stack(images).astype(np.float32) / 255.0 - 0.5
     return torch.from_numpy(arr).permute(0, 3, 1, 2).contiguous()
@@ -131,6 +159,9 @@ class LearnedPerception:
         ``"cpu"`` or ``"cuda"``.
     threads : int
         torch CPU threads (1 is steadiest on a shared machine).
+    exclude_tools : bool
+        Leave the robot's parked tools (:func:`~knotgraph_sim.learned.tool_mask`) out of the
+        cable mask.
     """
 
     def __init__(
@@ -142,6 +173,7 @@ class LearnedPerception:
         workspace: Workspace | None = None,
         device: str = "cpu",
         threads: int = 1,
+        exclude_tools: bool = True,
     ) -> None:
         torch.set_num_threads(threads)
         if nets is None:
@@ -153,11 +185,13 @@ class LearnedPerception:
         self.camera = camera or Camera()
         self.workspace = workspace or Workspace()
         self.resolution = (int(self.config["resolution"][0]), int(self.config["resolution"][1]))
+        self.roi = tuple(int(x) for x in self.config.get("roi", FULL_ROI))
+        self.exclude = tool_mask(self.camera) if exclude_tools else None
 
     # -- pixels -------------------------------------------------------------------------------
 
     def _workspace_mask(self, image: AnyArray) -> AnyArray:
-        mask = cable_mask(image)
+        mask = cable_mask(image, self.exclude)
         b = self.workspace.bounds
         u0, v0 = self.camera.workspace_to_pixel(b.xmin - 0.015, b.ymax + 0.015)
         u1, v1 = self.camera.workspace_to_pixel(b.xmax + 0.015, b.ymin - 0.015)
@@ -179,8 +213,7 @@ class LearnedPerception:
         """Run all networks on one 640 x 480 RGB uint8 image."""
         t0 = time.perf_counter()
         w, h = self.resolution
-        full_h, full_w = image.shape[:2]
-        small = resize_image(image, w, h)
+        small = roi_input(image, self.roi, (w, h))
         with torch.inference_mode():
             heat, logit = self.net(_to_batch([small]).to(self.device))
         heat = torch.sigmoid(heat[0]).cpu().numpy()
@@ -193,7 +226,7 @@ class LearnedPerception:
         for k, key in enumerate(KEYPOINTS):
             idx = int(np.argmax(heat[k]))
             v, u = divmod(idx, w)
-            raw[key] = ((u + 0.5) * full_w / w - 0.5, (v + 0.5) * full_h / h - 0.5)
+            raw[key] = from_input((u, v), self.roi, (w, h))
             scores[key] = float(heat[k].flat[idx])
         snapped = {key: self._snap(pt, coords) for key, pt in raw.items()}
         t2 = time.perf_counter()

@@ -24,6 +24,7 @@ __all__ = [
     "random_style",
     "render_styled",
     "resize_image",
+    "tool_mask",
 ]
 
 
@@ -205,16 +206,47 @@ def resize_image(img: FloatArray, width: int, height: int) -> FloatArray:
     return np.asarray(Image.fromarray(img).resize((width, height), resample))
 
 
-def cable_mask(img: FloatArray) -> npt.NDArray[np.bool_]:
+def cable_mask(
+    img: FloatArray, exclude: npt.NDArray[np.bool_] | None = None
+) -> npt.NDArray[np.bool_]:
     """Pixels that look like cable (red or white), by colour thresholding: bool (H, W).
 
-    Red: the red channel clearly above green and blue. White: bright and unsaturated, and
-    brighter than the light-grey robot tools (which the threshold is tuned to reject).
+    Red: the red channel clearly above green and blue. White: bright, unsaturated and not
+    bluish (the light-grey robot tools are slightly blue). Pixels in `exclude` (for example
+    :func:`tool_mask`, where the robot's own tools are) are left out.
     """
     f = np.asarray(img, dtype=np.int16)
     r, g, b = f[..., 0], f[..., 1], f[..., 2]
     hi = np.maximum(np.maximum(r, g), b)
     lo = np.minimum(np.minimum(r, g), b)
     red = (r - np.maximum(g, b) > 70) & (r > 110)
-    white = (lo > 185) & (hi - lo < 45)
-    return np.asarray(red | white, dtype=bool)
+    white = (lo > 130) & (hi - lo < 45) & (r >= b)
+    mask = red | white
+    if exclude is not None:
+        mask &= ~exclude
+    return np.asarray(mask, dtype=bool)
+
+
+def tool_mask(camera: Camera | None = None, dilate: int = 3) -> npt.NDArray[np.bool_]:
+    """Where the robot's tools, parked at home, appear in the image: bool (H, W).
+
+    This is the robot's knowledge of its own pose (kinematics), not of the cables: an empty
+    scene with the robot is rendered and its bodies' pixels are taken, dilated by `dilate` px.
+    """
+    from knotgraph_sim._robot import Robot
+
+    scene = Scene(camera=camera or Camera())
+    try:
+        before = p.getNumBodies(physicsClientId=scene.client)
+        Robot(scene)
+        seg = scene.render_segmentation()
+    finally:
+        scene.close()
+    ids = np.where(seg >= 0, seg & ((1 << 24) - 1), -1)
+    mask = ids >= before
+    if dilate > 0:
+        img = Image.fromarray((mask * 255).astype(np.uint8)).filter(
+            ImageFilter.MaxFilter(2 * dilate + 1)
+        )
+        mask = np.asarray(img) > 0
+    return np.asarray(mask, dtype=bool)

@@ -17,7 +17,13 @@ from PIL import Image
 
 from knotgraph_sim._scene import Camera
 from knotgraph_sim.learned._dataset import KEYPOINTS, RESOLUTIONS, load_labels
-from knotgraph_sim.learned._infer import LearnedPerception, _to_batch
+from knotgraph_sim.learned._infer import (
+    FULL_ROI,
+    LearnedPerception,
+    _to_batch,
+    roi_input,
+    to_input,
+)
 from knotgraph_sim.learned._models import GraspNet, KeypointNet, gaussian_targets
 from knotgraph_sim.learned._render import resize_image
 
@@ -42,7 +48,11 @@ class TrainConfig:
     val : tuple of str
         Dataset directories evaluated after every epoch (may be empty).
     resolution : (int, int)
-        Network input (width, height); the stored 640/320/160 copies are used when they match.
+        Network input (width, height); the stored 640/320/160 copies are used when they match
+        (and `roi` is the full frame).
+    roi : (int, int, int, int)
+        Region of the 640 x 480 image the network sees, ``(u0, v0, u1, v1)``: the full frame,
+        or :data:`WORKSPACE_ROI` (the workspace +- 1.5 cm, twice the detail per input pixel).
     epochs : int
         Passes over the training images.
     max_steps : int or None
@@ -75,6 +85,7 @@ class TrainConfig:
     out: str
     val: tuple[str, ...] = ()
     resolution: tuple[int, int] = (160, 120)
+    roi: tuple[int, int, int, int] = FULL_ROI
     epochs: int = 5
     max_steps: int | None = None
     batch: int = 8
@@ -98,12 +109,14 @@ def _device(name: str) -> str:
     return name
 
 
-def _load_image(root: Path, rec_id: str, size: tuple[int, int]) -> AnyArray:
+def _load_image(
+    root: Path, rec_id: str, size: tuple[int, int], roi: tuple[int, int, int, int]
+) -> AnyArray:
     w, h = size
-    if (w, h) in RESOLUTIONS:
+    if (w, h) in RESOLUTIONS and tuple(roi) == FULL_ROI:
         return np.asarray(Image.open(root / "images" / f"{w}x{h}" / f"{rec_id}.png").convert("RGB"))
     full = np.asarray(Image.open(root / "images" / "640x480" / f"{rec_id}.png").convert("RGB"))
-    return resize_image(full, w, h)
+    return roi_input(full, roi, size)
 
 
 @dataclass
@@ -116,19 +129,23 @@ class _Arrays:
     crop_targets: AnyArray
 
 
-def _load(dirs: tuple[str, ...], size: tuple[int, int], crop_side: int) -> _Arrays:
-    w, h = size
+def _load(
+    dirs: tuple[str, ...],
+    size: tuple[int, int],
+    crop_side: int,
+    roi: tuple[int, int, int, int] = FULL_ROI,
+) -> _Arrays:
     images, points, valid, semi, crops, targets = [], [], [], [], [], []
     for d in dirs:
         root = Path(d)
         for rec in load_labels(root):
-            images.append(_load_image(root, rec["id"], size))
+            images.append(_load_image(root, rec["id"], size, roi))
             pts = np.zeros((len(KEYPOINTS), 2), dtype=np.float32)
             ok = np.zeros(len(KEYPOINTS), dtype=bool)
             for k, key in enumerate(KEYPOINTS):
                 p = rec["keypoints"].get(key)
                 if p is not None:
-                    pts[k] = ((p[0] + 0.5) * w / 640 - 0.5, (p[1] + 0.5) * h / 480 - 0.5)
+                    pts[k] = to_input(p, roi, size)
                     ok[k] = True
             points.append(pts)
             valid.append(ok)
@@ -169,7 +186,7 @@ def _losses(
     heat, logit = net(x.to(device))
     pts = torch.from_numpy(data.points[idx])
     ok = torch.from_numpy(data.valid[idx])
-    sigma = SIGMA_640 * w / 640.0
+    sigma = SIGMA_640 * w / (cfg.roi[2] - cfg.roi[0])
     target = gaussian_targets(pts, ok, h, w, sigma).to(device)
     per_pixel = F.binary_cross_entropy_with_logits(
         heat, target, pos_weight=torch.tensor(cfg.pos_weight, device=device), reduction="none"
@@ -199,7 +216,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(cfg), indent=2) + "\n")
     t_load = time.perf_counter()
-    data = _load(cfg.data, cfg.resolution, cfg.crop)
+    data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi)
     load_s = time.perf_counter() - t_load
     net = KeypointNet(cfg.backbone, cfg.width).to(device)
     gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
@@ -285,6 +302,7 @@ def _net_config(cfg: TrainConfig) -> dict[str, Any]:
         "width": cfg.width,
         "crop": cfg.crop,
         "resolution": list(cfg.resolution),
+        "roi": list(cfg.roi),
         "sigma_640": SIGMA_640,
     }
 
