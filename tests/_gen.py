@@ -10,11 +10,39 @@ import itertools
 import random
 from typing import Any
 
+from hypothesis import assume
 from hypothesis import strategies as st
 
 from knotgraph import Cable, Configuration, Geometry, HalfEdge, Pass, from_pass_sequences
+from knotgraph.exceptions import NotPlanarError
 
 __all__ = ["as_document", "configurations", "relabel"]
+
+
+def _planar_rotations(
+    seqs: dict[str, list[tuple[str, int]]], sizes: list[int], rng: random.Random, tries: int = 200
+) -> dict[str, list[tuple[int, int]]] | None:
+    """Random rotations (a pass's two half-edges opposite) that draw on the sphere, or None.
+
+    Rotations drawn independently per crossing are often not planar as a whole (the model's
+    rule "planar-map-on-sphere"), so draw whole systems until one is.
+    """
+    for _ in range(tries):
+        planar_map = {}
+        for i, k in enumerate(sizes):
+            depths = rng.sample(range(k), k)
+            sides = [rng.randint(0, 1) for _ in range(k)]
+            rotation = [(d, s) for d, s in zip(depths, sides, strict=True)]
+            rotation += [(d, 1 - s) for d, s in zip(depths, sides, strict=True)]
+            shift = rng.randrange(2 * k)
+            planar_map[f"c{i}"] = rotation[shift:] + rotation[:shift]
+        try:
+            from_pass_sequences(seqs, planar_map=planar_map)
+        except NotPlanarError:
+            continue
+        return planar_map
+    return None
+
 
 _coord = st.floats(min_value=-1.0, max_value=1.0, allow_nan=False, allow_infinity=False)
 _point = st.tuples(_coord, _coord)
@@ -44,14 +72,8 @@ def configurations(
     seqs = {names[j]: list(order[bounds[j] : bounds[j + 1]]) for j in range(n)}
     planar_map = None
     if planar or (planar is None and draw(st.booleans())):
-        planar_map = {}
-        for i, k in enumerate(sizes):
-            depths = draw(st.permutations(range(k)))
-            sides = [draw(st.sampled_from((0, 1))) for _ in range(k)]
-            rotation = [(d, s) for d, s in zip(depths, sides, strict=True)]
-            rotation += [(d, 1 - s) for d, s in zip(depths, sides, strict=True)]
-            shift = draw(st.integers(0, 2 * k - 1))
-            planar_map[f"c{i}"] = rotation[shift:] + rotation[:shift]
+        planar_map = _planar_rotations(seqs, sizes, random.Random(draw(st.integers(0, 2**32))))
+        assume(planar_map is not None or not planar)
     config = from_pass_sequences(seqs, planar_map=planar_map)
     if geometry or (geometry is None and draw(st.booleans())):
         ends = tuple((draw(_point), draw(_point)) for _ in range(n))
