@@ -10,7 +10,9 @@ adapter keeps the planner's targets and pull direction rule (away from the hold 
 changes only distances: the pull grasp moves along the same cable to at least
 :data:`MIN_GRASP_SPACING` from the hold, and the pull becomes as long as the cable between the
 crossing and its free end, plus :data:`PULL_MARGIN` (between ``PULL_DISTANCE`` and
-:data:`MAX_PULL`), clipped to the workspace.
+:data:`MAX_PULL`), clipped to the workspace. Where the cable ends too close past the crossing
+for a second jaw (the target pass is the cable's last), the grasp goes on the free end's side
+instead and pulls the short tail out through the crossing.
 """
 
 from __future__ import annotations
@@ -101,6 +103,23 @@ def _jaw_angle(direction: FloatArray) -> float:
     return theta
 
 
+def _spaced_grasp(
+    points: FloatArray, arc: FloatArray, centre: FloatArray, s_cross: float, sign: float
+) -> float:
+    """Arc position of a pull grasp walking from the crossing in direction `sign`: at least
+    ``PULL_GRASP_DISTANCE`` along the cable and :data:`MIN_GRASP_SPACING` (in the plane) from
+    `centre`, or as far as the cable goes (``END_KEEP`` in from its end)."""
+    lo, hi = END_KEEP, float(arc[-1]) - END_KEEP
+    s_grasp = min(hi, max(lo, s_cross + sign * PULL_GRASP_DISTANCE))
+    step = 0.002
+    while (
+        float(np.linalg.norm(_point_at(points, arc, s_grasp) - centre)) < MIN_GRASP_SPACING
+        and lo < s_grasp < hi
+    ):
+        s_grasp = min(hi, max(lo, s_grasp + sign * step))
+    return s_grasp
+
+
 def adapt_node_deletion(
     config: Configuration, move: NodeDeletion, workspace: Workspace
 ) -> BimanualAction:
@@ -132,17 +151,18 @@ def adapt_node_deletion(
     # Walk away from the free end: towards end 0 when the free end is end 1, and vice versa.
     sign = -1.0 if move.end.end == 1 else 1.0
     free = length - s_cross if move.end.end == 1 else s_cross
-    lo, hi = END_KEEP, length - END_KEEP
-    s_grasp = s_cross + sign * PULL_GRASP_DISTANCE
-    s_grasp = min(hi, max(lo, s_grasp))
-    # Further out along the cable until the grasp is clear of the hold (in the plane).
-    step = 0.002
-    while (
-        float(np.linalg.norm(_point_at(points, arc, s_grasp) - centre)) < MIN_GRASP_SPACING
-        and lo < s_grasp < hi
-    ):
-        s_grasp = min(hi, max(lo, s_grasp + sign * step))
+    s_grasp = _spaced_grasp(points, arc, centre, s_cross, sign)
     grasp = _point_at(points, arc, s_grasp)
+    if float(np.linalg.norm(grasp - centre)) < MIN_GRASP_SPACING:
+        # The cable ends just past the crossing: too little of it there for a second jaw.
+        # Grasp it on the free end's side instead and pull that way: the short tail slides
+        # out through the crossing (only this pass goes; the loop re-plans from there).
+        tail = s_cross if move.end.end == 1 else length - s_cross
+        sign = -sign
+        free = tail
+        s_grasp = _spaced_grasp(points, arc, centre, s_cross, sign)
+        grasp = _point_at(points, arc, s_grasp)
+    lo, hi = END_KEEP, length - END_KEEP
     ahead = _point_at(points, arc, min(hi, max(lo, s_grasp + sign * 0.003)))
     tangent = ahead - grasp
     away = grasp - centre

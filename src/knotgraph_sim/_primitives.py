@@ -157,6 +157,7 @@ class Executor:
     tick_every: int = 6
     _ticks: int = 0
     _wedged: dict[str, list[int]] = field(default_factory=dict)
+    _pin_cable: dict[str, str | None] = field(default_factory=dict)
 
     # -- low-level motion -----------------------------------------------------------------
 
@@ -217,7 +218,14 @@ class Executor:
         tip = self.robot.tips[side]
         pos, _ = tip.pose()
         near = self.robot.links_near(pos, PIN_RADIUS, pos[2] + 3 * CABLE_RADIUS)
-        tip.update_pins([body for _, body in near], PIN_FORCE, PIN_SLIP)
+        bodies = [body for _, body in near]
+        name = self._pin_cable.get(side)
+        if name is not None:
+            # Only the cable meant to be pinned: the cable being extracted often runs right
+            # past the pinned end, and pinning it too held it back until it tore apart.
+            mine = set(self.scene.cable(name).links)
+            bodies = [body for body in bodies if body in mine]
+        tip.update_pins(bodies, PIN_FORCE, PIN_SLIP)
 
     def _hold(self, seconds: float, report: ActionReport) -> None:
         ticks = max(1, round(seconds / (TICK_STEPS * self.scene.physics.time_step)))
@@ -315,6 +323,7 @@ class Executor:
         t0 = time.perf_counter()
         arms = {"right": action.right, "left": action.left}
         target_cable = dict(zip(("right", "left"), cables, strict=True))
+        self._pin_cable = target_cable
         if refine:
             arms = {
                 side: loki_refine(self.scene, a, prefer_top=top, cable=name)
@@ -405,6 +414,7 @@ class Executor:
     def _finish(self, report: ActionReport, timings: dict[str, float], t0: float) -> ActionReport:
         report.wall_time = time.perf_counter() - t0
         report.timings = timings
+        self._pin_cable = {}
         if report.jaw_collision:
             for side in ("right", "left"):
                 self.robot.tips[side].release()

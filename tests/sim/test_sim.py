@@ -131,6 +131,35 @@ def test_extraction_moves_a_lone_cable_into_the_termination_area() -> None:
         scene.close()
 
 
+def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
+    # Cable a is extracted; cable b's end, which the other arm soft-pins, lies 4 mm beside a.
+    scene = Scene()
+    try:
+        scene.add_cable("a", np.array([[-0.07, 0.0, 0.0026], [0.07, 0.0, 0.0026]]))
+        scene.add_cable(
+            "b", np.array([[-0.03, 0.004, 0.0026], [-0.10, 0.07, 0.0026]]), colour="white"
+        )
+        scene.settle(max_time=0.3)
+        executor = Executor(scene, Robot(scene))
+        ws = scene.workspace
+        a1 = scene.centreline(scene.cable("a"))[-1]
+        b0 = scene.centreline(scene.cable("b"))[0]
+        action = BimanualAction(
+            right=ArmAction(
+                float(a1[0]), float(a1[1]), 0.0, ws.p_term[0] - a1[0], ws.p_term[1] - a1[1], True
+            ),
+            left=ArmAction(float(b0[0]), float(b0[1]), 0.0, 0.0, 0.0, False),
+        )
+        executor.execute(action, cables=("a", "b"))
+        line = scene.centreline(scene.cable("a"))
+        length = float(np.linalg.norm(np.diff(line, axis=0), axis=1).sum())
+        assert length < 0.16, length  # pinned along with b, a was torn to about 35 cm
+        assert not _check_extraction(scene, "a")
+        assert scene.cable("a").extracted
+    finally:
+        scene.close()
+
+
 def test_node_deletion_on_an_overhand_removes_a_crossing() -> None:
     scene = Scene()
     try:
@@ -231,12 +260,14 @@ def test_node_deletion_adapter_spaces_the_grasps_and_pulls_the_free_end_through(
         _, arc, at_pass = cable_arc(config, move.cable)
         s_cross = at_pass[move.target.index]
         free = arc[-1] - s_cross if move.end.end == 1 else s_cross
+        tail = arc[-1] - free  # pulled out instead when too short past the crossing to grasp
         goal = (pull.x + pull.dx, pull.y + pull.dy)
         clipped = not (b.xmin + 0.006 < goal[0] < b.xmax - 0.006) or not (
             b.ymin + 0.006 < goal[1] < b.ymax - 0.006
         )
-        want = min(MAX_PULL, max(PULL_DISTANCE, free + PULL_MARGIN))
-        assert clipped or math.hypot(pull.dx, pull.dy) == pytest.approx(want, abs=1e-9)
+        wants = [min(MAX_PULL, max(PULL_DISTANCE, f + PULL_MARGIN)) for f in (free, tail)]
+        pulled = math.hypot(pull.dx, pull.dy)
+        assert clipped or min(abs(pulled - w) for w in wants) < 1e-9
         # The pull points away from the hold.
         assert (pull.x - hold.x) * pull.dx + (pull.y - hold.y) * pull.dy > 0
         checked += 1
