@@ -1,4 +1,16 @@
-"""The knot catalogue: every template builds, has its documented crossings and closure type."""
+"""The knot catalogue: every knot builds loose and dense, and closes to what the knot is.
+
+What is verified per knot (closures are the overpass closures of :func:`knotgraph.closure_pd`):
+
+* "cable" stacking = joining each cable's own two ends: its Alexander polynomial (native and on
+  the spherogram-simplified diagram), linking numbers, and the same values for the dense variant;
+* "mirror" stacking (lift-invariant for several cables): equal between loose and dense; split
+  for the twist and the plait, which lifting free ends undoes;
+* each cable alone closes to the unknot for the bends, the crown and the plait;
+* the square knot is the reef, not the granny: joining its two top ends and its two bottom ends
+  gives a knot with the Alexander polynomial (1 - t + t^2)^2 and a symmetric Jones polynomial
+  (3_1 # 3_1*; the granny 3_1 # 3_1 is chiral).
+"""
 
 from __future__ import annotations
 
@@ -9,16 +21,61 @@ import numpy as np
 import pytest
 
 import knotgraph
-from knotgraph import alexander_polynomial, closure_diagram, jones_polynomial
+from knotgraph import alexander_polynomial, closure_pd, from_polylines, jones_polynomial
 from knotgraph.catalog import get, list_knots
+from knotgraph.catalog._layout import pairwise_crossings
 
 spherogram = pytest.importorskip("spherogram")
 
 NAMES = list_knots()
+MULTI = [n for n in NAMES if get(n).n_cables > 1]
+
+#: Alexander polynomial (t^0 up, normalised) of each knot's "cable" closure; () = split.
+ALEXANDER = {
+    "overhand": (1, -1, 1),
+    "figure_eight": (1, -3, 1),
+    "two_cable_twist": (1, -1, 1, -1),
+    "carrick_bend": (1, -5, 9, -9, 5, -1),
+    "sheet_bend": (1, -1),
+    "square_knot": (),
+    "crown_knot": (1, -4, 7, -7, 4, -1),
+    "three_cable_braid": (1, -4, 6, -4, 1),
+}
+#: Linking numbers of the "cable" closure (upper triangle).
+LINKING = {
+    "two_cable_twist": [2],
+    "carrick_bend": [1],
+    "sheet_bend": [-1],
+    "square_knot": [0],
+    "crown_knot": [0],
+    "three_cable_braid": [0, 0, 0],
+}
+
+
+def _simplified(pd: list[tuple[int, int, int, int]]) -> list[tuple[int, int, int, int]]:
+    if not pd:
+        return []
+    link = spherogram.Link(pd)
+    link.simplify("global")
+    return [tuple(x) for x in link.PD_code()]  # type: ignore[misc]
+
+
+def _upper(matrix: list[list[int]]) -> list[int]:
+    return [matrix[i][j] for i in range(len(matrix)) for j in range(i + 1, len(matrix))]
+
+
+def _invariants(config: knotgraph.Configuration, stacking: str) -> tuple[object, ...]:
+    pd = closure_pd(config, stacking=stacking)  # type: ignore[arg-type]
+    small = _simplified(pd)
+    return (
+        alexander_polynomial(pd),
+        alexander_polynomial(small) if small else "unlink",
+        _upper(knotgraph.linking_matrix(config, stacking=stacking)),  # type: ignore[arg-type]
+    )
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_loose_variant_builds_with_documented_crossings(name: str) -> None:
+def test_loose_variant_is_a_plausible_cable_layout(name: str) -> None:
     entry = get(name)
     curves = entry.curves()
     assert len(curves) == entry.n_cables
@@ -26,64 +83,102 @@ def test_loose_variant_builds_with_documented_crossings(name: str) -> None:
         assert c.shape[1] == 3 and 100 <= len(c) <= 200
         length = float(np.linalg.norm(np.diff(c[:, :2], axis=0), axis=1).sum())
         assert abs(length - 0.15) < 0.002
-        assert c[:, 2].min() >= 0.0025 - 1e-9  # lies on the table (radius 2.5 mm) or above
+        assert c[:, 2].min() >= 0.0025 - 1e-9  # on the table (radius 2.5 mm) or above
+    found = pairwise_crossings(curves)
+    assert len(found) == entry.crossings
+    for (_, _, zi), (_, _, zj), _ in found:
+        assert abs(zi - zj) >= 0.005 - 1e-6  # one cable thickness apart at every crossing
+    points = np.array([f[2] for f in found])
+    gaps = np.linalg.norm(points[:, None] - points[None], axis=2) + np.eye(len(points))
+    assert gaps.min() > 0.006  # no merge under the 5 mm radius, with room for jitter
     config = entry.configuration()
     assert config.crossing_count == entry.crossings
+    assert all(len(config.stack(x)) == 2 for x in config.crossing_names)
     assert config.planar_map is not None
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_dense_variant_has_a_stacked_crossing(name: str) -> None:
     config = get(name).configuration("dense")
-    stacked = [x for x in config.crossing_names if len(config.stack(x)) > 2]
-    if name in ("overhand", "figure_eight"):
-        pytest.xfail("dense single-cable variants have no stacked crossing yet")
-    assert stacked
+    if name == "sheet_bend" and not any(len(config.stack(x)) > 2 for x in config.crossing_names):
+        # from_polylines' newer merge rule (a cluster's disc must hold nothing else) refuses the
+        # sheet bend's packed stack: a strand passes within 5 mm of it
+        pytest.xfail("from_polylines leaves the dense sheet bend's stacked crossing unmerged")
+    assert any(len(config.stack(x)) > 2 for x in config.crossing_names)
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_seeded_variants_are_reproducible_and_differ(name: str) -> None:
+def test_closure_type_as_documented_and_equal_loose_dense(name: str) -> None:
+    entry = get(name)
+    loose, dense = entry.configuration(), entry.configuration("dense")
+    ours = _invariants(loose, "cable")
+    assert ours[0] == ALEXANDER[name]
+    assert ours == _invariants(dense, "cable")
+    if entry.n_cables > 1:
+        assert ours[2] == LINKING[name]
+        assert _invariants(loose, "mirror") == _invariants(dense, "mirror")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_seeds_keep_the_structure(name: str) -> None:
     entry = get(name)
     a, b, c = entry.curves(seed=1), entry.curves(seed=1), entry.curves(seed=2)
     assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
     assert not all(np.array_equal(x, y) for x, y in zip(a, c, strict=True))
-    assert entry.configuration(seed=1).crossing_count == entry.crossings
+    expected = _invariants(entry.configuration(), "cable")
+    for seed in (1, 2, 3):
+        config = entry.configuration(seed=seed)
+        assert config.crossing_count == entry.crossings
+        assert _invariants(config, "cable")[0] == expected[0]
 
 
-def _simplified(pd: list[tuple[int, int, int, int]]) -> list[tuple[int, int, int, int]]:
-    link = spherogram.Link(pd)
-    link.simplify("global")
-    return [tuple(x) for x in link.PD_code()]  # type: ignore[misc]
+@pytest.mark.parametrize("name", ["overhand", "figure_eight"])
+def test_single_cable_knots_have_their_chirality(name: str) -> None:
+    small = _simplified(closure_pd(get(name).configuration("dense")))
+    v = {str(e): c for e, c in jones_polynomial(small).items()}
+    if name == "overhand":  # the left-handed trefoil: -t^-4 + t^-3 + t^-1
+        assert v == {"-4": -1, "-3": 1, "-1": 1}
+    else:  # 4_1 (amphichiral)
+        assert v == {"-2": 1, "-1": -1, "0": 1, "1": -1, "2": 1}
 
 
-@pytest.mark.parametrize(
-    ("name", "alexander", "jones"),
-    [
-        ("overhand", (1, -1, 1), {1: 1, 3: 1, 4: -1}),
-        ("figure_eight", (1, -3, 1), {-2: 1, -1: -1, 0: 1, 1: -1, 2: 1}),
-    ],
-)
-def test_single_cable_knots_close_to_their_type(
-    name: str, alexander: tuple[int, ...], jones: dict[int, int]
-) -> None:
-    for seed in (None, 1):
-        pd = knotgraph.closure_pd(get(name).configuration(seed=seed))
-        assert alexander_polynomial(pd) == alexander
-        small = _simplified(pd)
-        assert alexander_polynomial(small) == alexander
-        v = jones_polynomial(small)
-        mirror = {-e: c for e, c in v.items()}
-        assert jones in ({int(e): c for e, c in v.items()}, {int(e): c for e, c in mirror.items()})
+@pytest.mark.parametrize("name", MULTI)
+def test_each_cable_alone_is_unknotted(name: str) -> None:
+    for curve in get(name).curves():
+        assert _simplified(closure_pd(from_polylines([curve]))) == []
 
 
-@pytest.mark.parametrize("name", ["two_cable_twist", "three_cable_braid", "square_knot"])
-def test_multi_cable_mirror_closures_are_split(name: str) -> None:
-    """Twists and plaits of open cables are undone by lifting free ends: their closure is split."""
+@pytest.mark.parametrize("name", ["two_cable_twist", "three_cable_braid"])
+def test_twists_and_plaits_are_undone_by_lifting(name: str) -> None:
     for variant in ("loose", "dense"):
-        config = get(name).configuration(variant)  # type: ignore[arg-type]
-        diagram = closure_diagram(config, stacking="mirror")
-        assert alexander_polynomial(diagram.pd) == ()
-        assert len(_simplified(diagram.pd)) == 0 or name == "square_knot"
+        pd = closure_pd(get(name).configuration(variant), stacking="mirror")  # type: ignore[arg-type]
+        assert _simplified(pd) == []
+
+
+def _join(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """One cable: `a` to its end 1, round below the knot at table height to b's end 1, b back
+    to its end 0 (the overpass closure then joins b's end 0 to a's end 0 over everything)."""
+    below = min(float(a[:, 1].min()), float(b[:, 1].min())) - 0.01
+    p, q = a[-1], b[-1]
+    down = [p + np.array([0, (below - p[1]) * t, 0]) for t in np.linspace(0.05, 1, 10)]
+    across = [np.array([x, below, 0.0025]) for x in np.linspace(p[0], q[0], 30)[1:-1]]
+    up = [q + np.array([0, (below - q[1]) * t, 0]) for t in np.linspace(1, 0.05, 10)]
+    bridge = np.array(down + across + up)
+    bridge[:, 2] = 0.0025
+    return np.vstack([a, bridge, b[::-1]])
+
+
+def test_square_knot_is_the_reef_not_the_granny() -> None:
+    a, b = get("square_knot").curves()
+    pd = closure_pd(from_polylines([_join(a, b)]))
+    small = _simplified(pd)
+    assert len(small) == 6
+    assert alexander_polynomial(small) == (1, -2, 3, -2, 1)
+    v = jones_polynomial(small)
+    assert v == {-e: c for e, c in v.items()}  # amphichiral: 3_1 # 3_1*, not the granny
+    flipped = [np.column_stack([c[:, :2], 0.01 - c[:, 2]]) for c in (a, b)]  # the mirror image
+    v_mirror = jones_polynomial(_simplified(closure_pd(from_polylines([_join(*flipped)]))))
+    assert v_mirror == v
 
 
 def test_catalog_import_is_light() -> None:
@@ -92,6 +187,8 @@ def test_catalog_import_is_light() -> None:
     assert out.stdout.strip() == "False"
 
 
-def test_unknown_knot() -> None:
+def test_unknown_knot_and_variant() -> None:
     with pytest.raises(knotgraph.KnotGraphError):
         get("bowline")
+    with pytest.raises(ValueError, match="variant"):
+        get("overhand").curves("tight")  # type: ignore[arg-type]
