@@ -54,6 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--device", choices=("cpu", "cuda", "auto"), default="cpu")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--fp32", action="store_true", help="store float32 weights")
+    t.add_argument("--init", default=None, help="start from this checkpoint's weights")
     t.add_argument("--no-progress", action="store_true")
 
     e = sub.add_parser("evaluate", help="keypoint / classifier / grasp metrics")
@@ -134,6 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 device=args.device,
                 seed=args.seed,
                 fp16_checkpoint=not args.fp32,
+                init=args.init,
                 progress=not args.no_progress,
             )
         )

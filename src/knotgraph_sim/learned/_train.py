@@ -79,6 +79,8 @@ class TrainConfig:
         Store the weights as float16 (half the size).
     progress : bool
         Show tqdm progress bars.
+    init : str or None
+        A checkpoint to start from (same backbone, width and crop) instead of random weights.
     """
 
     data: tuple[str, ...]
@@ -99,6 +101,7 @@ class TrainConfig:
     seed: int = 0
     fp16_checkpoint: bool = True
     progress: bool = True
+    init: str | None = None
 
 
 def _device(name: str) -> str:
@@ -220,6 +223,10 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     load_s = time.perf_counter() - t_load
     net = KeypointNet(cfg.backbone, cfg.width).to(device)
     gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
+    if cfg.init is not None:
+        blob = torch.load(cfg.init, map_location=device, weights_only=False)
+        net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
+        gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
     params = list(net.parameters()) + list(gnet.parameters())
     opt = torch.optim.Adam(params, lr=cfg.lr)
     n = len(data.images)
