@@ -134,17 +134,23 @@ def relabelled(config: Configuration, seed: int) -> tuple[Configuration, dict[st
     rng.shuffle(new_names)
     cross = dict(zip(crossing_names, new_names, strict=True))
     cable_map = {c.name: f"rope-{c.name}-{seed}" for c in cables}
+    planar_map = None
+    if config.planar_map is not None:
+        planar_map = {cross[x]: [tuple(h) for h in r] for x, r in config.planar_map.items()}
     renamed = from_pass_sequences(
-        {cable_map[c.name]: [(cross[p.crossing], p.depth) for p in c.passes] for c in cables}
+        {cable_map[c.name]: [(cross[p.crossing], p.depth) for p in c.passes] for c in cables},
+        planar_map=planar_map,
     )
     return renamed, cable_map
 
 
-@given(st.one_of(ANY, STACKED), st.integers(0, 10_000))
-def test_classification_is_invariant_under_relabelling(config: Configuration, seed: int) -> None:
-    plain = Configuration(cables=config.cables)
-    renamed, cable_map = relabelled(plain, seed)
-    original = classify(plain)
+@given(st.one_of(ANY, STACKED), st.integers(0, 10_000), st.booleans())
+def test_classification_is_invariant_under_relabelling(
+    config: Configuration, seed: int, keep_map: bool
+) -> None:
+    config = Configuration(cables=config.cables, planar_map=config.planar_map if keep_map else None)
+    renamed, cable_map = relabelled(config, seed)
+    original = classify(config)
     other = classify(renamed)
     expected = {PassRef(cable_map[r.cable], r.index) for r in original.removed_by}
     note(f"renamed: {renamed}")

@@ -535,6 +535,9 @@ def _exit_orders(
         centre = events.point[evs].mean(axis=0)
         radius = float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius
         runs = sorted({int(run_i[e]) for e in evs} | {int(run_j[e]) for e in evs})
+        if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)):
+            improper.append(c)
+            continue
         ends = []
         for r in runs:
             cable = int(run_cable[r])
@@ -547,6 +550,42 @@ def _exit_orders(
         else:
             exits[c] = [(r, side) for _, r, side in ends]
     return improper
+
+
+def _disc_is_clean(
+    seg: _Segments,
+    events: _Events,
+    members: list[int],
+    centre: FloatArray,
+    radius: float,
+    k: int,
+) -> bool:
+    """Whether the disc holds only the cluster: its k runs cross the rim 2k times, nothing else.
+
+    Collapsing a cluster to its centre moves the runs inside the disc; any other strand or
+    crossing in there (a hairpin's far arm, a crossing just outside the cluster, a cable end)
+    would be swept over and the merged planar map would not be the drawing's.
+    """
+    others = np.ones(len(events.point), dtype=bool)
+    others[members] = False
+    if np.any(np.hypot(*(events.point[others] - centre).T) <= radius):
+        return False
+    for line in seg.xy:
+        if min(math.dist(line[0], centre), math.dist(line[-1], centre)) <= radius:
+            return False
+    # Rim crossings of every segment: roots in [0, 1] of |a + t (b - a) - centre|^2 = radius^2.
+    d = seg.end - seg.start
+    f = seg.start - centre
+    a = np.einsum("ij,ij->i", d, d)
+    b = 2 * np.einsum("ij,ij->i", f, d)
+    c = np.einsum("ij,ij->i", f, f) - radius * radius
+    disc = b * b - 4 * a * c
+    near = disc > 0
+    root = np.sqrt(disc[near])
+    t1 = (-b[near] - root) / (2 * a[near])
+    t2 = (-b[near] + root) / (2 * a[near])
+    rim = int(np.count_nonzero((t1 >= 0) & (t1 < 1)) + np.count_nonzero((t2 >= 0) & (t2 < 1)))
+    return rim == 2 * k
 
 
 def _detect(seg: _Segments, merge_radius: float) -> _Detection:

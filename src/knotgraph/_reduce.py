@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Literal
 
+from knotgraph._canonical import _canonical_orders
 from knotgraph._diagram import NONE, MergeMode, _Diagram
 from knotgraph._model import Configuration, PassRef
 
@@ -151,12 +152,15 @@ def reduce(
     -----
     The moves are applied from a first-in first-out worklist, in a fixed order: first the lift
     checks of each cable's end 0 then end 1, in cable order, then each crossing in order of first
-    appearance; a removal re-queues only the crossings and ends next to it. At a crossing, R1 is
-    tried before R2. Each check is O(k) for a crossing of k passes with a planar map, so the
-    whole reduction is O(P k) for P passes. Without a planar map the "encloses nothing" checks
-    are conservative: R1 only at crossings of two passes (where a kink can enclose nothing but
-    unconnected cables), R2 only when the two crossings stay connected without the bigon's
-    segments (then the bigon's inside holds nothing connected); such an R2 check costs O(P).
+    appearance; a removal re-queues only the crossings and ends next to it. Without a planar map
+    and with several cables, "cable order" is the canonical order of
+    :func:`~knotgraph.canonical_form`, so that relabelling cannot change the result. At a
+    crossing, R1 is tried before R2. Each check is O(k) for a crossing of k passes with a planar
+    map, so the whole reduction is O(P k) for P passes. Without a planar map the "encloses
+    nothing" checks are conservative: R1 only at crossings of two passes (where a kink can
+    enclose nothing but unconnected cables), R2 only when the two crossings stay connected
+    without the bigon's segments (then the bigon's inside holds nothing connected); such an R2
+    check costs O(P).
 
     The reduction is sound: each move it applies is an isotopy of the cables in space with their
     ends free (R1 and R2 away from the ends, a lift sliding a free end over everything). For one
@@ -254,11 +258,13 @@ class _Reducer:
 
     def run(self) -> None:
         d = self.d
-        for c in range(len(d.cable_names)):
+        order = _structural_cable_order(d.config)
+        for c in order:
             self.push((0, c, 0))
             self.push((0, c, 1))
-        for x in range(len(d.crossing_names)):
-            self.push((1, x, 0))
+        for c in order:  # crossings in order of first appearance along the cables in that order
+            for p in d.passes_of(c):
+                self.push((1, d.pass_crossing[p], 0))
         while self.queue:
             item = self.queue.popleft()
             self.queued.discard(item)
@@ -376,6 +382,19 @@ class _Reducer:
             return False
         at_start = (q, _side_toward(d, q, q2))
         return _successor(rotation[d.pass_crossing[q]], at_start) == (p, _side_toward(d, p, p2))
+
+
+def _structural_cable_order(config: Configuration) -> list[int]:
+    """The order in which cables seed the worklist: one that does not depend on labels.
+
+    With a planar map every simplifying move stays applicable until its own passes go, so the
+    fixpoint does not depend on the order. Without one, the R2 connectivity test can be undone
+    by other removals; seeding the worklist in the canonical cable order (see
+    :func:`~knotgraph.canonical_form`) keeps the result invariant under relabelling.
+    """
+    if config.planar_map is not None or len(config.cables) < 2:
+        return list(range(len(config.cables)))
+    return list(_canonical_orders(config, False)[0].order)
 
 
 def _side_toward(d: _Diagram, p: int, q: int) -> int:
