@@ -351,14 +351,11 @@ class Executor:
 
         t = time.perf_counter()
         # Approach above the targets, then descend onto the cable (arms only: nothing touched).
-        above = {s: (np.array([a.x, a.y, TRAVEL_HEIGHT]), a.theta) for s, a in arms.items()}
-        self._move(above, TRAVEL_SPEED, report, physics=False)
         heights = {}
         for side, a in arms.items():
             near = self.robot.links_near(np.array([a.x, a.y]), JAW_REACH, 1.0)
             heights[side] = near[0][0] if (near and a.grasp) else CABLE_RADIUS
-        down = {s: (np.array([a.x, a.y, heights[s]]), a.theta) for s, a in arms.items()}
-        self._move(down, TRAVEL_SPEED, report, physics=False)
+        self._approach(arms, heights, report)
         t = mark("approach", t)
         if report.jaw_collision:
             return self._finish(report, timings, t0)
@@ -397,6 +394,44 @@ class Executor:
         mark("settle", t)
         return self._finish(report, timings, t0)
 
+    def _approach(
+        self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport
+    ) -> None:
+        """Bring the tools above their targets and down onto the cable (kinematic, nothing
+        touched yet), avoiding jaw collisions where moving one arm at a time does."""
+        above = {s: (np.array([a.x, a.y, TRAVEL_HEIGHT]), a.theta) for s, a in arms.items()}
+        down = {s: (np.array([a.x, a.y, heights[s]]), a.theta) for s, a in arms.items()}
+        self._kinematic_path([above, down], report)
+
+    def _kinematic_path(
+        self, stages: list[dict[str, tuple[FloatArray, float]]], report: ActionReport
+    ) -> None:
+        """Move the tools through `stages` of goals (no physics): both arms at once, or, where
+        their straight paths would make the jaws collide, one arm after the other (either
+        order). Only a collision every way is reported."""
+        sides = tuple(stages[0])
+        starts = {side: self.robot.tips[side].pose()[0] for side in sides}
+        plans: list[tuple[tuple[str, ...], ...]] = [(sides,)]
+        if len(sides) == 2:
+            plans += [(("right",), ("left",)), (("left",), ("right",))]
+        trial = ActionReport(arms=report.arms)
+        for plan in plans:
+            trial = ActionReport(arms=report.arms)
+            for group in plan:
+                for stage in stages:
+                    self._move({s: stage[s] for s in group}, TRAVEL_SPEED, trial, physics=False)
+                    if trial.jaw_collision:
+                        break
+                if trial.jaw_collision:
+                    break
+            if not trial.jaw_collision:
+                report.min_jaw_clearance = min(report.min_jaw_clearance, trial.min_jaw_clearance)
+                return
+            for side, start in starts.items():  # back to where the tools were; try again
+                self.robot.command(side, start, 0.0)
+        report.min_jaw_clearance = min(report.min_jaw_clearance, trial.min_jaw_clearance)
+        report.jaw_collision = True
+
     def retreat(self, report: ActionReport | None = None) -> None:
         """Raise both tools and take them home (kinematic; wedged cable comes along)."""
         rep = report or ActionReport(
@@ -407,9 +442,12 @@ class Executor:
         for side in ("right", "left"):
             pos, _ = self.robot.tips[side].pose()
             up[side] = (np.array([pos[0], pos[1], TRAVEL_HEIGHT]), 0.0)
-        self._move(up, TRAVEL_SPEED, rep, physics=physics)
         home = {side: (np.array(self.robot.arm(side).home), 0.0) for side in ("right", "left")}
-        self._move(home, TRAVEL_SPEED, rep, physics=physics)
+        if physics:  # a wedged cable comes along: no retries
+            self._move(up, TRAVEL_SPEED, rep, physics=True)
+            self._move(home, TRAVEL_SPEED, rep, physics=True)
+        else:
+            self._kinematic_path([up, home], rep)
 
     def _finish(self, report: ActionReport, timings: dict[str, float], t0: float) -> ActionReport:
         report.wall_time = time.perf_counter() - t0

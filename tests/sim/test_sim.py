@@ -160,6 +160,28 @@ def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
         scene.close()
 
 
+def test_crossed_arm_targets_are_approached_one_arm_at_a_time() -> None:
+    # The right arm works left of the left arm: moving both at once, the jaws meet midway.
+    scene = Scene()
+    try:
+        executor = Executor(scene, Robot(scene))
+        action = BimanualAction(
+            right=ArmAction(-0.09, 0.0, 0.0, 0.0, 0.0, False),
+            left=ArmAction(0.09, 0.0, 0.0, 0.0, 0.0, False),
+        )
+        report = executor.execute(action, refine=False)
+        assert not report.jaw_collision
+        assert report.min_jaw_clearance > 0.0
+        # Side by side on one spot there is no way round: a jaw collision (failure B).
+        same = BimanualAction(
+            right=ArmAction(0.0, 0.0, 0.0, 0.0, 0.0, False),
+            left=ArmAction(0.002, 0.0, 0.0, 0.0, 0.0, False),
+        )
+        assert executor.execute(same, refine=False).jaw_collision
+    finally:
+        scene.close()
+
+
 def test_node_deletion_on_an_overhand_removes_a_crossing() -> None:
     scene = Scene()
     try:
