@@ -59,7 +59,15 @@ def _trial(job: tuple[str, int, str, str, int]) -> dict[str, Any]:
     try:
         result = run_episode(knot, seed=seed, colours=colours, planner=PLANNERS[planner])
         out = result.to_dict()
-        out.pop("actions", None)
+        # Keep a compact per-action trace: kind, wall time and where it went.
+        out["actions"] = [
+            {
+                k: a[k]
+                for k in ("kind", "wall_time", "physics_steps", "timings", "crossings_before")
+                if k in a
+            }
+            for a in out.get("actions", [])
+        ]
     except Exception as err:  # a crash is a failed trial, reported, not a dead benchmark
         out = {
             "knot": knot,
