@@ -38,6 +38,7 @@ __all__ = [
     "MAX_PULL",
     "MIN_GRASP_SPACING",
     "PULL_MARGIN",
+    "adapt_extraction",
     "adapt_node_deletion",
     "arm_cables",
     "cable_arc",
@@ -190,6 +191,46 @@ def adapt_node_deletion(
     if pull.x >= hold.x:
         return BimanualAction(right=pull, left=hold)
     return BimanualAction(right=hold, left=pull)
+
+
+def adapt_extraction(
+    config: Configuration, move: CableExtraction
+) -> tuple[BimanualAction, frozenset[str]]:
+    """The Cable Extraction's action with the soft pin clear of the grasp, and the idle arms.
+
+    With one cable left the planner pins that cable's own other end: pinning the cable being
+    dragged holds nothing else back, and where its two ends lie close together (a cable lying
+    in a U) the two jaws would collide, so the pinning arm stays parked. A pin on another
+    cable closer than :data:`MIN_GRASP_SPACING` to the grasp moves inward along that cable
+    until it is that far away (or halfway along it).
+
+    Returns
+    -------
+    (BimanualAction, frozenset of str)
+        The action and the arms (``"left"``) to leave parked.
+    """
+    assert move.action is not None
+    action = move.action
+    grasp, pin = action.right, action.left
+    if move.pin_end is None or move.pin_end.cable == move.cable:
+        return action, frozenset({"left"})
+    if math.dist((grasp.x, grasp.y), (pin.x, pin.y)) >= MIN_GRASP_SPACING:
+        return action, frozenset()
+    points, arc, _ = cable_arc(config, move.pin_end.cable)
+    length = float(arc[-1])
+    sign = 1.0 if move.pin_end.end == 0 else -1.0
+    s_pin = END_KEEP if move.pin_end.end == 0 else length - END_KEEP
+    where = np.array([grasp.x, grasp.y])
+    point = _point_at(points, arc, s_pin)
+    while (
+        float(np.linalg.norm(point - where)) < MIN_GRASP_SPACING
+        and abs(s_pin - (0.0 if sign > 0 else length)) < length / 2
+    ):
+        s_pin += sign * 0.002
+        point = _point_at(points, arc, s_pin)
+    tangent = _point_at(points, arc, s_pin + 0.002) - _point_at(points, arc, s_pin - 0.002)
+    moved = pin._replace(x=float(point[0]), y=float(point[1]), theta=_jaw_angle(tangent))
+    return action._replace(left=moved), frozenset()
 
 
 def arm_cables(move: Any, action: BimanualAction) -> tuple[str | None, str | None]:

@@ -27,7 +27,7 @@ from knotgraph import (
     Reidemeister,
     plan_next_move,
 )
-from knotgraph_sim._adapt import adapt_node_deletion, arm_cables
+from knotgraph_sim._adapt import adapt_extraction, adapt_node_deletion, arm_cables
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
 from knotgraph_sim._primitives import EXTRACT_SPEED, PULL_SPEED, ActionReport, Executor
@@ -412,6 +412,9 @@ def run_episode(
                 break
             action = move.action
             hold_top = (False, False)
+            idle: frozenset[str] = frozenset()
+            if isinstance(move, CableExtraction):
+                action, idle = adapt_extraction(config, move)
             if isinstance(move, NodeDeletion):
                 action = adapt_node_deletion(config, move, scene.workspace)
                 # The arm with the zero-motion grasp holds the top pass at the crossing.
@@ -421,7 +424,11 @@ def run_episode(
                 )
             speed = EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED
             rep = executor.execute(
-                action, hold_top=hold_top, cables=arm_cables(move, action), pull_speed=speed
+                action,
+                hold_top=hold_top,
+                cables=arm_cables(move, action),
+                pull_speed=speed,
+                idle=idle,
             )
             state = state.advance(move)
             repose_streak = 0

@@ -37,6 +37,7 @@ from knotgraph_sim._adapt import (
     MAX_PULL,
     MIN_GRASP_SPACING,
     PULL_MARGIN,
+    adapt_extraction,
     adapt_node_deletion,
     cable_arc,
 )
@@ -294,6 +295,34 @@ def test_node_deletion_adapter_spaces_the_grasps_and_pulls_the_free_end_through(
         assert (pull.x - hold.x) * pull.dx + (pull.y - hold.y) * pull.dy > 0
         checked += 1
     assert checked > 0
+
+
+def test_extraction_adapter_parks_a_pin_on_the_cable_itself_and_spaces_a_close_pin() -> None:
+    ws = Workspace()
+    b = ws.bounds
+    bounds = (b.xmin, b.ymin, b.xmax, b.ymax)
+    state = PlannerState(reidemeister_done=True, termination_point=ws.p_term)
+    # One cable lying in a U, its ends 6 mm apart: the planner pins its own other end.
+    u = np.array(
+        [[0.0, 0.003, 0], [-0.05, 0.003, 0], [-0.053, 0.0, 0], [-0.05, -0.003, 0], [0, -0.003, 0]]
+    )
+    config = knotgraph.from_polylines([u], bounds=bounds)
+    move = plan_next_move(config, state=state)
+    assert isinstance(move, CableExtraction)
+    _, idle = adapt_extraction(config, move)
+    assert idle == frozenset({"left"})
+    # Cable b's free end lies 9 mm from cable a's grasped end: the pin moves along b.
+    a = np.array([[-0.05, 0.0, 0.0], [0.05, 0.0, 0.0]])
+    other = np.array([[0.045, 0.008, 0.0], [0.046, 0.08, 0.0]])
+    config = knotgraph.from_polylines([a, other], names=["a", "b"], bounds=bounds)
+    move = plan_next_move(config, state=state)
+    assert isinstance(move, CableExtraction) and move.action is not None
+    assert math.dist(move.action.right[:2], move.action.left[:2]) < MIN_GRASP_SPACING
+    action, idle = adapt_extraction(config, move)
+    assert not idle
+    assert math.dist(action.right[:2], action.left[:2]) >= MIN_GRASP_SPACING
+    assert action.right == move.action.right
+    assert abs(action.left.x - 0.045) < 0.002  # still on cable b
 
 
 def test_targeted_refinement_keeps_to_the_named_cable() -> None:
