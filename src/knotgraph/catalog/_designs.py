@@ -15,6 +15,7 @@ __all__ = [
     "CARRICK",
     "CROWN",
     "FIGURE_EIGHT",
+    "FISHERMAN",
     "OVERHAND",
     "SHEET",
     "SQUARE",
@@ -22,7 +23,6 @@ __all__ = [
     "THREE_CABLE_SHEET",
     "THREE_CABLE_SQUARE",
     "TWIST",
-    "TWO_CABLE_OVERHAND",
 ]
 
 
@@ -316,19 +316,99 @@ TWO_CABLE_OVERHAND = Design(
     OVERHAND.points, OVERHAND.cables, "b", doubled=(0,), spacing=0.7, scale=1.5, dense_scale=0.8
 )
 
-#: Three-cable bends: rope b of the two-cable bend doubled (two parallel cables), rope a last.
+#: Three-cable bends: the two-cable bend with a third cable c laid through its eye, passing
+#: alternately over and under the bend's strands (``woven``; its passes from its end 0).
 THREE_CABLE_CARRICK = Design(
     {},
-    CARRICK.cables[::-1],
-    _polar(90, 0.925),
+    [
+        *CARRICK.cables,
+        [
+            _polar(22.5, 2.9),
+            _polar(24, 1.675),
+            _polar(45, 0.9),
+            _polar(66, 1.675),
+            _polar(67.5, 2.9),
+        ],
+    ],
+    _polar(45, 1.675),
     alternating=True,
-    doubled=(0,),
-    scale=1.3,
-    dense_scale=0.85,
+    woven=(-1, 1, 1, -1),
+    scale=0.96,
+    dense_scale=0.95,
 )
 THREE_CABLE_SQUARE = Design(
-    SQUARE.points, SQUARE.cables[::-1], "X2", doubled=(0,), scale=1.3, dense_scale=0.85
+    SQUARE.points,
+    [*SQUARE.cables, [(-0.7, -2.8), (-0.7, 0.0), (-0.7, 2.8)]],
+    "X1",
+    woven=(1, -1, 1, -1),
+    scale=1.1,
+    dense_scale=0.85,
 )
 THREE_CABLE_SHEET = Design(
-    SHEET.points, SHEET.cables[::-1], "c2", doubled=(0,), scale=1.25, dense_scale=0.8
+    SHEET.points,
+    [*SHEET.cables, [(-0.3, -2.6), (-0.3, 0.0), (-0.3, 2.5)]],
+    "c3",
+    woven=(1, -1, 1, -1),
+    scale=1.05,
+    dense_scale=0.8,
 )
+
+
+# -- tier 2 and 3 additions --------------------------------------------------------------------
+
+
+def _fisherman(x0: float = 0.6) -> Design:
+    """Fisherman's knot: two antiparallel ropes, each tied in an overhand round the other's
+    standing part (cable b is cable a turned half a turn about the centre).
+
+    Cable a's standing part runs right along y = -0.55; its overhand is a two-strand braid
+    X0+ X1- X2+ X0- X1+ X2- (the arc form of the trefoil) whose bight arches over the top and
+    is threaded by b's standing part (y = 0.55), under the bight's left side La and over its
+    right side Ra -- the overhand's bight round the other rope.
+    """
+    pts: dict[str, tuple[float, float]] = {
+        "X0": (x0, -0.25),
+        "X1": (x0 + 0.7, -0.25),
+        "X2": (x0 + 1.4, -0.25),
+        "La": (x0 - 0.55, 0.55),
+        "Ra": (x0 + 2.15, 0.55),
+    }
+    for name, (x, y) in list(pts.items()):  # b's knot: the half turn of a's
+        pts[name.replace("X", "Y").replace("a", "b")] = (-x, -y)
+    a: list[Token] = [
+        (-x0 - 2.6, -0.55),
+        "Rb+",
+        (-x0 - 0.8, -0.55),
+        "Lb-",
+        (x0 - 0.45, -0.55),
+        "X0+",
+        (x0 + 0.35, 0.05),
+        "X1-",
+        (x0 + 1.05, -0.55),
+        "X2+",
+        (x0 + 1.75, 0.05),
+        "Ra-",
+        (x0 + 2.2, 1.05),
+        (x0 + 1.5, 1.45),
+        (x0 + 0.3, 1.45),
+        (x0 - 0.5, 1.05),
+        "La+",
+        (x0 - 0.35, 0.05),
+        "X0-",
+        (x0 + 0.35, -0.55),
+        "X1+",
+        (x0 + 1.05, 0.05),
+        "X2-",
+        (x0 + 1.75, -0.55),
+        (x0 + 2.3, -0.55),
+    ]
+
+    def turned(token: Token) -> Token:
+        if isinstance(token, str):
+            return token.replace("X", "Y").replace("a", "#").replace("b", "a").replace("#", "b")
+        return (-token[0], -token[1])
+
+    return Design(pts, [a, [turned(t) for t in a]], "Rb", scale=0.92, dense_scale=0.8)
+
+
+FISHERMAN = _fisherman()

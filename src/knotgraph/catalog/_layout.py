@@ -88,7 +88,11 @@ class Design:
     spacing : float
         Centre-to-centre distance of doubled cables, in cm.
     dense_scale : float
-        How much the dense variant shrinks the design.
+        How much the dense variant shrinks the design (doubled cables keep their `spacing`).
+    woven : tuple of int
+        The last cable's passes at its crossings with the other cables, in order from its end
+        0: ``+1`` over, ``-1`` under (its reference height is set to +-2 there, beyond every
+        other cable's). Empty: the tokens decide, as everywhere else.
     """
 
     points: Mapping[str, tuple[float, float]]
@@ -100,6 +104,7 @@ class Design:
     dense_reach: float = 0.4
     scale: float = 1.0
     alternating: bool = False
+    woven: tuple[int, ...] = ()
 
 
 # -- plane curves ------------------------------------------------------------------------------
@@ -235,8 +240,15 @@ def pairwise_crossings(
 def _plane_curves(design: Design, dense: bool) -> list[FloatArray]:
     """Splined (and doubled) plane curves in cm, third column the reference height."""
     splined = [_spline(_waypoints(design, tokens)) for tokens in design.cables]
-    if design.alternating:
-        splined = _alternate(splined)
+    if design.alternating:  # a woven last cable keeps its own over / under
+        alternated = _alternate(splined[:-1] if design.woven else splined)
+        splined = alternated + splined[len(alternated) :]
+    if design.woven:
+        splined[-1] = _weave(splined, design.woven)
+    centre = np.mean(np.vstack([c[:, :2] for c in splined]), axis=0)
+    if dense:  # shrink before doubling, so that doubled cables keep their spacing
+        for c in splined:
+            c[:, :2] = centre + design.dense_scale * (c[:, :2] - centre)
     curves: list[FloatArray] = []
     for index, curve in enumerate(splined):
         if index in design.doubled:
@@ -245,15 +257,44 @@ def _plane_curves(design: Design, dense: bool) -> list[FloatArray]:
         else:
             curves.append(curve)
     if dense:
-        centre = np.mean(np.vstack([c[:, :2] for c in curves]), axis=0)
-        for c in curves:
-            c[:, :2] = centre + design.dense_scale * (c[:, :2] - centre)
         named = design.dense_target
         target = np.asarray(design.points[named] if isinstance(named, str) else named)
         target = target * design.scale
         target = design.dense_scale * (target - centre)
         curves[-1] = _across(curves, centre + target, design.dense_reach)
     return curves
+
+
+def _weave(curves: Sequence[FloatArray], signs: Sequence[int]) -> FloatArray:
+    """The last curve with reference heights +-2 at its passes over / under the other curves."""
+    last = len(curves) - 1
+    found = pairwise_crossings([c[:, :2] for c in curves])
+    passes = sorted(
+        p[1]
+        for f in found
+        for p, q in ((f[0], f[1]), (f[1], f[0]))
+        if p[0] == last and q[0] != last
+    )
+    if len(passes) != len(signs):
+        raise ValueError(
+            f"the woven cable crosses the others {len(passes)} times, not {len(signs)}"
+        )
+    curve = curves[last].copy()
+    s = _arclength(curve)
+    # keep the curve's own heights away from its woven passes, +-2 within 0.15 cm of each
+    xs = [float(s[0])]
+    zs = [float(curve[0, 2])]
+    for position, sign in zip(passes, signs, strict=True):
+        for ds, value in ((-0.45, None), (-0.15, 2.0 * sign), (0.15, 2.0 * sign), (0.45, None)):
+            x = position + ds
+            if x <= xs[-1] or x >= s[-1]:
+                continue
+            xs.append(x)
+            zs.append(float(np.interp(x, s, curve[:, 2])) if value is None else value)
+    xs.append(float(s[-1]))
+    zs.append(float(curve[-1, 2]))
+    curve[:, 2] = np.interp(s, xs, zs)
+    return curve
 
 
 def _tangent(curve: FloatArray, s: float) -> FloatArray:

@@ -195,5 +195,51 @@ CATALOG: dict[str, KnotEntry] = {
             "free ends undoes it (its mirror closure is split).",
             designs.BRAID,
         ),
+        _entry(
+            "fishermans_knot",
+            2,
+            2,
+            10,
+            "Fisherman's knot: two antiparallel cables, each tied in an overhand (drawn as a "
+            "two-strand braid of three crossings, its bight arched over) whose bight the other "
+            "cable's standing part threads. Each cable alone closes to the left-handed trefoil "
+            "(Jones -t^-4 + t^-3 + t^-1; b is a turned by half a turn, so both overhands have "
+            "the same handedness); each cable's ends joined give a non-split link of two "
+            "trefoils with linking number -2.",
+            designs.FISHERMAN,
+        ),
+        _entry(
+            "three_cable_carrick_bend",
+            3,
+            3,
+            12,
+            "Carrick bend (cables a, b) with a third cable c laid through it: in across the "
+            "outer and middle strands, round the inner band, out again (under, over, over, "
+            "under). Each cable alone is unknotted; each cable's ends joined give a non-split "
+            "3-component link, linking numbers ab = 1, ac = 1, bc = -1.",
+            designs.THREE_CABLE_CARRICK,
+        ),
+        _entry(
+            "three_cable_sheet_bend",
+            3,
+            3,
+            11,
+            "Sheet bend (cables a, b) with a third cable c straight through its eye, across "
+            "both legs of a's bight and both turns of b (over, under, over, under). Each cable "
+            "alone is unknotted; each cable's ends joined give a non-split 3-component link, "
+            "every linking number -1.",
+            designs.THREE_CABLE_SHEET,
+        ),
+        _entry(
+            "three_cable_square_knot",
+            3,
+            3,
+            10,
+            "Square (reef) knot (cables a, b) with a third cable c straight through its eye, "
+            "across b's two turns and a's two legs (over, under, over, under). Each cable alone "
+            "is unknotted; each cable's ends joined give a chain: a and b unlinked, each linked "
+            "once with c (linking number -1).",
+            designs.THREE_CABLE_SQUARE,
+        ),
     ]
 }
