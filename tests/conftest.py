@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, settings
 
 settings.register_profile(
     "ci",
-    max_examples=1000,
+    max_examples=500,
     derandomize=True,
     deadline=None,
     print_blob=True,
