@@ -44,6 +44,8 @@ WORKSPACE_ROI = (8, 96, 408, 384)
 
 SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
+MIN_ARM_SEPARATION = 0.025
+"""Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
 MAX_OFFSET = 30.0
 """Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
 
@@ -97,6 +99,8 @@ class Proposal:
     """``"reidemeister"``, ``"node_deletion"``, ``"cable_extraction"`` or ``"done"``."""
     action: BimanualAction | None
     prediction: Prediction
+    idle: frozenset[str] = frozenset()
+    """Arms that stay parked (a pin that would land on the grasp itself is dropped)."""
 
 
 def roi_input(image: AnyArray, roi: Sequence[int], size: tuple[int, int]) -> AnyArray:
@@ -191,10 +195,12 @@ class LearnedPerception:
     # -- pixels -------------------------------------------------------------------------------
 
     def _workspace_mask(self, image: AnyArray) -> AnyArray:
+        """Cable pixels of the cables in play: inside the bounds (+- 1.5 cm, except on the right,
+        where extracted cables lie in the termination area) and not on the robot's tools."""
         mask = cable_mask(image, self.exclude)
         b = self.workspace.bounds
         u0, v0 = self.camera.workspace_to_pixel(b.xmin - 0.015, b.ymax + 0.015)
-        u1, v1 = self.camera.workspace_to_pixel(b.xmax + 0.015, b.ymin - 0.015)
+        u1, v1 = self.camera.workspace_to_pixel(b.xmax, b.ymin - 0.015)
         keep = np.zeros(mask.shape, dtype=bool)
         keep[max(int(v0), 0) : int(v1) + 1, max(int(u0), 0) : int(u1) + 1] = True
         return np.asarray(mask & keep, dtype=bool)
@@ -269,7 +275,7 @@ class LearnedPerception:
         *,
         reidemeister_done: bool,
         termination_point: tuple[float, float] | None = None,
-        min_cable_pixels: int = 150,
+        min_cable_pixels: int = 300,
     ) -> Proposal:
         """The IRON-MAN move from the image's keypoints (see the module notes).
 
@@ -304,7 +310,11 @@ class LearnedPerception:
                 r_xy[0], r_xy[1], kp["right"].theta, term[0] - r_xy[0], term[1] - r_xy[1], True
             )
             pin = ArmAction(l_xy[0], l_xy[1], kp["left"].theta, 0.0, 0.0, False)
-            return Proposal("cable_extraction", BimanualAction(grasp, pin), pred)
+            # Both points on (nearly) one spot: the jaws would meet; extract without the pin.
+            idle = (
+                frozenset({"left"}) if math.dist(r_xy, l_xy) < MIN_ARM_SEPARATION else frozenset()
+            )
+            return Proposal("cable_extraction", BimanualAction(grasp, pin), pred, idle)
         h_xy, p_xy = self._xy(kp["hold"].refined), self._xy(kp["pull"].refined)
         away = (p_xy[0] - h_xy[0], p_xy[1] - h_xy[1])
         norm = math.hypot(*away) or 1.0

@@ -53,6 +53,8 @@ class Step:
     refine: bool = False
     """Apply the executor's (ground-truth) LOKI refinement; only the ground-truth policy does."""
     hold_top: tuple[bool, bool] = (False, False)
+    idle: frozenset[str] = frozenset()
+    """Arms that stay parked."""
     info: dict[str, Any] = field(default_factory=dict)
 
 
@@ -88,6 +90,7 @@ def learned_policy(perception: Any) -> Policy:
         return Step(
             proposal.kind,
             proposal.action,
+            idle=proposal.idle,
             info={
                 "semi_probability": round(pred.semi_probability, 3),
                 "ms": round(1000 * pred.timings["total"], 1),
@@ -273,7 +276,9 @@ def run_policy_episode(
                 result.failure_mode = "perception"
                 result.note = f"{step.kind} without an action"
                 break
-            rep = executor.execute(step.action, refine=step.refine, hold_top=step.hold_top)
+            rep = executor.execute(
+                step.action, refine=step.refine, hold_top=step.hold_top, idle=step.idle
+            )
             result.moves += 1
             result.kinds.append(step.kind)
             reposed = False
