@@ -47,6 +47,8 @@ SNAP_RADIUS = 40.0
 MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
 MAX_OFFSET = 30.0
+CENTRE_RADIUS = 6.0
+"""Pixels: the mean-shift window that centres a refined grasp point on the cable mask."""
 """Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
 
 
@@ -166,6 +168,9 @@ class LearnedPerception:
     exclude_tools : bool
         Leave the robot's parked tools (:func:`~knotgraph_sim.learned.tool_mask`) out of the
         cable mask.
+    centre_grasps : bool
+        After the crop network's offset, put the grasp point on the cable mask and centre it
+        across the cable width.
     """
 
     def __init__(
@@ -178,6 +183,7 @@ class LearnedPerception:
         device: str = "cpu",
         threads: int = 1,
         exclude_tools: bool = True,
+        centre_grasps: bool = True,
     ) -> None:
         torch.set_num_threads(threads)
         if nets is None:
@@ -191,6 +197,7 @@ class LearnedPerception:
         self.resolution = (int(self.config["resolution"][0]), int(self.config["resolution"][1]))
         self.roi = tuple(int(x) for x in self.config.get("roi", FULL_ROI))
         self.exclude = tool_mask(self.camera) if exclude_tools else None
+        self.centre_grasps = centre_grasps
 
     # -- pixels -------------------------------------------------------------------------------
 
@@ -214,6 +221,19 @@ class LearnedPerception:
         if d[i] > SNAP_RADIUS:
             return point
         return (float(coords[i, 1]), float(coords[i, 0]))
+
+    def _centre(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
+        """Put a grasp point on the cable mask and centre it across the cable (mean shift over
+        the mask pixels within :data:`CENTRE_RADIUS`; near a tip this also moves it inward)."""
+        if not self.centre_grasps or len(coords) == 0:
+            return point
+        p = np.asarray(self._snap(point, coords), dtype=float)
+        for _ in range(2):
+            near = np.hypot(coords[:, 1] - p[0], coords[:, 0] - p[1]) <= CENTRE_RADIUS
+            if not near.any():
+                break
+            p = np.array([coords[near, 1].mean(), coords[near, 0].mean()])
+        return (float(p[0]), float(p[1]))
 
     def predict(self, image: AnyArray) -> Prediction:
         """Run all networks on one 640 x 480 RGB uint8 image."""
@@ -254,7 +274,7 @@ class LearnedPerception:
                 off *= MAX_OFFSET / norm
             su, sv = snapped[key]
             cu, cv = round(su), round(sv)
-            refined = (cu + float(off[0]), cv + float(off[1]))
+            refined = self._centre((cu + float(off[0]), cv + float(off[1])), coords)
             keypoints[key] = Keypoint(raw[key], snapped[key], refined, _wrap(theta), scores[key])
         timings = {
             "keypoint_net": t1 - t0,
