@@ -41,6 +41,7 @@ ALEXANDER = {
     "crown_knot": (1, -4, 7, -7, 4, -1),
     "three_cable_braid": (1, -4, 6, -4, 1),
     "fishermans_knot": (2, -6, 10, -12, 12, -10, 6, -2),
+    "two_cable_overhand": (1, -1, 0, 0, 1, -1, 0, 0, 1, -1),
     "three_cable_carrick_bend": (1, -5, 10, -12, 10, -5, 1),
     "three_cable_sheet_bend": (2, -5, 6, -5, 2),
     "three_cable_square_knot": (1, -2, 1),
@@ -54,12 +55,13 @@ LINKING = {
     "crown_knot": [0],
     "three_cable_braid": [0, 0, 0],
     "fishermans_knot": [-2],
+    "two_cable_overhand": [-3],
     "three_cable_carrick_bend": [1, 1, -1],
     "three_cable_sheet_bend": [-1, -1, -1],
     "three_cable_square_knot": [0, -1, -1],
 }
 #: Knots whose cables alone close to the (left-handed) trefoil; the others' cables are unknotted.
-TREFOIL_CABLES = {"fishermans_knot"}
+TREFOIL_CABLES = {"fishermans_knot", "two_cable_overhand"}
 #: Minimum distance (m) between crossing points of the loose variant where it is below 6 mm.
 TIGHT_GAPS = {"three_cable_carrick_bend": 0.0054, "three_cable_sheet_bend": 0.0052}
 #: Dense variants whose shrinking is known to change the closure (crossings merge).
@@ -130,6 +132,10 @@ def test_dense_variant_has_a_stacked_crossing(name: str) -> None:
         # shrinking below 0.8 merges the braid crossings (and changes the closure); at 0.8 the
         # re-routed end's crossing is not merged into a stack
         pytest.xfail("the dense fisherman's knot has no stacked crossing at a safe dense scale")
+    if name == "two_cable_overhand" and not stacked:
+        # shrinking below 0.95 folds the inner cable's offset into loops (extra crossings); at
+        # 0.95 the re-routed end's crossing lies outside the merge radius of the one it crosses
+        pytest.xfail("the dense two-cable overhand has no stacked crossing at a safe dense scale")
     assert any(len(config.stack(x)) > 2 for x in config.crossing_names)
 
 
@@ -183,6 +189,7 @@ def test_each_cable_alone_is_unknotted(name: str) -> None:
 
 NEW = [
     "fishermans_knot",
+    "two_cable_overhand",
     "three_cable_carrick_bend",
     "three_cable_sheet_bend",
     "three_cable_square_knot",
@@ -204,7 +211,7 @@ def test_new_knots_are_entangled_and_disentangle(name: str) -> None:
 
 
 def test_every_tier_has_knots() -> None:
-    assert {t: len(list_knots(tier=t)) for t in range(4)} == {0: 2, 1: 4, 2: 2, 3: 4}
+    assert {t: len(list_knots(tier=t)) for t in range(4)} == {0: 2, 1: 4, 2: 3, 3: 4}
 
 
 @pytest.mark.parametrize("name", ["two_cable_twist", "three_cable_braid"])

@@ -23,6 +23,7 @@ __all__ = [
     "THREE_CABLE_SHEET",
     "THREE_CABLE_SQUARE",
     "TWIST",
+    "TWO_CABLE_OVERHAND",
 ]
 
 
@@ -311,9 +312,20 @@ SHEET = Design(
 
 CROWN = _crown()
 
-#: Two-cable overhand: both cables laid side by side and tied together in one overhand.
+#: Two-cable overhand: both cables laid side by side, 6 mm apart, and tied together in one
+#: overhand -- the overhand's core with short outward tails, walked backwards (so that the
+#: right twin, the last cable, is the inner one), doubled. Each crossing of the overhand becomes
+#: four, near 90 degrees and 6 mm apart. The outer cable gains half the spacing times the rope's
+#: turning (about 2.7 pi, 2.6 cm) and fills its 15 cm almost exactly (free ends under 1 mm);
+#: the inner cable's free ends are about 2.7 cm.
 TWO_CABLE_OVERHAND = Design(
-    OVERHAND.points, OVERHAND.cables, "b", doubled=(0,), spacing=0.7, scale=1.5, dense_scale=0.8
+    OVERHAND.points,
+    [[(-0.72, -1.05), *OVERHAND.cables[0][2:-2][::-1], (0.72, -1.05)]],
+    "b",
+    doubled=(0,),
+    spacing=0.6,
+    scale=1.2,
+    dense_scale=0.95,
 )
 
 #: Three-cable bends: the two-cable bend with a third cable c laid through its eye, passing

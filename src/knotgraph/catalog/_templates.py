@@ -209,6 +209,17 @@ CATALOG: dict[str, KnotEntry] = {
             designs.FISHERMAN,
         ),
         _entry(
+            "two_cable_overhand",
+            2,
+            2,
+            12,
+            "Two cables laid parallel (6 mm apart) and tied together in one overhand knot: "
+            "each crossing of the overhand becomes four. Each cable alone closes to the "
+            "left-handed trefoil (Jones -t^-4 + t^-3 + t^-1); each cable's ends joined give "
+            "a non-split link of two parallel trefoils with linking number -3 (the writhe).",
+            designs.TWO_CABLE_OVERHAND,
+        ),
+        _entry(
             "three_cable_carrick_bend",
             3,
             3,
