@@ -64,7 +64,7 @@ class KnotEntry:
         Parameters
         ----------
         variant : {"loose", "dense"}
-                ``"dense"`` packs the strands and lays the last cable's free end 1 on top across a
+            ``"dense"`` packs the strands and lays the last cable's free end 1 on top across a
             crossing: a stacked crossing under the default 5 mm merge radius.
         seed : int, optional
             With a seed, add a smooth random planar perturbation (reproducible). Loose variants
