@@ -132,10 +132,15 @@ class _Diagram:
 
     # -- removal ----------------------------------------------------------------------------
 
-    def remove(self, p: int, mode: MergeMode) -> list[int]:
-        """Remove pass `p`; a crossing left with one pass vanishes. Returns the removed passes."""
+    def remove(self, p: int, mode: MergeMode, *, moving: int | None = None) -> list[int]:
+        """Remove pass `p`; a crossing left with one pass vanishes. Returns the removed passes.
+
+        With `moving` (a cable that is being pulled), `p`'s own segments and any of that cable's
+        are dropped, while another cable's segments merged through a vanished crossing are
+        joined: that cable did not move. Without it, `mode` applies to every merge.
+        """
         removed = [p]
-        self._unlink(p, mode)
+        self._unlink(p, "drop" if moving is not None else mode)
         x = self.pass_crossing[p]
         stack = self.stacks[x]
         stack.remove(p)
@@ -145,6 +150,8 @@ class _Diagram:
             q = stack.pop()
             if self.rotation is not None:
                 self.rotation[x] = []
+            if moving is not None:
+                mode = "drop" if self.pass_cable[q] == moving else "join"
             self._unlink(q, mode)
             removed.append(q)
         return removed
@@ -184,7 +191,7 @@ class _Diagram:
         neighbour = self.next[upto] if end == 0 else self.prev[upto]
         removed: list[int] = []
         while self.alive[upto]:  # `upto` may go early, as the partner of a pass before it
-            removed += self.remove_retracting(self.end_pass(cable, end), cable)
+            removed += self.remove(self.end_pass(cable, end), "drop", moving=cable)
         if neighbour != NONE and not self.alive[neighbour]:
             beyond = None  # a kink went with it: the new end segment's shape is unknown
         if end == 0:
@@ -199,23 +206,6 @@ class _Diagram:
             self.ends[cable][end] = point
         return removed
 
-    def remove_retracting(self, p: int, cable: int) -> list[int]:
-        """Remove `p`, joining polylines of other cables and dropping `cable`'s own."""
-        removed = [p]
-        self._unlink(p, "drop")
-        x = self.pass_crossing[p]
-        stack = self.stacks[x]
-        stack.remove(p)
-        if self.rotation is not None:
-            self.rotation[x] = [h for h in self.rotation[x] if h[0] != p]
-        if len(stack) == 1:
-            q = stack.pop()
-            if self.rotation is not None:
-                self.rotation[x] = []
-            self._unlink(q, "drop" if self.pass_cable[q] == cable else "join")
-            removed.append(q)
-        return removed
-
     def _seg_before(self, p: int) -> Polyline | None:
         a = self.prev[p]
         return self.seg0[self.pass_cable[p]] if a == NONE else self.seg_after[a]
@@ -224,7 +214,7 @@ class _Diagram:
         """Remove every pass of `cable` (Cable Extraction); other cables keep joined polylines."""
         removed: list[int] = []
         while self.first[cable] != NONE:
-            removed += self.remove_retracting(self.first[cable], cable)
+            removed += self.remove(self.first[cable], "drop", moving=cable)
         return removed
 
     # -- back to a configuration ------------------------------------------------------------
