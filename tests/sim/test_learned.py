@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -77,6 +78,18 @@ def test_labels_land_on_the_cables_they_name() -> None:
         scene.close()
 
 
+def test_learning_rate_warms_up_then_decays_to_five_percent() -> None:
+    from knotgraph_sim.learned._train import _lr_factor
+
+    assert _lr_factor(0, 100, 0) == pytest.approx(1.0)
+    assert _lr_factor(100, 100, 0) == pytest.approx(0.05)
+    warm = [_lr_factor(s, 100, 10) for s in range(100)]
+    assert warm[0] == pytest.approx(0.1) and warm[9] == pytest.approx(1.0)
+    assert all(a <= b for a, b in itertools.pairwise(warm[:10]))
+    assert all(a >= b for a, b in itertools.pairwise(warm[10:]))
+    assert warm[-1] > 0.05
+
+
 def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
     data = tmp_path / "data"
     generate_dataset(
@@ -110,12 +123,15 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
             width=16,
             crop=32,
             progress=False,
+            warmup_steps=1,
+            keep_epochs=True,
         )
     )
     assert record["step"] >= 1
     assert all(math.isfinite(v) for v in record["train_loss"].values())
     checkpoint = out / "checkpoint.pt"
     assert checkpoint.exists()
+    assert (out / "checkpoint-e1.pt").exists()
 
     perception = LearnedPerception(checkpoint)
     scene = Scene()

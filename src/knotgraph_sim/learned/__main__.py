@@ -55,6 +55,10 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--fp32", action="store_true", help="store float32 weights")
     t.add_argument("--init", default=None, help="start from this checkpoint's weights")
+    t.add_argument("--warmup-steps", type=int, default=0, help="linear lr warm-up steps")
+    t.add_argument(
+        "--keep-epochs", action="store_true", help="also keep checkpoint-eN.pt after each epoch"
+    )
     t.add_argument("--no-progress", action="store_true")
 
     e = sub.add_parser("evaluate", help="keypoint / classifier / grasp metrics")
@@ -136,6 +140,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 seed=args.seed,
                 fp16_checkpoint=not args.fp32,
                 init=args.init,
+                warmup_steps=args.warmup_steps,
+                keep_epochs=args.keep_epochs,
                 progress=not args.no_progress,
             )
         )

@@ -81,6 +81,12 @@ class TrainConfig:
         Show tqdm progress bars.
     init : str or None
         A checkpoint to start from (same backbone, width and crop) instead of random weights.
+    warmup_steps : int
+        Linear learning-rate warm-up over this many steps before the cosine decay (useful when
+        fine-tuning from `init` with a fresh optimiser).
+    keep_epochs : bool
+        Also keep every epoch's checkpoint as ``checkpoint-eN.pt`` (to pick one on a
+        validation split afterwards).
     """
 
     data: tuple[str, ...]
@@ -102,6 +108,16 @@ class TrainConfig:
     fp16_checkpoint: bool = True
     progress: bool = True
     init: str | None = None
+    warmup_steps: int = 0
+    keep_epochs: bool = False
+
+
+def _lr_factor(step: int, total: int, warmup: int) -> float:
+    """Learning-rate multiplier: linear warm-up over `warmup` steps, then cosine to 5 %."""
+    if warmup > 0 and step < warmup:
+        return (step + 1) / warmup
+    t = min((step - warmup) / max(total - warmup, 1), 1.0)
+    return 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * t))
 
 
 def _device(name: str) -> str:
@@ -234,9 +250,8 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     total = steps_per_epoch * cfg.epochs
     if cfg.max_steps is not None:
         total = min(total, cfg.max_steps)
-    sched = torch.optim.lr_scheduler.LambdaLR(
-        opt, lambda s: 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * min(s / max(total, 1), 1.0)))
-    )
+    warmup = min(cfg.warmup_steps, max(total - 1, 0))
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: _lr_factor(s, total, warmup))
     rng = np.random.default_rng(cfg.seed)
     bar: Any = None
     if cfg.progress:
@@ -286,6 +301,8 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
             "train_loss": {k: round(v / max(count, 1), 4) for k, v in sums.items()},
         }
         _save(out / "checkpoint.pt", net, gnet, cfg, record)
+        if cfg.keep_epochs:
+            _save(out / f"checkpoint-e{epoch + 1}.pt", net, gnet, cfg, record)
         if cfg.val:
             record["val"] = evaluate(
                 nets=(net.eval(), gnet.eval(), _net_config(cfg)), data=cfg.val, progress=False
