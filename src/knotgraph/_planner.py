@@ -7,9 +7,11 @@ Deletion at the first non-trivial pass met walking that cable in from v_r (never
 
 from __future__ import annotations
 
+import bisect
 import itertools
 import math
 from collections.abc import Callable
+from typing import NamedTuple
 
 from pydantic import BaseModel, ConfigDict
 
@@ -36,9 +38,19 @@ __all__ = [
 
 AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
 
-#: How far (metres) along the pull segment the pulling arm grasps, at most.
+#: How far (metres, along the cable) from the crossing a Node Deletion's pull grasp goes first;
+#: it walks further (past further vertices) until it is :data:`MIN_GRASP_SPACING` from the hold.
 PULL_GRASP_DISTANCE = 0.02
-#: How far (metres) a Node Deletion pulls, away from the hold point.
+#: Smallest distance (metres) between a Node Deletion's pull grasp and its hold, both along the
+#: cable and in the plane (the two jaws' spacing); also between an extraction's grasp and pin.
+MIN_GRASP_SPACING = 0.015
+#: How much further (metres) than the arc length from the pull grasp to the free end a Node
+#: Deletion pulls, so that the free end clears the crossing.
+PULL_MARGIN = 0.02
+#: A grasp or pin on a cable stays this far (metres, along the cable) in from its ends.
+END_KEEP = 0.006
+#: Default Node Deletion pull length (metres) for callers that do not know the cable's arc
+#: length (the planner itself pulls the arc length to the free end plus :data:`PULL_MARGIN`).
 PULL_DISTANCE = 0.05
 #: Margin (metres) kept from the workspace bounds when a Reidemeister move pulls the ends apart.
 BOUND_MARGIN = 0.01
@@ -242,7 +254,9 @@ def _plan(
         )
     target = target_of(config, right)
     if target is None:
-        pin = leftmost_endpoint(config, besides=right.cable)
+        # With one cable left nothing else needs holding back: no pin (not its own other end).
+        lone = all(c.name == right.cable for c in config.cables)
+        pin = None if lone else leftmost_endpoint(config, besides=right.cable)
         return CableExtraction(
             cable=right.cable,
             grasp_end=right,
@@ -251,15 +265,15 @@ def _plan(
         )
     crossing = config.pass_at(target).crossing
     hold = config.stack(crossing)[0]
-    pull_segment = target.index if right.end == 1 else target.index + 1
+    end, action = _node_deletion_action(config, crossing, hold, target, right)
     return NodeDeletion(
         cable=right.cable,
-        end=right,
+        end=end,
         crossing=crossing,
         target=target,
         hold=hold,
-        pull_segment=pull_segment,
-        action=_node_deletion_action(config, crossing, hold, target, pull_segment),
+        pull_segment=target.index if end.end == 1 else target.index + 1,
+        action=action,
     )
 
 
@@ -336,8 +350,18 @@ def _reidemeister_action(
 
 
 def _extraction_action(
-    config: Configuration, right: EndRef, pin: EndRef, termination: Point | None
+    config: Configuration, right: EndRef, pin: EndRef | None, termination: Point | None
 ) -> BimanualAction | None:
+    """Grasp v_r and pull it to `termination`; soft-pin `pin` (jaws open, no motion).
+
+    The pin goes on `pin`'s end, or, where that lies closer than :data:`MIN_GRASP_SPACING` to
+    the grasp, inward along its cable until it is that far away (at most halfway along). With
+    no pin (one cable left: pinning the cable being dragged would hold nothing else back, and
+    its other end may lie right beside the grasp), the left arm's tuple is a rest pose: open
+    jaws and no motion at the workspace's left point ``(xmin + BOUND_MARGIN, centre y)``, or,
+    without bounds, 5 cm left of the cable's leftmost point; executors may just leave that arm
+    parked (``pin_end is None``).
+    """
     geometry = config.geometry
     if geometry is None:
         return None
@@ -347,8 +371,7 @@ def _extraction_action(
         b = geometry.bounds
         termination = (b.xmax + 0.05, (b.ymin + b.ymax) / 2)
     r = config.end_position(right.cable, right.end)
-    p = config.end_position(pin.cable, pin.end)
-    assert r is not None and p is not None
+    assert r is not None
     grasp = ArmAction(
         r[0],
         r[1],
@@ -357,51 +380,165 @@ def _extraction_action(
         termination[1] - r[1],
         True,
     )
-    soft_pin = ArmAction(p[0], p[1], _jaw_angle(_end_direction(config, pin)), 0.0, 0.0, False)
+    if pin is None:
+        if geometry.bounds is not None:
+            b = geometry.bounds
+            rest = (b.xmin + BOUND_MARGIN, (b.ymin + b.ymax) / 2)
+        else:
+            ends = geometry.ends[config.cable_position(right.cable)]
+            rest = (min(ends[0][0], ends[1][0]) - 0.05, r[1])
+        return BimanualAction(right=grasp, left=ArmAction(rest[0], rest[1], 0.0, 0.0, 0.0, False))
+    p = config.end_position(pin.cable, pin.end)
+    assert p is not None
+    theta = _jaw_angle(_end_direction(config, pin))
+    if math.dist(r, p) < MIN_GRASP_SPACING and (line := _cable_arc(config, pin.cable)):
+        sign = 1.0 if pin.end == 0 else -1.0
+        s = 0.0 if pin.end == 0 else line.total
+        half = line.total / 2
+        while (
+            math.dist(r, p) < MIN_GRASP_SPACING
+            and abs(s - (0.0 if sign > 0 else line.total)) < half
+        ):
+            s += sign * 0.001
+            p = line.point_at(s)
+        theta = _jaw_angle(line.tangent_at(s))
+    soft_pin = ArmAction(p[0], p[1], theta, 0.0, 0.0, False)
     return BimanualAction(right=grasp, left=soft_pin)
 
 
+class _CableArc(NamedTuple):
+    """A cable's whole polyline (end 0 to end 1) with cumulative arc lengths."""
+
+    points: list[Point]
+    arc: list[float]
+    at_pass: list[float]
+    """Arc length at each pass's vertex."""
+
+    @property
+    def total(self) -> float:
+        return self.arc[-1]
+
+    def point_at(self, s: float) -> Point:
+        """The point at arc length `s` (clamped to the cable)."""
+        s = min(self.total, max(0.0, s))
+        k = min(len(self.arc) - 1, max(1, bisect.bisect_left(self.arc, s)))
+        a, b = self.points[k - 1], self.points[k]
+        span = self.arc[k] - self.arc[k - 1]
+        t = (s - self.arc[k - 1]) / span if span > 0 else 0.0
+        return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+
+    def tangent_at(self, s: float) -> Point:
+        """The cable's direction (towards end 1) at arc length `s`."""
+        d = _sub(self.point_at(s + 0.0015), self.point_at(s - 0.0015))
+        return d if math.hypot(*d) > 0 else (1.0, 0.0)
+
+
+def _cable_arc(config: Configuration, cable: str) -> _CableArc | None:
+    """The cable's polyline from its segments' (straight lines where only vertices are known)."""
+    passes = config.cable(cable).passes
+    points: list[Point] = []
+    vertices: list[int] = []
+    for segment in range(len(passes) + 1):
+        line = _segment_points(config, cable, segment)
+        if not line:
+            return None
+        if segment > 0:
+            vertices.append(len(points) - 1)
+            line = line[1:]
+        points.extend((float(x), float(y)) for x, y in line)
+    if len(points) < 2:
+        return None
+    arc = [0.0]
+    for a, b in itertools.pairwise(points):
+        arc.append(arc[-1] + math.dist(a, b))
+    return _CableArc(points, arc, [arc[k] for k in vertices])
+
+
+def _spaced_grasp(
+    line: _CableArc, centre: Point, s_cross: float, sign: float
+) -> tuple[float, bool]:
+    """Arc position of a pull grasp walking from the crossing (at `s_cross`) in direction `sign`.
+
+    It starts :data:`PULL_GRASP_DISTANCE` along the cable and walks on (past further vertices)
+    until it is :data:`MIN_GRASP_SPACING` from `centre` in the plane, staying :data:`END_KEEP`
+    in from the cable's end. The flag says whether it got there, at least
+    ``MIN_GRASP_SPACING`` along the cable too.
+    """
+    lo, hi = END_KEEP, line.total - END_KEEP
+    if hi < lo:
+        lo = hi = line.total / 2
+    s = min(hi, max(lo, s_cross + sign * PULL_GRASP_DISTANCE))
+    while math.dist(line.point_at(s), centre) < MIN_GRASP_SPACING:
+        step = min(hi, max(lo, s + sign * 0.001))
+        if step == s:
+            break
+        s = step
+    ok = (
+        sign * (s - s_cross) >= MIN_GRASP_SPACING - 1e-12
+        and math.dist(line.point_at(s), centre) >= MIN_GRASP_SPACING - 1e-12
+    )
+    return s, ok
+
+
+def _clip_motion(x: float, d: float, lo: float, hi: float) -> float:
+    """Shorten a motion from `x` by `d` along one axis to stay inside [lo, hi] (never reversed)."""
+    if d > 0:
+        return max(0.0, min(x + d, hi) - x)
+    if d < 0:
+        return min(0.0, max(x + d, lo) - x)
+    return 0.0
+
+
 def _node_deletion_action(
-    config: Configuration, crossing: str, hold: PassRef, target: PassRef, pull_segment: int
-) -> BimanualAction | None:
+    config: Configuration, crossing: str, hold: PassRef, target: PassRef, end: EndRef
+) -> tuple[EndRef, BimanualAction | None]:
+    """The hold and pull of a Node Deletion, and the free end the pull draws through.
+
+    The hold is at the crossing, jaws across the top pass. The pull grasp lies on the target
+    cable, on the side of the crossing away from the free end `end`, at least
+    :data:`MIN_GRASP_SPACING` from the hold both along the cable and in the plane (see
+    :func:`_spaced_grasp`); it pulls straight away from the hold by the arc length from the grasp
+    to the free end plus :data:`PULL_MARGIN`, shortened per axis to stay ``BOUND_MARGIN`` inside
+    the workspace bounds (when known), so the free end is drawn back through the crossing.
+
+    Where the target is the cable's last pass on the pull side and the cable ends too soon there
+    for the second jaw, the pull goes on the free end's side instead and draws the short tail out
+    through the crossing: the returned end is then the cable's other end (the move's graph effect
+    is then the removal of the target pass alone). Where neither side has room, the grasp lies as
+    far along the pull side as the cable allows.
+    """
     geometry = config.geometry
     if geometry is None or (centre := geometry.crossings.get(crossing)) is None:
-        return None
+        return end, None
     hold_line = _segment_points(config, hold.cable, hold.index + 1)
-    pull_line = _segment_points(config, target.cable, pull_segment)
-    if hold_line is None or pull_line is None:
-        return None
-    # The pull segment starts at the crossing when it lies after the target, else ends there.
-    if pull_segment == target.index:
-        pull_line = pull_line[::-1]
-    grasp_point, grasp_dir = _point_along(pull_line, PULL_GRASP_DISTANCE)
-    away = _sub(grasp_point, centre)
-    norm = math.hypot(*away) or 1.0
+    line = _cable_arc(config, target.cable)
+    if hold_line is None or line is None:
+        return end, None
+    s_cross = line.at_pass[target.index]
+    # Walk away from the free end: towards end 0 when the free end is end 1, and vice versa.
+    sign = -1.0 if end.end == 1 else 1.0
+    s_grasp, ok = _spaced_grasp(line, centre, s_cross, sign)
+    last_on_pull_side = target.index == (0 if sign < 0 else len(line.at_pass) - 1)
+    if not ok and last_on_pull_side:
+        s_other, ok_other = _spaced_grasp(line, centre, s_cross, -sign)
+        if ok_other:
+            end, sign, s_grasp = EndRef(end.cable, 1 - end.end), -sign, s_other
+    grasp = line.point_at(s_grasp)
+    away = _sub(grasp, centre)
+    if math.hypot(*away) < 1e-9:
+        t = line.tangent_at(s_grasp)
+        away = (sign * t[0], sign * t[1])
+    norm = math.hypot(*away)
+    length = abs(s_grasp - (0.0 if end.end == 0 else line.total)) + PULL_MARGIN
+    dx, dy = length * away[0] / norm, length * away[1] / norm
+    if (b := geometry.bounds) is not None:
+        dx = _clip_motion(grasp[0], dx, b.xmin + BOUND_MARGIN, b.xmax - BOUND_MARGIN)
+        dy = _clip_motion(grasp[1], dy, b.ymin + BOUND_MARGIN, b.ymax - BOUND_MARGIN)
     hold_action = ArmAction(
         centre[0], centre[1], _jaw_angle(_sub(hold_line[1], hold_line[0])), 0.0, 0.0, True
     )
-    pull_action = ArmAction(
-        grasp_point[0],
-        grasp_point[1],
-        _jaw_angle(grasp_dir),
-        PULL_DISTANCE * away[0] / norm,
-        PULL_DISTANCE * away[1] / norm,
-        True,
-    )
+    pull_action = ArmAction(grasp[0], grasp[1], _jaw_angle(line.tangent_at(s_grasp)), dx, dy, True)
     # Arms by side: the action further right goes to the right arm.
     if pull_action.x >= hold_action.x:
-        return BimanualAction(right=pull_action, left=hold_action)
-    return BimanualAction(right=hold_action, left=pull_action)
-
-
-def _point_along(line: list[Point], distance: float) -> tuple[Point, Point]:
-    """The point `distance` along `line` (or its midpoint, if shorter) and the local direction."""
-    lengths = [math.dist(a, b) for a, b in itertools.pairwise(line)]
-    total = sum(lengths)
-    want = min(distance, total / 2)
-    for (a, b), length in zip(itertools.pairwise(line), lengths, strict=True):
-        if length > 0 and want <= length:
-            t = want / length
-            return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])), _sub(b, a)
-        want -= length
-    return line[-1], _sub(line[-1], line[0])
+        return end, BimanualAction(right=pull_action, left=hold_action)
+    return end, BimanualAction(right=hold_action, left=pull_action)

@@ -27,7 +27,7 @@ from knotgraph import (
     Reidemeister,
     plan_next_move,
 )
-from knotgraph_sim._adapt import adapt_extraction, adapt_node_deletion, arm_cables
+from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
 from knotgraph_sim._primitives import EXTRACT_SPEED, PULL_SPEED, ActionReport, Executor
@@ -412,11 +412,8 @@ def run_episode(
                 break
             action = move.action
             hold_top = (False, False)
-            idle: frozenset[str] = frozenset()
-            if isinstance(move, CableExtraction):
-                action, idle = adapt_extraction(config, move)
+            idle = idle_arms(move)
             if isinstance(move, NodeDeletion):
-                action = adapt_node_deletion(config, move, scene.workspace)
                 # The arm with the zero-motion grasp holds the top pass at the crossing.
                 hold_top = (
                     action.right.dx == 0 and action.right.dy == 0,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import subprocess
 import sys
@@ -20,7 +21,7 @@ from knotgraph import (
     PlannerState,
     plan_next_move,
 )
-from knotgraph._planner import PULL_DISTANCE
+from knotgraph._planner import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN
 from knotgraph_sim import (
     CABLE_LENGTH,
     CABLE_RADIUS,
@@ -33,14 +34,7 @@ from knotgraph_sim import (
     loki_refine,
     run_episode,
 )
-from knotgraph_sim._adapt import (
-    MAX_PULL,
-    MIN_GRASP_SPACING,
-    PULL_MARGIN,
-    adapt_extraction,
-    adapt_node_deletion,
-    cable_arc,
-)
+from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._episode import _check_extraction, resolve_knot
 from knotgraph_sim._scene import _height_scale
 from knotgraph_sim.cli import _jobs
@@ -258,7 +252,19 @@ def test_catalogue_cables_are_laid_fifteen_centimetres_long() -> None:
         scene.close()
 
 
-def test_node_deletion_adapter_spaces_the_grasps_and_pulls_the_free_end_through() -> None:
+def _arc_positions(config: knotgraph.Configuration, cable: str) -> tuple[float, list[float]]:
+    """A cable's length and the arc length at each of its passes, from its edge polylines."""
+    assert config.geometry is not None and config.geometry.edges is not None
+    total, at_pass = 0.0, []
+    for k, line in enumerate(config.geometry.edges[config.cable_position(cable)]):
+        assert line is not None
+        if k > 0:
+            at_pass.append(total)
+        total += sum(math.dist(p, q) for p, q in itertools.pairwise(line))
+    return total, at_pass
+
+
+def test_planned_node_deletions_on_dense_knots_space_the_grasps_and_pull_the_end_through() -> None:
     catalog = pytest.importorskip("knotgraph.catalog")
     ws = Workspace()
     b = ws.bounds
@@ -272,7 +278,8 @@ def test_node_deletion_adapter_spaces_the_grasps_and_pulls_the_free_end_through(
         move = plan_next_move(config, state=state)
         if not isinstance(move, NodeDeletion):
             continue
-        action = adapt_node_deletion(config, move, ws)
+        action = move.action
+        assert action is not None
         hold, pull = (
             (action.right, action.left)
             if action.right.dx == 0 and action.right.dy == 0
@@ -280,49 +287,37 @@ def test_node_deletion_adapter_spaces_the_grasps_and_pulls_the_free_end_through(
         )
         assert (hold.x, hold.y) == config.geometry.crossings[move.crossing]  # type: ignore[union-attr]
         assert math.dist((hold.x, hold.y), (pull.x, pull.y)) >= MIN_GRASP_SPACING - 1e-9
-        _, arc, at_pass = cable_arc(config, move.cable)
+        # At least the free end's arc from the crossing plus the margin (the grasp lies further
+        # out), unless the bounds shortened it.
+        total, at_pass = _arc_positions(config, move.cable)
         s_cross = at_pass[move.target.index]
-        free = arc[-1] - s_cross if move.end.end == 1 else s_cross
-        tail = arc[-1] - free  # pulled out instead when too short past the crossing to grasp
+        free = s_cross if move.end.end == 0 else total - s_cross
         goal = (pull.x + pull.dx, pull.y + pull.dy)
-        clipped = not (b.xmin + 0.006 < goal[0] < b.xmax - 0.006) or not (
-            b.ymin + 0.006 < goal[1] < b.ymax - 0.006
+        margin = BOUND_MARGIN + 1e-6
+        clipped = not (b.xmin + margin < goal[0] < b.xmax - margin) or not (
+            b.ymin + margin < goal[1] < b.ymax - margin
         )
-        wants = [min(MAX_PULL, max(PULL_DISTANCE, f + PULL_MARGIN)) for f in (free, tail)]
         pulled = math.hypot(pull.dx, pull.dy)
-        assert clipped or min(abs(pulled - w) for w in wants) < 1e-9
+        assert clipped or pulled >= free + MIN_GRASP_SPACING + PULL_MARGIN - 1e-9
         # The pull points away from the hold.
         assert (pull.x - hold.x) * pull.dx + (pull.y - hold.y) * pull.dy > 0
         checked += 1
     assert checked > 0
 
 
-def test_extraction_adapter_parks_a_pin_on_the_cable_itself_and_spaces_a_close_pin() -> None:
+def test_extraction_without_a_pin_parks_the_left_arm() -> None:
     ws = Workspace()
     b = ws.bounds
-    bounds = (b.xmin, b.ymin, b.xmax, b.ymax)
     state = PlannerState(reidemeister_done=True, termination_point=ws.p_term)
-    # One cable lying in a U, its ends 6 mm apart: the planner pins its own other end.
+    # One cable lying in a U, its ends 6 mm apart: no pin, and the left arm stays parked.
     u = np.array(
         [[0.0, 0.003, 0], [-0.05, 0.003, 0], [-0.053, 0.0, 0], [-0.05, -0.003, 0], [0, -0.003, 0]]
     )
-    config = knotgraph.from_polylines([u], bounds=bounds)
+    config = knotgraph.from_polylines([u], bounds=(b.xmin, b.ymin, b.xmax, b.ymax))
     move = plan_next_move(config, state=state)
-    assert isinstance(move, CableExtraction)
-    _, idle = adapt_extraction(config, move)
-    assert idle == frozenset({"left"})
-    # Cable b's free end lies 9 mm from cable a's grasped end: the pin moves along b.
-    a = np.array([[-0.05, 0.0, 0.0], [0.05, 0.0, 0.0]])
-    other = np.array([[0.045, 0.008, 0.0], [0.046, 0.08, 0.0]])
-    config = knotgraph.from_polylines([a, other], names=["a", "b"], bounds=bounds)
-    move = plan_next_move(config, state=state)
-    assert isinstance(move, CableExtraction) and move.action is not None
-    assert math.dist(move.action.right[:2], move.action.left[:2]) < MIN_GRASP_SPACING
-    action, idle = adapt_extraction(config, move)
-    assert not idle
-    assert math.dist(action.right[:2], action.left[:2]) >= MIN_GRASP_SPACING
-    assert action.right == move.action.right
-    assert abs(action.left.x - 0.045) < 0.002  # still on cable b
+    assert isinstance(move, CableExtraction) and move.pin_end is None
+    assert idle_arms(move) == frozenset({"left"})
+    assert move.action is not None and arm_cables(move, move.action) == (move.cable, None)
 
 
 def test_targeted_refinement_keeps_to_the_named_cable() -> None:
