@@ -90,6 +90,24 @@ def test_learning_rate_warms_up_then_decays_to_five_percent() -> None:
     assert warm[-1] > 0.05
 
 
+def test_episode_summary_reports_every_tier_with_a_wilson_interval() -> None:
+    from knotgraph_sim.learned.__main__ import _summary
+
+    rows = [
+        {"policy": "learned", "tier": 1, "success": True},
+        {"policy": "learned", "tier": 1, "success": False},
+        {"policy": "learned", "tier": 3, "success": True},
+        {"policy": "ground-truth", "tier": 1, "success": True},
+    ]
+    out = _summary(rows, ["learned", "ground-truth"])
+    assert out["learned"]["episodes"] == 3 and out["learned"]["successes"] == 2
+    assert set(out["learned"]["tiers"]) == {"1", "3"}
+    assert out["learned"]["tiers"]["1"]["success_rate"] == 0.5
+    lo, hi = out["learned"]["wilson95"]
+    assert 0.0 < lo < 2 / 3 < hi < 1.0
+    assert out["ground-truth"]["tiers"]["1"]["wilson95"][1] == 1.0
+
+
 def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
     data = tmp_path / "data"
     generate_dataset(

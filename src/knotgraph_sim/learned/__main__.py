@@ -7,6 +7,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 
 def _resolution(text: str) -> tuple[int, int]:
@@ -76,11 +77,84 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("episodes", help="closed loop: learned vs ground-truth perception")
     c.add_argument("--checkpoint", required=True)
     c.add_argument("--knots", default="two_cable_twist,square_knot")
+    c.add_argument(
+        "--tiers",
+        type=int,
+        nargs="*",
+        default=None,
+        help="run every catalogue knot of these tiers instead of --knots",
+    )
     c.add_argument("--seeds", type=int, default=3)
+    c.add_argument("--seed-start", type=int, default=0, help="first seed (seeds run from it)")
+    c.add_argument("--budget", type=int, default=None, help="moves per episode (default by tier)")
     c.add_argument("--policies", default="learned,ground-truth")
     c.add_argument("--out", default=None, help="write the results JSON here")
     c.add_argument("--threads", type=int, default=1)
     return ap
+
+
+def _summary(rows: list[dict[str, Any]], policies: list[str]) -> dict[str, dict[str, Any]]:
+    """Per policy: episodes, successes, rate and Wilson 95% interval, overall and per tier."""
+    from knotgraph_sim.cli import wilson_interval
+
+    def cell(mine: list[dict[str, Any]]) -> dict[str, Any]:
+        wins = sum(bool(r["success"]) for r in mine)
+        lo, hi = wilson_interval(wins, len(mine))
+        return {
+            "episodes": len(mine),
+            "successes": wins,
+            "success_rate": round(wins / max(len(mine), 1), 3),
+            "wilson95": [round(lo, 3), round(hi, 3)],
+        }
+
+    out: dict[str, dict[str, Any]] = {}
+    for name in policies:
+        mine = [r for r in rows if r["policy"] == name]
+        out[name] = cell(mine)
+        tiers = sorted({int(r["tier"]) for r in mine})
+        out[name]["tiers"] = {str(t): cell([r for r in mine if r["tier"] == t]) for t in tiers}
+    return out
+
+
+def _episodes(args: argparse.Namespace) -> int:
+    """The ``episodes`` command: closed-loop episodes, the JSON rewritten after each one."""
+    from knotgraph.catalog import get, list_knots
+    from knotgraph.exceptions import UnknownReferenceError
+    from knotgraph_sim.learned._infer import LearnedPerception
+    from knotgraph_sim.learned._loop import (
+        ground_truth_policy,
+        learned_policy,
+        run_policy_episode,
+    )
+
+    perception = LearnedPerception(args.checkpoint, threads=args.threads)
+    policies = {"learned": learned_policy(perception), "ground-truth": ground_truth_policy}
+    names = [n.strip() for n in args.policies.split(",") if n.strip()]
+    if args.tiers:
+        knots = [k for t in args.tiers for k in list_knots(t)]
+    else:
+        knots = [k.strip() for k in args.knots.split(",") if k.strip()]
+    rows: list[dict[str, Any]] = []
+    summary: dict[str, dict[str, Any]] = {}
+    for knot in knots:
+        try:
+            tier = get(knot).tier
+        except UnknownReferenceError:  # a built-in scene, not a catalogue knot
+            tier = -1
+        for seed in range(args.seed_start, args.seed_start + args.seeds):
+            for name in names:
+                res = run_policy_episode(
+                    knot, policies[name], policy_name=name, seed=seed, budget=args.budget
+                )
+                rows.append({**res.to_dict(), "tier": tier})
+                print(json.dumps(rows[-1]), flush=True)
+                summary = _summary(rows, names)
+                if args.out:
+                    Path(args.out).write_text(
+                        json.dumps({"episodes": rows, "summary": summary}, indent=2) + "\n"
+                    )
+    print(json.dumps(summary, indent=2))
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -178,33 +252,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 0
     if args.command == "episodes":
-        from knotgraph_sim.learned._infer import LearnedPerception
-        from knotgraph_sim.learned._loop import (
-            ground_truth_policy,
-            learned_policy,
-            run_policy_episode,
-        )
-
-        perception = LearnedPerception(args.checkpoint, threads=args.threads)
-        policies = {"learned": learned_policy(perception), "ground-truth": ground_truth_policy}
-        rows = []
-        for knot in [k.strip() for k in args.knots.split(",") if k.strip()]:
-            for seed in range(args.seeds):
-                for name in args.policies.split(","):
-                    res = run_policy_episode(knot, policies[name], policy_name=name, seed=seed)
-                    rows.append(res.to_dict())
-                    print(json.dumps(rows[-1]), flush=True)
-        summary: dict[str, dict[str, float]] = {}
-        for name in args.policies.split(","):
-            mine = [r for r in rows if r["policy"] == name]
-            summary[name] = {
-                "episodes": len(mine),
-                "success_rate": round(sum(r["success"] for r in mine) / max(len(mine), 1), 3),
-            }
-        print(json.dumps(summary, indent=2))
-        if args.out:
-            Path(args.out).write_text(json.dumps({"episodes": rows, "summary": summary}, indent=2))
-        return 0
+        return _episodes(args)
     return 2
 
 
