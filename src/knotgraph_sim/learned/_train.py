@@ -369,10 +369,11 @@ def evaluate(
 ) -> dict[str, Any]:
     """Keypoint errors (px at 640 x 480, PCK at 8 / 16 px), h's accuracy and grasp-net errors.
 
-    Each directory in `data` is scored separately (keyed by its split name); a keypoint counts
-    only where the label defines it. Errors are for the heatmap argmax (``raw``), after
-    projection onto the cable mask (``snapped``, what the paper's PCK refers to) and for the
-    refined grasp point against the labelled grasp point (``grasp``).
+    Each directory in `data` is scored separately (keyed by its split name, plus the directory
+    name when two share a split); a keypoint counts only where the label defines it. Errors are
+    for the heatmap argmax (``raw``), after projection onto the cable mask (``snapped``, what
+    the paper's PCK refers to) and for the refined grasp point against the labelled grasp point
+    (``grasp``).
     """
     perception = LearnedPerception(checkpoint, nets=nets, device=device)
     results: dict[str, Any] = {}
@@ -432,7 +433,10 @@ def evaluate(
             round(float(np.median(angle_errs)), 1) if angle_errs else None
         )
         summary["median_inference_ms"] = round(1000 * float(np.median(times)), 1) if times else None
-        results[str(records[0]["split"]) if records else root.name] = summary
+        key = str(records[0]["split"]) if records else root.name
+        if key in results:  # two directories of the same split: keep both
+            key = f"{key} ({root.name})"
+        results[key] = summary
     return results
 
 
