@@ -64,11 +64,6 @@ LINKING = {
 TREFOIL_CABLES = {"fishermans_knot", "two_cable_overhand"}
 #: Minimum distance (m) between crossing points of the loose variant where it is below 6 mm.
 TIGHT_GAPS = {"three_cable_carrick_bend": 0.0054, "three_cable_sheet_bend": 0.0052}
-#: Dense variants whose shrinking is known to change the closure (crossings merge).
-DENSE_BROKEN = {
-    "three_cable_carrick_bend": "shrinking merges the woven cable's passes into the bend's "
-    "crossings (loose gaps 5.5 mm): its dense closure is not the loose one",
-}
 
 
 def _simplified(pd: list[tuple[int, int, int, int]]) -> list[tuple[int, int, int, int]]:
@@ -118,32 +113,51 @@ def test_loose_variant_is_a_plausible_cable_layout(name: str) -> None:
     assert config.planar_map is not None
 
 
+def _bend_radius(curve: np.ndarray) -> float:
+    """Smallest radius (m) of the circles through every three points three samples apart."""
+    xy = curve[:, :2]
+    a, b, c = xy[:-6], xy[3:-3], xy[6:]
+    ab, bc, ca = (np.linalg.norm(u - v, axis=1) for u, v in ((a, b), (b, c), (c, a)))
+    u, v = b - a, c - a
+    area = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]) / 2
+    return float(np.min(ab * bc * ca / np.maximum(4 * area, 1e-18)))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_dense_variant_is_a_plausible_cable_layout(name: str) -> None:
+    curves = get(name).curves("dense")
+    for c in curves:
+        length = float(np.linalg.norm(np.diff(c[:, :2], axis=0), axis=1).sum())
+        assert abs(length - 0.15) < 0.002
+        assert c[:, 2].min() >= 0.0025 - 1e-9
+        assert _bend_radius(c) > 0.0015  # no kink: bends of a few millimetres at the tightest
+    for (_, _, zi), (_, _, zj), _ in pairwise_crossings(curves):
+        assert abs(zi - zj) >= 0.005 - 1e-6  # also inside a stack: one thickness per level
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_dense_variant_has_a_stacked_crossing(name: str) -> None:
-    if name in DENSE_BROKEN:
-        pytest.xfail(DENSE_BROKEN[name])
-    config = get(name).configuration("dense")
-    stacked = any(len(config.stack(x)) > 2 for x in config.crossing_names)
-    if name == "sheet_bend" and not stacked:
-        # from_polylines' newer merge rule (a cluster's disc must hold nothing else) refuses the
-        # sheet bend's packed stack: a strand passes within 5 mm of it
-        pytest.xfail("from_polylines leaves the dense sheet bend's stacked crossing unmerged")
-    if name == "fishermans_knot" and not stacked:
-        # shrinking below 0.8 merges the braid crossings (and changes the closure); at 0.8 the
-        # re-routed end's crossing is not merged into a stack
-        pytest.xfail("the dense fisherman's knot has no stacked crossing at a safe dense scale")
-    if name == "two_cable_overhand" and not stacked:
-        # shrinking below 0.95 folds the inner cable's offset into loops (extra crossings); at
-        # 0.95 the re-routed end's crossing lies outside the merge radius of the one it crosses
-        pytest.xfail("the dense two-cable overhand has no stacked crossing at a safe dense scale")
-    assert any(len(config.stack(x)) > 2 for x in config.crossing_names)
+    entry = get(name)
+    config = entry.configuration("dense")
+    stacked = [x for x in config.crossing_names if len(config.stack(x)) > 2]
+    assert stacked, "no crossing of three or more passes"
+    for x in stacked:  # a true stack: distinct passes, the dense end (last cable) on top
+        passes = config.stack(x)
+        assert len(set(passes)) == len(passes)
+        assert passes[0].cable == config.cable_names[-1]
+    # the merge is the drawing's: the same curves left unmerged (every pairwise crossing its own)
+    # close to the same link
+    unmerged = from_polylines(entry.curves("dense"), merge_radius=0.0, names=config.cable_names)
+    assert unmerged.crossing_count == config.pairwise_crossing_count
+    assert all(len(unmerged.stack(x)) == 2 for x in unmerged.crossing_names)
+    stackings = ["cable", "mirror"] if entry.n_cables > 1 else ["cable"]
+    for stacking in stackings:
+        assert _invariants(unmerged, stacking) == _invariants(config, stacking)
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_closure_type_as_documented_and_equal_loose_dense(name: str) -> None:
     entry = get(name)
-    if name in DENSE_BROKEN:
-        pytest.xfail(DENSE_BROKEN[name])
     loose, dense = entry.configuration(), entry.configuration("dense")
     ours = _invariants(loose, "cable")
     assert ours[0] == ALEXANDER[name]

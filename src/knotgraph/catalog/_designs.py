@@ -304,9 +304,13 @@ SHEET = Design(
             (1.3, 2.4),
         ],
     ],
-    "c2",
+    "c3",
     scale=1.05,
     dense_scale=0.75,
+    # b's end over the top of its own loop, then down-left across c3 (a's upper leg, b's left
+    # turn; the loop's only crossing away from the packed right side)
+    dense_via=((0.8, 2.3), (-0.1, 2.1)),
+    dense_reach=0.9,
 )
 
 
@@ -342,11 +346,15 @@ THREE_CABLE_CARRICK = Design(
             _polar(67.5, 2.9),
         ],
     ],
-    _polar(45, 1.675),
+    (-1.2, 1.2),
     alternating=True,
     woven=(-1, 1, 1, -1),
     scale=0.96,
     dense_scale=0.95,
+    # c's end over the top of the bend, then down-left across its outer upper-left crossing,
+    # away from the crowded bight where c is woven (its crossings there are 5.1 mm apart)
+    dense_via=((1.05, 3.05), (0.4, 3.0), (-0.8, 2.55)),
+    dense_reach=0.9,
 )
 THREE_CABLE_SQUARE = Design(
     SQUARE.points,
@@ -420,7 +428,17 @@ def _fisherman(x0: float = 0.6) -> Design:
             return token.replace("X", "Y").replace("a", "#").replace("b", "a").replace("#", "b")
         return (-token[0], -token[1])
 
-    return Design(pts, [a, [turned(t) for t in a]], "Rb", scale=0.92, dense_scale=0.8)
+    # b's end 1 leaves the knot leftwards: it turns round above and crosses Rb (a's standing
+    # part under b's bight, the knot's outermost crossing) heading down-right
+    return Design(
+        pts,
+        [a, [turned(t) for t in a]],
+        "Rb",
+        scale=0.92,
+        dense_scale=0.8,
+        dense_via=((-3.0, 0.85), (-3.6, 0.95), (-3.85, 0.65)),
+        dense_reach=0.9,
+    )
 
 
 FISHERMAN = _fisherman()

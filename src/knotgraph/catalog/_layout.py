@@ -61,6 +61,10 @@ POINTS_PER_CABLE = 160
 _UNIT = 0.01
 #: Reference height of a re-routed dense end (above every pass of the design).
 _TOP = 3.0
+#: Sideways offset (cm) of the dense end from the crossing it stacks on: its three pairwise
+#: crossings lie within about 0.2 mm, so the merged crossing's disc (5 mm beyond them) stays
+#: clear of a strand 6 mm away, such as a doubled cable's twin.
+_SIDE = 0.01
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,10 @@ class Design:
         The last cable's passes at its crossings with the other cables, in order from its end
         0: ``+1`` over, ``-1`` under (its reference height is set to +-2 there, beyond every
         other cable's). Empty: the tokens decide, as everywhere else.
+    dense_via : tuple of (float, float)
+        Waypoints (cm, design coordinates like `points`) that the dense variant's re-routed end
+        passes on its way to `dense_target`. Empty: straight there, turning round first when the
+        crossing lies behind the end.
     """
 
     points: Mapping[str, tuple[float, float]]
@@ -105,6 +113,7 @@ class Design:
     scale: float = 1.0
     alternating: bool = False
     woven: tuple[int, ...] = ()
+    dense_via: tuple[tuple[float, float], ...] = ()
 
 
 # -- plane curves ------------------------------------------------------------------------------
@@ -259,9 +268,11 @@ def _plane_curves(design: Design, dense: bool) -> list[FloatArray]:
     if dense:
         named = design.dense_target
         target = np.asarray(design.points[named] if isinstance(named, str) else named)
-        target = target * design.scale
-        target = design.dense_scale * (target - centre)
-        curves[-1] = _across(curves, centre + target, design.dense_reach)
+        via = [np.asarray(v, dtype=float) for v in design.dense_via]
+        aim, *route = (
+            centre + design.dense_scale * (p * design.scale - centre) for p in [target, *via]
+        )
+        curves[-1] = _across(curves, aim, design.dense_reach, route)
     return curves
 
 
@@ -305,8 +316,11 @@ def _tangent(curve: FloatArray, s: float) -> FloatArray:
     return result
 
 
-def _across(curves: list[FloatArray], target: FloatArray, reach: float) -> FloatArray:
-    """Re-route the last cable's free end 1 on top, straight across the crossing at `target`."""
+def _across(
+    curves: list[FloatArray], target: FloatArray, reach: float, via: Sequence[FloatArray] = ()
+) -> FloatArray:
+    """Re-route the last cable's free end 1 on top, through `via`, straight across the crossing
+    nearest `target` (three strands through one small disc, the end on top of the other two)."""
     found = pairwise_crossings(curves)
     last = len(curves) - 1
     mine = [p for f in found for p in f[:2] if p[0] == last]
@@ -318,36 +332,45 @@ def _across(curves: list[FloatArray], target: FloatArray, reach: float) -> Float
     start = curve[cut, :2]
     heading = curve[cut, :2] - curve[cut - 1, :2]
     heading /= np.linalg.norm(heading)
-    # cross the two strands along the bisector that makes the larger angle with both
+    # cross the two strands along a bisector of their angle: with `via`, the one closest to
+    # the heading from the last waypoint; without, whichever of ta + tb, ta - tb is longer
     ta, tb = _tangent(curves[ca], sa), _tangent(curves[cb], sb)
-    bisectors = [ta + tb, ta - tb]
-    direction = max(bisectors, key=lambda v: float(np.linalg.norm(v)))
-    direction /= np.linalg.norm(direction)
-    if float(np.dot(aim - start, direction)) < 0:
-        direction = -direction
+    bisectors = [v / np.linalg.norm(v) for v in (ta + tb, ta - tb)]
+    if via:
+        approach = aim - via[-1]
+        direction = max(
+            (s * v for v in bisectors for s in (1, -1)), key=lambda v: float(v @ approach)
+        )
+    else:
+        direction = max((ta + tb, ta - tb), key=lambda v: float(np.linalg.norm(v)))
+        direction /= np.linalg.norm(direction)
+        if float(np.dot(aim - start, direction)) < 0:
+            direction = -direction
     side = np.array([-direction[1], direction[0]])
     left = np.array([-heading[1], heading[0]])
     entry = aim - 0.7 * direction
     towards = 1.0 if float(np.dot(entry - start, left)) > 0 else -1.0
     waypoints = [(*start, curve[cut, 2]), (*(start + 0.4 * heading), curve[cut, 2])]
-    if float(np.dot(entry - start, heading)) < 0.8:  # the crossing is behind: turn round first
+    if via:
+        waypoints += [(*v, _TOP) for v in via]
+    elif float(np.dot(entry - start, heading)) < 0.8:  # the crossing is behind: turn round first
         turn = towards * left * 0.55
         waypoints += [
             (*(start + 0.9 * heading + turn), _TOP),
             (*(start + 0.4 * heading + 2 * turn), _TOP),
         ]
     waypoints += [
-        (*(entry + 0.05 * side), _TOP),
-        (*(aim + 0.05 * side - 0.3 * direction), _TOP),
-        (*(aim + 0.05 * side), _TOP),
-        (*(aim + 0.05 * side + reach * direction), _TOP),
+        (*(entry + _SIDE * side), _TOP),
+        (*(aim + _SIDE * side - 0.3 * direction), _TOP),
+        (*(aim + _SIDE * side), _TOP),
+        (*(aim + _SIDE * side + reach * direction), _TOP),
     ]
     head = curve[:cut]
     length = float(_arclength(np.vstack([head, _spline(np.asarray(waypoints))]))[-1])
     spare = CABLE_LENGTH / _UNIT - length  # run on past the crossing as far as the cable goes
     if spare < 0:
         raise ValueError(f"the dense end is {-spare:.3g} cm too short to reach its crossing")
-    waypoints[-1] = (*(aim + 0.05 * side + (reach + spare / 2) * direction), _TOP)
+    waypoints[-1] = (*(aim + _SIDE * side + (reach + spare / 2) * direction), _TOP)
     return np.vstack([head, _spline(np.asarray(waypoints))])
 
 
