@@ -18,28 +18,40 @@ import numpy as np
 
 import knotgraph
 from knotgraph import (
+    BimanualAction,
     CableExtraction,
     Configuration,
     Done,
     KnotGraphError,
     NodeDeletion,
     PlannerState,
-    Reidemeister,
     plan_next_move,
 )
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
-from knotgraph_sim._primitives import EXTRACT_SPEED, PULL_SPEED, ActionReport, Executor
+from knotgraph_sim._primitives import (
+    EXTRACT_SPEED,
+    PULL_SPEED,
+    ActionReport,
+    Executor,
+    GraspRefiner,
+    loki_refine,
+)
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import CABLE_LENGTH, Scene
 
 __all__ = [
     "BUILTIN_KNOTS",
+    "Decision",
     "EpisodeResult",
     "KnotSpec",
+    "Policy",
     "builtin_knot",
     "demo_episode",
+    "planner_decision",
+    "planner_policy",
+    "referee_extractions",
     "resolve_knot",
     "run_episode",
 ]
@@ -305,6 +317,123 @@ def _action_record(
     return out
 
 
+@dataclass(frozen=True)
+class Decision:
+    """What a policy decided the loop executes next: a move kind, its action, how to run it.
+
+    Parameters
+    ----------
+    kind : str
+        ``"reidemeister"``, ``"node_deletion"``, ``"cable_extraction"`` or ``"done"``.
+    action : BimanualAction or None
+        The action tuples (``None`` only for ``"done"``; otherwise the episode fails with
+        ``"perception"``).
+    refine : bool
+        Apply the episode's grasp refiner to both arms' points.
+    hold_top : (bool, bool)
+        Per arm (right, left): refine towards the top pass (a Node Deletion's hold).
+    idle : frozenset of str
+        Arms that stay parked.
+    cables : (str or None, str or None)
+        Per arm: the cable its grasp or pin is meant for (refinement and jaws keep to it).
+    pull_speed : float
+        Speed (m/s) of the (dx, dy) motion.
+    config, move
+        The perceived configuration and planned move, when the policy has them (recorded).
+    info : dict
+        Anything else to record with the action.
+    """
+
+    kind: str
+    action: BimanualAction | None = None
+    refine: bool = True
+    hold_top: tuple[bool, bool] = (False, False)
+    idle: frozenset[str] = frozenset()
+    cables: tuple[str | None, str | None] = (None, None)
+    pull_speed: float = PULL_SPEED
+    config: Configuration | None = None
+    move: Any = None
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+Policy = Callable[[Scene, PlannerState], Decision]
+"""``policy(scene, state) -> Decision``: what the closed loop does next.
+
+A policy that must not see the simulator's ground truth reads only what it renders from `scene`
+(``scene.render()``); the referee and the recovery triggers use the ground truth either way.
+"""
+
+
+def planner_decision(move: Any, config: Configuration | None = None) -> Decision:
+    """The :class:`Decision` executing a planned knotgraph move as the simulator does.
+
+    The arm with a zero-motion grasp in a Node Deletion holds the top pass; each arm keeps to the
+    cable the move names; an extraction without a pin parks the left arm and drags at
+    :data:`~knotgraph_sim._primitives.EXTRACT_SPEED`.
+    """
+    if isinstance(move, Done):
+        return Decision("done", config=config, move=move)
+    action = move.action
+    hold_top = (False, False)
+    if isinstance(move, NodeDeletion) and action is not None:
+        hold_top = (
+            action.right.dx == 0 and action.right.dy == 0,
+            action.left.dx == 0 and action.left.dy == 0,
+        )
+    return Decision(
+        move.kind,
+        action,
+        hold_top=hold_top,
+        idle=idle_arms(move),
+        cables=arm_cables(move, action) if action is not None else (None, None),
+        pull_speed=EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED,
+        config=config,
+        move=move,
+    )
+
+
+def planner_policy(
+    perception: Perception | None = None, planner: Callable[..., Any] = plan_next_move
+) -> Policy:
+    """The policy that perceives a configuration and plans with a knotgraph planner.
+
+    Parameters
+    ----------
+    perception : Perception, optional
+        :class:`GroundTruthPerception` by default. A scene that cannot be read is read again
+        after a short settle; a second failure raises (the episode ends with ``"perception"``).
+    planner : callable
+        ``planner(config, state=state) -> move``.
+
+    Returns
+    -------
+    Policy
+    """
+    perceive = perception or GroundTruthPerception()
+
+    def policy(scene: Scene, state: PlannerState) -> Decision:
+        try:
+            config = perceive.observe(scene)
+        except KnotGraphError:
+            scene.settle(max_time=0.3)
+            config = perceive.observe(scene)
+        return planner_decision(planner(config, state=state), config)
+
+    return policy
+
+
+def _advance(state: PlannerState, kind: str) -> PlannerState:
+    """The planner state after a move of `kind` (as :meth:`PlannerState.advance`)."""
+    return state.model_copy(
+        update={
+            "reidemeister_done": state.reidemeister_done or kind == "reidemeister",
+            "moves": state.moves + 1,
+            "node_deletions": state.node_deletions + (kind == "node_deletion"),
+            "extractions": state.extractions + (kind == "cable_extraction"),
+        }
+    )
+
+
 def run_episode(
     knot: str | KnotSpec,
     *,
@@ -315,8 +444,16 @@ def run_episode(
     colours: str | Sequence[str] = "red-white",
     record: str | None = None,
     max_recoveries: int = 10,
+    policy: Policy | None = None,
+    refiner: GraspRefiner | None = loki_refine,
+    policy_name: str | None = None,
 ) -> EpisodeResult:
     """Run one closed-loop disentangling episode in simulation.
+
+    Every step: fail A if a cable left the workspace; wedge recovery for a wedged arm; re-pose
+    when the cable mass nears the workspace limits (once between moves); ask the policy; stop
+    on ``"done"`` (success when no cable is left in play) or when the budget is spent (C);
+    execute the action; referee the termination area (D). Jaw collisions are B.
 
     Parameters
     ----------
@@ -334,15 +471,25 @@ def run_episode(
         ``planner(config, state=state) -> move``: :func:`knotgraph.plan_next_move` (IRON-MAN)
         or :func:`knotgraph.plan_next_move_hulk`.
     colours : str or sequence of str
-        ``"red-white"``, ``"white-white"`` or explicit per-cable colours.
+        ``"red-white"``, ``"white-white"`` or explicit per-cable colours (cycled).
     record : str, optional
         A directory: save the episode as a GIF and a PNG strip of key frames there.
     max_recoveries : int
         Stop (failure C) after this many recovery actions.
+    policy : Policy, optional
+        Decides every move instead of ``planner_policy(perception, planner)`` (then
+        `perception` and `planner` are not used).
+    refiner : GraspRefiner or None
+        Refines grasp and pin points where a decision asks for it (:func:`loki_refine` on the
+        simulator's centrelines by default); ``None``: never.
+    policy_name : str, optional
+        Stored as the result's ``planner`` (default: the planner's name).
 
     Returns
     -------
     EpisodeResult
+        Success means every cable reached the termination area disentangled and the policy then
+        said ``"done"``; a policy saying ``"done"`` earlier fails with ``"early-done"``.
     """
     t_start = time.perf_counter()
     spec = resolve_knot(knot, seed)
@@ -350,9 +497,9 @@ def run_episode(
     cols = _colours_for(colours, len(spec.curves))
     limit = budget if budget is not None else BUDGETS.get(spec.tier, 30)
     scene = Scene()
-    perceive = perception or GroundTruthPerception()
-    planner_name = getattr(planner, "__name__", "planner")
-    result = EpisodeResult(spec.name, seed, planner_name, cols, False, None, budget=limit)
+    decide = policy or planner_policy(perception, planner)
+    name = policy_name if policy_name is not None else str(getattr(planner, "__name__", "planner"))
+    result = EpisodeResult(spec.name, seed, name, cols, False, None, budget=limit)
     try:
         scene.lay_curves(_jitter(spec.curves, rng), list(cols))
         robot = Robot(scene)
@@ -361,17 +508,22 @@ def run_episode(
         rec.key()
         state = PlannerState(termination_point=scene.workspace.p_term)
         repose_streak = 0
+
+        def recovered(kind: str, rep: ActionReport) -> bool:
+            """Count and record a recovery action; True (failure B) if the jaws collided."""
+            result.recovery_actions += 1
+            result.actions.append(_action_record(kind, rep))
+            rec.key()
+            if rep.jaw_collision:
+                result.failure_mode = "B"
+            return rep.jaw_collision
+
         while True:
             if _outside(scene, ESCAPE_MARGIN):
                 result.failure_mode = "A"
                 break
             for side in executor.wedged_arms:
-                rep = executor.wedge_recovery(side)
-                result.recovery_actions += 1
-                result.actions.append(_action_record("wedge_recovery", rep))
-                rec.key()
-                if rep.jaw_collision:
-                    result.failure_mode = "B"
+                if recovered("wedge_recovery", executor.wedge_recovery(side)):
                     break
             if result.failure_mode is not None:
                 break
@@ -380,69 +532,56 @@ def run_episode(
                 result.note = "recovery limit"
                 break
             if state.reidemeister_done and repose_streak == 0 and _needs_repose(scene):
-                rep = executor.repose()
                 repose_streak = 1
-                result.recovery_actions += 1
-                result.actions.append(_action_record("repose", rep))
-                rec.key()
-                if rep.jaw_collision:
-                    result.failure_mode = "B"
+                if recovered("repose", executor.repose()):
                     break
                 continue
             try:
-                config: Configuration = perceive.observe(scene)
+                decision = decide(scene, state)
             except KnotGraphError as err:
-                scene.settle(max_time=0.3)
-                try:
-                    config = perceive.observe(scene)
-                except KnotGraphError:
-                    result.failure_mode = "perception"
-                    result.note = str(err)[:300]
-                    break
-            move = planner(config, state=state)
-            if isinstance(move, Done):
-                result.success = True
+                result.failure_mode = "perception"
+                result.note = str(err)[:300]
+                break
+            if decision.kind == "done":
+                result.success = not any(not cb.extracted for cb in scene.cables)
+                if not result.success:
+                    result.failure_mode = "early-done"
                 break
             if result.reidemeister_actions + result.disentangling_actions >= limit:
                 result.failure_mode = "C"
                 break
-            if move.action is None:
+            action = decision.action
+            if action is None:
                 result.failure_mode = "perception"
-                result.note = f"{move.kind} without an action tuple"
+                result.note = f"{decision.kind} without an action tuple"
                 break
-            action = move.action
-            hold_top = (False, False)
-            idle = idle_arms(move)
-            if isinstance(move, NodeDeletion):
-                # The arm with the zero-motion grasp holds the top pass at the crossing.
-                hold_top = (
-                    action.right.dx == 0 and action.right.dy == 0,
-                    action.left.dx == 0 and action.left.dy == 0,
-                )
-            speed = EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED
             rep = executor.execute(
                 action,
-                hold_top=hold_top,
-                cables=arm_cables(move, action),
-                pull_speed=speed,
-                idle=idle,
+                refine=refiner if decision.refine and refiner is not None else False,
+                hold_top=decision.hold_top,
+                cables=decision.cables,
+                pull_speed=decision.pull_speed,
+                idle=decision.idle,
             )
-            state = state.advance(move)
+            state = _advance(state, decision.kind)
             repose_streak = 0
-            if isinstance(move, Reidemeister):
+            if decision.kind == "reidemeister":
                 result.reidemeister_actions += 1
             else:
                 result.disentangling_actions += 1
-            result.actions.append(_action_record(move.kind, rep, config, move))
-            result.actions[-1]["executed"] = {
+            record_ = _action_record(decision.kind, rep, decision.config, decision.move)
+            record_["executed"] = {
                 side: [round(float(v), 4) for v in arm[:5]]
                 for side, arm in zip(("right", "left"), action, strict=True)
             }
+            if decision.info:
+                record_["info"] = decision.info
+            result.actions.append(record_)
             rec.key()
             if rep.jaw_collision:
                 result.failure_mode = "B"
                 break
-            if isinstance(move, CableExtraction) and _check_extraction(scene, move.cable):
+            if referee_extractions(scene):
                 result.failure_mode = "D"
                 break
         result.total_actions = (
@@ -450,7 +589,7 @@ def run_episode(
         )
         result.sim_time = scene.steps * scene.physics.time_step
         if record is not None:
-            stem = f"{spec.name}-{planner_name}-seed{seed}"
+            stem = f"{spec.name}-{name}-seed{seed}"
             result.gif, result.strip = rec.save(record, stem)
     finally:
         scene.close()
@@ -458,29 +597,42 @@ def run_episode(
     return result
 
 
-def _check_extraction(scene: Scene, name: str) -> bool:
-    """Mark cable `name` extracted if it lies in the termination area; return True on failure D.
+def referee_extractions(scene: Scene) -> bool:
+    """Mark cables lying in the termination area extracted; True if one was dropped entangled.
 
-    D: the dropped cable still crosses a cable left in the workspace, or pulled another cable
-    into the termination area with it.
+    A cable counts as dropped there when at least 70% of it lies in the area (1 cm margin).
+    Failure D: a dropped cable still holds a knot, crosses a cable left in the workspace, or
+    pulled another cable (over 30% of it) into the area with it.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene, after an action.
+
+    Returns
+    -------
+    bool
+        Whether a cable was dropped entangled (failure D).
     """
     ws = scene.workspace
-    cable = scene.cable(name)
-    line = scene.centreline(cable)
-    inside = ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01)
-    if inside.mean() < 0.7:
-        return False  # the pull did not get it there; it is still in play
-    cable.extracted = True
-    if _self_entangled(line):
-        return True
-    for other in scene.cables:
-        if other.extracted:
+    failed = False
+    for cable in scene.cables:
+        if cable.extracted:
             continue
-        oline = scene.centreline(other)
-        dragged = ws.in_bounds(oline[:, :2], area=ws.term_area, margin=0.0).mean() > 0.3
-        if dragged or _crosses(line, oline):
-            return True
-    return False
+        line = scene.centreline(cable)
+        if ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01).mean() < 0.7:
+            continue  # the pull did not get it there; it is still in play
+        cable.extracted = True
+        if _self_entangled(line):
+            failed = True
+        for other in scene.cables:
+            if other.extracted:
+                continue
+            oline = scene.centreline(other)
+            dragged = ws.in_bounds(oline[:, :2], area=ws.term_area, margin=0.0).mean() > 0.3
+            if dragged or _crosses(line, oline):
+                failed = True
+    return failed
 
 
 def _self_entangled(line: FloatArray) -> bool:

@@ -15,6 +15,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import pybullet as p
@@ -28,6 +29,7 @@ __all__ = [
     "ActionReport",
     "ArmReport",
     "Executor",
+    "GraspRefiner",
     "loki_refine",
 ]
 
@@ -79,6 +81,25 @@ class ActionReport:
     wall_time: float = 0.0
     physics_steps: int = 0
     timings: dict[str, float] = field(default_factory=dict)
+
+
+class GraspRefiner(Protocol):
+    """Refines one arm's grasp or pin point on the scene before the jaws go down.
+
+    :func:`loki_refine` is the default (on the simulator's centrelines); a refiner must return
+    the action unchanged where it has nothing better.
+    """
+
+    def __call__(
+        self,
+        scene: Scene,
+        action: ArmAction,
+        *,
+        prefer_top: bool = False,
+        cable: str | None = None,
+    ) -> ArmAction:
+        """Return the refined action (same motion and grasp flag)."""
+        ...
 
 
 def _cable_points(scene: Scene) -> list[tuple[str, FloatArray]]:
@@ -296,7 +317,7 @@ class Executor:
         self,
         action: BimanualAction,
         *,
-        refine: bool = True,
+        refine: bool | GraspRefiner = True,
         hold_top: tuple[bool, bool] = (False, False),
         idle: frozenset[str] = frozenset(),
         cables: tuple[str | None, str | None] = (None, None),
@@ -308,8 +329,9 @@ class Executor:
         ----------
         action : BimanualAction
             The right and left arm actions.
-        refine : bool
-            Apply :func:`loki_refine` to each grasp or pin point first.
+        refine : bool or GraspRefiner
+            Refine each grasp or pin point first: ``True`` with :func:`loki_refine`, a
+            :class:`GraspRefiner` with that one, ``False`` not at all.
         hold_top : (bool, bool)
             Per arm (right, left): refine towards the top pass (for a hold at a crossing).
         idle : set of str
@@ -324,9 +346,10 @@ class Executor:
         arms = {"right": action.right, "left": action.left}
         target_cable = dict(zip(("right", "left"), cables, strict=True))
         self._pin_cable = target_cable
-        if refine:
+        refiner: GraspRefiner | None = loki_refine if refine is True else (refine or None)
+        if refiner is not None:
             arms = {
-                side: loki_refine(self.scene, a, prefer_top=top, cable=name)
+                side: refiner(self.scene, a, prefer_top=top, cable=name)
                 for (side, a), top, name in zip(arms.items(), hold_top, cables, strict=True)
             }
         arms = {side: a for side, a in arms.items() if side not in idle}

@@ -35,7 +35,7 @@ from knotgraph_sim import (
     run_episode,
 )
 from knotgraph_sim._adapt import arm_cables, idle_arms
-from knotgraph_sim._episode import _check_extraction, resolve_knot
+from knotgraph_sim._episode import referee_extractions, resolve_knot
 from knotgraph_sim._scene import _height_scale
 from knotgraph_sim.cli import _jobs
 
@@ -119,7 +119,7 @@ def test_extraction_moves_a_lone_cable_into_the_termination_area() -> None:
         move = plan_next_move(config, state=state)
         assert isinstance(move, CableExtraction) and move.action is not None
         executor.execute(move.action)
-        assert not _check_extraction(scene, move.cable)
+        assert not referee_extractions(scene)
         assert scene.cable(move.cable).extracted
         assert GroundTruthPerception().observe(scene).cables == ()
     finally:
@@ -149,7 +149,7 @@ def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
         line = scene.centreline(scene.cable("a"))
         length = float(np.linalg.norm(np.diff(line, axis=0), axis=1).sum())
         assert length < 0.16, length  # pinned along with b, a was torn to about 35 cm
-        assert not _check_extraction(scene, "a")
+        assert not referee_extractions(scene)
         assert scene.cable("a").extracted
     finally:
         scene.close()
@@ -354,3 +354,27 @@ def test_import_without_pybullet_raises_a_clear_install_hint() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.startswith("OK") and "knotgraph[sim]" in out.stdout
+
+
+def test_one_loop_serves_planner_and_policy_episodes() -> None:
+    from knotgraph_sim._episode import Decision
+    from knotgraph_sim.learned._loop import ground_truth_policy, run_policy_episode
+
+    cables: list[str | None] = []
+
+    def refiner(
+        scene: Scene, action: ArmAction, *, prefer_top: bool = False, cable: str | None = None
+    ) -> ArmAction:
+        cables.append(cable)
+        return loki_refine(scene, action, prefer_top=prefer_top, cable=cable)
+
+    res = run_episode("straight", refiner=refiner, budget=4)
+    assert res.success, res
+    assert [a["kind"] for a in res.actions] == ["reidemeister", "cable_extraction"]
+    assert cables and set(cables) <= {"a", None}  # the pluggable refiner refined every grasp
+    loop = run_policy_episode("straight", ground_truth_policy, policy_name="gt", budget=4)
+    assert loop.success and loop.policy == "gt"
+    assert loop.kinds == ["reidemeister", "cable_extraction"] and loop.moves == 2
+    # A policy that stops with a cable still in play fails.
+    early = run_episode("straight", policy=lambda scene, state: Decision("done"))
+    assert not early.success and early.failure_mode == "early-done"
