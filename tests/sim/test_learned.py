@@ -151,6 +151,14 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
     assert checkpoint.exists()
     assert (out / "checkpoint-e1.pt").exists()
 
+    from knotgraph_sim.learned._train import _load
+
+    both = _load((str(data),), (64, 48), 32, endpoints_only=(str(data),))
+    n = len(records)
+    assert len(both.images) == 2 * n
+    assert not both.valid[n:, :2].any()  # hold / pull ignored in the endpoints-only copy
+    assert (both.valid[n:, 2:] == both.valid[:n, 2:]).all()
+
     perception = LearnedPerception(checkpoint)
     scene = Scene()
     try:

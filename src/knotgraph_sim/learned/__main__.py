@@ -58,6 +58,12 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--init", default=None, help="start from this checkpoint's weights")
     t.add_argument("--warmup-steps", type=int, default=0, help="linear lr warm-up steps")
     t.add_argument(
+        "--endpoints-only",
+        nargs="*",
+        default=[],
+        help="more datasets trained on without their hold / pull labels (older planner)",
+    )
+    t.add_argument(
         "--keep-epochs", action="store_true", help="also keep checkpoint-eN.pt after each epoch"
     )
     t.add_argument("--no-progress", action="store_true")
@@ -216,6 +222,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 init=args.init,
                 warmup_steps=args.warmup_steps,
                 keep_epochs=args.keep_epochs,
+                endpoints_only=tuple(args.endpoints_only),
                 progress=not args.no_progress,
             )
         )

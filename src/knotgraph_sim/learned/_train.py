@@ -87,6 +87,11 @@ class TrainConfig:
     keep_epochs : bool
         Also keep every epoch's checkpoint as ``checkpoint-eN.pt`` (to pick one on a
         validation split afterwards).
+
+    endpoints_only : tuple of str
+        More dataset directories trained on for the endpoints (right, left), h and the crops
+        only: their hold / pull labels are ignored (for data labelled by an older planner,
+        whose Node Deletion grasps differ).
     """
 
     data: tuple[str, ...]
@@ -110,6 +115,7 @@ class TrainConfig:
     init: str | None = None
     warmup_steps: int = 0
     keep_epochs: bool = False
+    endpoints_only: tuple[str, ...] = ()
 
 
 def _lr_factor(step: int, total: int, warmup: int) -> float:
@@ -153,17 +159,19 @@ def _load(
     size: tuple[int, int],
     crop_side: int,
     roi: tuple[int, int, int, int] = FULL_ROI,
+    endpoints_only: tuple[str, ...] = (),
 ) -> _Arrays:
     images, points, valid, semi, crops, targets = [], [], [], [], [], []
-    for d in dirs:
+    for d in (*dirs, *endpoints_only):
         root = Path(d)
+        ignored = ("hold", "pull") if d in endpoints_only else ()
         for rec in load_labels(root):
             images.append(_load_image(root, rec["id"], size, roi))
             pts = np.zeros((len(KEYPOINTS), 2), dtype=np.float32)
             ok = np.zeros(len(KEYPOINTS), dtype=bool)
             for k, key in enumerate(KEYPOINTS):
                 p = rec["keypoints"].get(key)
-                if p is not None:
+                if p is not None and key not in ignored:
                     pts[k] = to_input(p, roi, size)
                     ok[k] = True
             points.append(pts)
@@ -235,7 +243,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(cfg), indent=2) + "\n")
     t_load = time.perf_counter()
-    data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi)
+    data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi, cfg.endpoints_only)
     load_s = time.perf_counter() - t_load
     net = KeypointNet(cfg.backbone, cfg.width).to(device)
     gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
