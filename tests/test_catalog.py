@@ -79,10 +79,13 @@ def _upper(matrix: list[list[int]]) -> list[int]:
 
 
 def _invariants(config: knotgraph.Configuration, stacking: str) -> tuple[object, ...]:
-    pd = closure_pd(config, stacking=stacking)  # type: ignore[arg-type]
+    diagram = knotgraph.closure_diagram(config, stacking=stacking)  # type: ignore[arg-type]
+    pd = diagram.pd
     small = _simplified(pd)
+    touched = {c for pair in diagram.components for c in pair}
+    split = diagram.n_components > 1 and len(touched) < diagram.n_components
     return (
-        alexander_polynomial(pd),
+        () if split else alexander_polynomial(pd),  # a component off the code: a split link
         alexander_polynomial(small) if small else "unlink",
         _upper(knotgraph.linking_matrix(config, stacking=stacking)),  # type: ignore[arg-type]
     )
@@ -272,3 +275,21 @@ def test_unknown_knot_and_variant() -> None:
         get("bowline")
     with pytest.raises(ValueError, match="variant"):
         get("overhand").curves("tight")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_dense_closure_is_unchanged_by_reduce_and_reidemeister_moves(name: str) -> None:
+    """The lift-invariant closure ("mirror"; for one cable the standard "cable" one) survives
+    the reduction and the planner's Reidemeister moves, stacked crossing included."""
+    config = get(name).configuration("dense")
+    stacking = "mirror" if get(name).n_cables > 1 else "cable"
+    expected = _invariants(config, stacking)
+    assert _invariants(knotgraph.reduce(config), stacking) == expected
+    trace = knotgraph.disentangle(config)
+    moves = 0
+    for before, move in zip(trace.configurations, trace.moves, strict=False):
+        if not isinstance(move, knotgraph.Reidemeister):
+            break
+        assert _invariants(knotgraph.apply_move(before, move), stacking) == expected
+        moves += 1
+    assert moves >= 1

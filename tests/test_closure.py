@@ -3,22 +3,28 @@
 from __future__ import annotations
 
 import ast
+import itertools
+import math
 import re
 from fractions import Fraction
 
+import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 import knotgraph
 from knotgraph import (
+    _closure,
     alexander_polynomial,
     closure_diagram,
     closure_pd,
     from_pass_sequences,
+    from_polylines,
     jones_polynomial,
     linking_matrix,
 )
+from knotgraph.exceptions import GeometryError
 from knotgraph.strategies import geometric_configurations
 
 database_knotinfo = pytest.importorskip("database_knotinfo")
@@ -76,18 +82,135 @@ def test_cable_order_closure_is_not_lift_invariant() -> None:
     link = spherogram.Link(closure_pd(top_first, stacking="cable"))
     link.simplify("global")
     assert len(link.crossings) == 2 and link.linking_matrix() == [[0, 1], [1, 0]]
-    for stacking in ("mirror", "hybrid"):
-        assert closure_pd(top_first, stacking=stacking)
-        assert linking_matrix(top_first, stacking=stacking) == [[0, 0], [0, 0]]
-        link = spherogram.Link(closure_pd(top_first, stacking=stacking))
-        link.simplify("global")
-        assert len(link.crossings) == 0
+    assert closure_pd(top_first, stacking="mirror")
+    assert linking_matrix(top_first, stacking="mirror") == [[0, 0], [0, 0]]
+    link = spherogram.Link(closure_pd(top_first, stacking="mirror"))
+    link.simplify("global")
+    assert len(link.crossings) == 0
+
+
+def test_there_is_no_hybrid_stacking() -> None:
+    """The mixed rule (mirror between cables, cable order within one) was removed: see below."""
+    top_first = from_pass_sequences({"a": [("x", 0)], "b": [("x", 1)]}, planar_map=X_MAP)
+    for call in (closure_pd, closure_diagram, linking_matrix):
+        with pytest.raises(ValueError, match="stacking must be one of"):
+            call(top_first, stacking="hybrid")  # type: ignore[operator]
+
+
+def _line(p: tuple[float, float], q: tuple[float, float], z: float) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, 20)[:, None]
+    return np.column_stack([np.asarray(p) + t * (np.asarray(q) - np.asarray(p)), np.full(20, z)])
+
+
+def _a_over_b_over_a(shift: float) -> list[np.ndarray]:
+    """Cable a through the origin along x (bottom), round below and back through it at 60
+    degrees (top); cable b through it at 120 degrees between the two, moved `shift` along x."""
+    angles = np.linspace(-0.3, -2 * np.pi / 3 - 0.05, 30)
+    loop = np.column_stack([3.5 * np.cos(angles), 3.5 * np.sin(angles), np.zeros(30)])
+    a = np.vstack([_line((-3, 0), (3, 0), 0.0), loop, _line((-1.5, -2.6), (1.5, 2.6), 2.0)])
+    b = _line((1 + shift, -1.73), (-1 + shift, 1.73), 1.0)
+    return [a * [0.01, 0.01, 1.0], b * [0.01, 0.01, 1.0]]
+
+
+def _link_type(config: knotgraph.Configuration, stacking: str) -> tuple[object, ...]:
+    pd = closure_pd(config, stacking=stacking)  # type: ignore[arg-type]
+    link = spherogram.Link(pd)
+    link.simplify("global")
+    small = [tuple(x) for x in link.PD_code()]
+    jones = sorted(jones_polynomial(small).items()) if small else None  # type: ignore[arg-type]
+    return len(small), jones, linking_matrix(config, stacking=stacking)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("stacking", ["cable", "mirror"])
+def test_closure_does_not_depend_on_how_a_stack_is_resolved(
+    stacking: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A stack of a's second pass over b over a's first pass, and b slid to either side of a's
+    crossing: R3 moves of the same cables, so the same closure. This is why a mixed stacking
+    rule (arcs of different cables as in "mirror", a cable's own arcs as in "cable") is not
+    offered: its three arcs cross cyclically there and the two sides close to different links."""
+    stacked = from_polylines(_a_over_b_over_a(0.0))
+    assert [len(stacked.stack(x)) for x in stacked.crossing_names] == [3]
+    sides = [from_polylines(_a_over_b_over_a(d), merge_radius=0.0) for d in (0.08, -0.08)]
+    assert all(c.crossing_count == 3 for c in sides)
+    assert sides[0].stack("x0") != sides[1].stack("x0")  # b meets a different pass first
+    expected = _link_type(stacked, stacking)
+    assert [_link_type(c, stacking) for c in sides] == [expected, expected]
+
+    def mixed(p: _closure._Pairwise, stacking: object) -> bool:  # the removed "hybrid" rule
+        return p.over.cable == p.under.cable and p.over.index > p.under.index
+
+    monkeypatch.setattr(_closure, "_arcs_order", mixed)
+    assert _link_type(sides[0], "cable")[0] != _link_type(sides[1], "cable")[0]
+
+
+def _ring(a: float, b: float, radius: float, height: float) -> list[tuple[float, float, float]]:
+    """Points from angle `a` to angle `b` on a circle round (0.05, 0.05)."""
+    return [
+        (0.05 + radius * math.cos(t), 0.05 + radius * math.sin(t), height)
+        for t in np.linspace(a, b, 6).tolist()
+    ]
+
+
+@st.composite
+def _merged_and_unmerged(draw: st.DrawFn) -> tuple[knotgraph.Configuration, ...]:
+    """3-4 straight strands within about 1 mm of one point, at spread angles and random heights,
+    joined into 1-3 cables (so one cable may pass several times) by arcs far from that point;
+    built with the crossings there merged into a stack and left unmerged."""
+    unit = st.floats(0.0, 1.0, allow_nan=False, allow_infinity=False)
+    n = draw(st.integers(3, 4))
+    order = draw(st.permutations(range(n)))
+    cuts = sorted(draw(st.sets(st.integers(1, n - 1), max_size=2)))
+    groups = [order[a:b] for a, b in itertools.pairwise([0, *cuts, n])]
+    level = draw(st.permutations(range(n)))
+    strands = []  # (start angle, end angle, points)
+    for k in range(n):
+        angle = math.pi * (k + 0.2 + 0.6 * draw(unit)) / n + math.pi * draw(st.integers(0, 1))
+        ux, uy = math.cos(angle), math.sin(angle)
+        # off the point sideways by a distinct amount per strand: never three through one point
+        # (which merge_radius=0 cannot draw as three crossings)
+        side = (0.0002 * (k + 1) + 0.0002 * draw(unit)) * draw(st.sampled_from([1, -1]))
+        jx, jy = -side * uy, side * ux
+        z = 0.004 * level[k] + 0.003 * draw(unit)  # the height order is `level`
+        points = [(0.05 + jx + r * ux, 0.05 + jy + r * uy, z) for r in (-0.015, 0.015)]
+        strands.append((angle + math.pi, angle, points))
+    lines = []
+    arcs = 0
+    for group in groups:
+        line: list[tuple[float, float, float]] = []
+        previous = None
+        for k in group:
+            start, stop, points = strands[k]
+            if previous is not None:  # round the outside, from the last strand's exit
+                turn = (start - previous) % (2 * math.pi)
+                line += _ring(previous, previous + turn, 0.03 + 0.006 * arcs, 0.02 + 0.002 * arcs)
+                arcs += 1
+            line += points
+            previous = stop
+        lines.append(line)
+    try:
+        merged, unmerged = (from_polylines(lines, merge_radius=r) for r in (0.005, 0.0))
+    except GeometryError:
+        assume(False)
+        raise
+    return merged, unmerged
+
+
+@settings(max_examples=40, deadline=None)
+@given(_merged_and_unmerged(), st.sampled_from(["cable", "mirror"]))
+def test_merging_stacks_keeps_the_closure(configs, stacking) -> None:  # type: ignore[no-untyped-def]
+    """Collapsing a crossing cluster into a stack is a sequence of R3 moves and a planar isotopy,
+    which every offered stacking turns into the same moves of the closure."""
+    merged, unmerged = configs
+    event("stacked" if merged.crossing_count < merged.pairwise_crossing_count else "no stack")
+    assert merged.pairwise_crossing_count <= unmerged.crossing_count
+    assert _invariants(merged, stacking) == _invariants(unmerged, stacking)
 
 
 @settings(max_examples=40, deadline=None)
 @given(
     geometric_configurations(cables=(1, 3), points=(3, 8), merge_radius=0.0),
-    st.sampled_from(["cable", "mirror", "hybrid"]),
+    st.sampled_from(["cable", "mirror"]),
 )
 def test_linking_matrix_and_pd_agree_with_spherogram(config, stacking) -> None:  # type: ignore[no-untyped-def]
     diagram = closure_diagram(config, stacking=stacking)

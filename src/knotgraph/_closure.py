@@ -25,10 +25,15 @@ Stacking rules for where two closing arcs cross (cables ``i`` at pass ``P``, ``j
     closure is the *double* of the tangle, ``T`` glued to its mirror image. Each simplifying move
     (R1, R2, lift) is then a local isotopy of the closure, for any number of cables, but a single
     knotted cable ``K`` closes to ``K # -K*`` (an overhand to the square knot, not a trefoil).
-``"hybrid"``
-    arcs of different cables cross as in ``"mirror"``, a cable's own arc as in ``"cable"``: the
-    standard overpass closure for one cable, and the lift of a free end over another cable is a
-    local isotopy.
+
+Both come from arcs laid at heights (a layer per cable above the diagram for ``"cable"``, the
+mirrored diagram for ``"mirror"``), so where three strands of the closure cross pairwise their
+order is never cyclic: the closure does not depend on the perturbation that resolves a stack, and
+an R3 move of the configuration is an R3 move of the closure. A mixed rule -- arcs of different
+cables as in ``"mirror"``, a cable's own arc as in ``"cable"`` -- has no such heights: at a stack
+of a pass of cable ``a``, a pass of ``b`` below it and an earlier pass of ``a`` below both, the
+three arcs cross cyclically, and sliding ``b`` to one side or the other of ``a``'s crossing (an
+isotopy of the cables) changes the closure, so it is not offered.
 
 Components are numbered as the cables; a cable without crossings gives an unknotted component
 without crossings, which a PD code cannot show (it is simply absent from the code).
@@ -64,10 +69,10 @@ PDCode: TypeAlias = list[tuple[int, int, int, int]]
 """A PD code: one ``(i, j, k, l)`` per crossing, ``i`` the incoming under-edge, then
 counter-clockwise; edges are numbered from 1, consecutively along each component."""
 
-Stacking: TypeAlias = Literal["cable", "mirror", "hybrid"]
+Stacking: TypeAlias = Literal["cable", "mirror"]
 """How closing arcs cross each other; see the module documentation."""
 
-STACKINGS: tuple[Stacking, ...] = ("cable", "mirror", "hybrid")
+STACKINGS: tuple[Stacking, ...] = ("cable", "mirror")
 
 
 class NoPlanarMapError(KnotGraphError, ValueError):
@@ -171,7 +176,7 @@ def _resolve_stacks(
 def _arcs_order(p: _Pairwise, stacking: Stacking) -> bool:
     """Whether the arc of the over-pass `p.over` is above the arc of `p.under`."""
     o, u = p.over, p.under
-    if stacking == "mirror" or (stacking == "hybrid" and o.cable != u.cable):
+    if stacking == "mirror":
         return False
     if o.cable != u.cable:
         return o.cable < u.cable
@@ -185,7 +190,7 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> C
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror", "hybrid"}
+    stacking : {"cable", "mirror"}
         How the closing arcs cross each other (see the module documentation).
 
     Returns
@@ -296,7 +301,7 @@ def closure_pd(config: Configuration, *, stacking: Stacking = "cable") -> PDCode
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror", "hybrid"}
+    stacking : {"cable", "mirror"}
         How the closing arcs cross each other (see the module documentation).
 
     Returns
@@ -330,7 +335,7 @@ def linking_matrix(config: Configuration, *, stacking: Stacking = "cable") -> li
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror", "hybrid"}
+    stacking : {"cable", "mirror"}
         How the closing arcs cross each other (see the module documentation).
 
     Returns
@@ -341,7 +346,7 @@ def linking_matrix(config: Configuration, *, stacking: Stacking = "cable") -> li
     Examples
     --------
     One crossing, cable ``a`` on top. Lifting ``a``'s free end removes it, yet with cable order
-    stacking the closure is a Hopf link; the hybrid and mirror closures are split:
+    stacking the closure is a Hopf link; the mirror closure is split:
 
     >>> from knotgraph import from_pass_sequences
     >>> x = from_pass_sequences(
@@ -349,7 +354,7 @@ def linking_matrix(config: Configuration, *, stacking: Stacking = "cable") -> li
     ... )
     >>> linking_matrix(x)
     [[0, 1], [1, 0]]
-    >>> linking_matrix(x, stacking="hybrid")
+    >>> linking_matrix(x, stacking="mirror")
     [[0, 0], [0, 0]]
     """
     diagram = closure_diagram(config, stacking=stacking)

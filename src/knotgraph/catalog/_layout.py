@@ -10,8 +10,10 @@ it and decides every stack. The pipeline (:func:`centrelines`):
 1. spline every cable; *double* the cables listed in ``Design.doubled`` (two parallel cables a
    fixed spacing apart play one rope of the design);
 2. dense variants: scale the design about its centre and re-route the last cable's free end 1
-   (everything after its last crossing) on top of the diagram straight across a chosen crossing,
-   which then becomes a stacked crossing of three passes;
+   (everything after its last crossing) on top of the diagram, through optional waypoints
+   (``Design.dense_via``), straight across a chosen crossing, which then becomes a stacked
+   crossing of three passes: three strands through one small disc with nothing else in it,
+   every two crossing once, so that :func:`knotgraph.from_polylines` merges them;
 3. extend both free ends of every cable straight along their end tangents to 15 cm;
 4. seeded variants: add a smooth random planar displacement (a few low Fourier modes);
 5. resample to :data:`POINTS_PER_CABLE` points and *lay* the cables: each rests on the table at
@@ -21,9 +23,9 @@ it and decides every stack. The pipeline (:func:`centrelines`):
 
 Why step 2 keeps the knot: the re-routed end lies above every strand, so it is removed again by
 lifting that free end (DESIGN section 3) -- an isotopy of the overpass closure under the
-``"mirror"`` and ``"hybrid"`` stackings, and under ``"cable"`` stacking too, because the last
-cable's closing arc is the lowest of the closing arcs (the end, moving between the diagram and
-that arc, meets nothing on its way).
+``"mirror"`` stacking, and under ``"cable"`` stacking too, because the last cable's closing arc
+is the lowest of the closing arcs (the end, moving between the diagram and that arc, meets
+nothing on its way).
 """
 
 from __future__ import annotations
