@@ -196,7 +196,7 @@ def _merged_and_unmerged(draw: st.DrawFn) -> tuple[knotgraph.Configuration, ...]
     return merged, unmerged
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(_merged_and_unmerged(), st.sampled_from(["cable", "mirror"]))
 def test_merging_stacks_keeps_the_closure(configs, stacking) -> None:  # type: ignore[no-untyped-def]
     """Collapsing a crossing cluster into a stack is a sequence of R3 moves and a planar isotopy,
