@@ -153,10 +153,10 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
 
     from knotgraph_sim.learned._train import _load
 
-    both = _load((str(data),), (64, 48), 32, endpoints_only=(str(data),))
+    both = _load((str(data),), (64, 48), 32, stale=(str(data),), stale_keys=("hold", "pull"))
     n = len(records)
     assert len(both.images) == 2 * n
-    assert not both.valid[n:, :2].any()  # hold / pull ignored in the endpoints-only copy
+    assert not both.valid[n:, :2].any()  # hold / pull ignored in the stale copy
     assert (both.valid[n:, 2:] == both.valid[:n, 2:]).all()
 
     perception = LearnedPerception(checkpoint)

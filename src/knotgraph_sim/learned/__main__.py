@@ -58,11 +58,12 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--init", default=None, help="start from this checkpoint's weights")
     t.add_argument("--warmup-steps", type=int, default=0, help="linear lr warm-up steps")
     t.add_argument(
-        "--endpoints-only",
+        "--stale",
         nargs="*",
         default=[],
-        help="more datasets trained on without their hold / pull labels (older planner)",
+        help="more datasets trained on without their --stale-keys labels (older planner)",
     )
+    t.add_argument("--stale-keys", default="pull", help="comma-separated keypoints")
     t.add_argument(
         "--keep-epochs", action="store_true", help="also keep checkpoint-eN.pt after each epoch"
     )
@@ -222,7 +223,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 init=args.init,
                 warmup_steps=args.warmup_steps,
                 keep_epochs=args.keep_epochs,
-                endpoints_only=tuple(args.endpoints_only),
+                stale=tuple(args.stale),
+                stale_keys=tuple(k.strip() for k in args.stale_keys.split(",") if k.strip()),
                 progress=not args.no_progress,
             )
         )

@@ -88,10 +88,11 @@ class TrainConfig:
         Also keep every epoch's checkpoint as ``checkpoint-eN.pt`` (to pick one on a
         validation split afterwards).
 
-    endpoints_only : tuple of str
-        More dataset directories trained on for the endpoints (right, left), h and the crops
-        only: their hold / pull labels are ignored (for data labelled by an older planner,
-        whose Node Deletion grasps differ).
+    stale : tuple of str
+        More dataset directories trained on without their `stale_keys` labels (data labelled by
+        an older planner, e.g. before Node Deletion pulls moved >= 15 mm from the hold).
+    stale_keys : tuple of str
+        The keypoints ignored in the `stale` directories.
     """
 
     data: tuple[str, ...]
@@ -115,7 +116,8 @@ class TrainConfig:
     init: str | None = None
     warmup_steps: int = 0
     keep_epochs: bool = False
-    endpoints_only: tuple[str, ...] = ()
+    stale: tuple[str, ...] = ()
+    stale_keys: tuple[str, ...] = ("pull",)
 
 
 def _lr_factor(step: int, total: int, warmup: int) -> float:
@@ -159,12 +161,13 @@ def _load(
     size: tuple[int, int],
     crop_side: int,
     roi: tuple[int, int, int, int] = FULL_ROI,
-    endpoints_only: tuple[str, ...] = (),
+    stale: tuple[str, ...] = (),
+    stale_keys: tuple[str, ...] = ("pull",),
 ) -> _Arrays:
     images, points, valid, semi, crops, targets = [], [], [], [], [], []
-    for d in (*dirs, *endpoints_only):
+    for d in (*dirs, *stale):
         root = Path(d)
-        ignored = ("hold", "pull") if d in endpoints_only else ()
+        ignored = stale_keys if d in stale else ()
         for rec in load_labels(root):
             images.append(_load_image(root, rec["id"], size, roi))
             pts = np.zeros((len(KEYPOINTS), 2), dtype=np.float32)
@@ -243,7 +246,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(cfg), indent=2) + "\n")
     t_load = time.perf_counter()
-    data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi, cfg.endpoints_only)
+    data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi, cfg.stale, cfg.stale_keys)
     load_s = time.perf_counter() - t_load
     net = KeypointNet(cfg.backbone, cfg.width).to(device)
     gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
