@@ -167,13 +167,21 @@ def _merged_and_unmerged(draw: st.DrawFn) -> tuple[knotgraph.Configuration, ...]
     for k in range(n):
         angle = math.pi * (k + 0.2 + 0.6 * draw(unit)) / n + math.pi * draw(st.integers(0, 1))
         ux, uy = math.cos(angle), math.sin(angle)
-        # off the point sideways by a distinct amount per strand: never three through one point
-        # (which merge_radius=0 cannot draw as three crossings)
+        # off the point sideways by a distinct amount per strand
         side = (0.0002 * (k + 1) + 0.0002 * draw(unit)) * draw(st.sampled_from([1, -1]))
         jx, jy = -side * uy, side * ux
         z = 0.004 * level[k] + 0.003 * draw(unit)  # the height order is `level`
         points = [(0.05 + jx + r * ux, 0.05 + jy + r * uy, z) for r in (-0.015, 0.015)]
         strands.append((angle + math.pi, angle, points))
+
+    # never three through one point (merge_radius=0 cannot draw that as three crossings)
+    def cross(a: np.ndarray, b: np.ndarray) -> float:
+        return float(a[0] * b[1] - a[1] * b[0])
+
+    for i, j, k in itertools.permutations(range(n), 3):
+        (p, q), (r, t), (u, v) = (np.asarray(strands[x][2])[:, :2] for x in (i, j, k))
+        meet = p + (q - p) * cross(r - p, t - r) / cross(q - p, t - r)
+        assume(abs(cross(v - u, meet - u)) / float(np.linalg.norm(v - u)) > 5e-5)
     lines = []
     arcs = 0
     for group in groups:
