@@ -156,6 +156,11 @@ def test_dense_variant_has_a_stacked_crossing(name: str) -> None:
     stackings = ["cable", "mirror"] if entry.n_cables > 1 else ["cable"]
     for stacking in stackings:
         assert _invariants(unmerged, stacking) == _invariants(config, stacking)
+    # the dense end lifts away: as many non-trivial crossings as the loose variant
+    loose = entry.configuration()
+    assert config.crossing_count - len(knotgraph.classify(config).trivial_crossings) == (
+        loose.crossing_count - len(knotgraph.classify(loose).trivial_crossings)
+    )
 
 
 @pytest.mark.parametrize("name", NAMES)
