@@ -622,7 +622,7 @@ def referee_extractions(scene: Scene) -> bool:
         line = scene.centreline(cable)
         if ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01).mean() < 0.7:
             continue  # the pull did not get it there; it is still in play
-        cable.extracted = True
+        scene.retire(cable)
         if _self_entangled(line):
             failed = True
         for other in scene.cables:

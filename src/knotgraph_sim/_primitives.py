@@ -40,6 +40,10 @@ LIFT = 0.012
 TRAVEL_SPEED = 0.15
 PULL_SPEED = 0.06
 EXTRACT_SPEED = 0.12
+LIFT_SPEED = 0.12
+"""Speed (m/s) of the 12 mm lift before the (dx, dy) motion and of the lowering after it."""
+SETTLE_TIME = 1.0
+"""Longest post-action settle (s, simulated); it ends earlier once the cables are at rest."""
 """Drag speed (m/s) of Cable Extraction: the cable is free by then, and the drag is long."""
 JAW_REACH = 0.004
 """A link whose centre is this close (in the plane) to the closing jaws is touched and grasped."""
@@ -395,7 +399,7 @@ class Executor:
             for s, a in arms.items()
         }
         watch = {s: "grasp" for s in arms if report.arms[s].grasped}
-        self._move(lifted, PULL_SPEED, report, physics=True, watch=watch)
+        self._move(lifted, LIFT_SPEED, report, physics=True, watch=watch)
         goal = {s: (lifted[s][0] + np.array([a.dx, a.dy, 0.0]), a.theta) for s, a in arms.items()}
         self._move(goal, pull_speed, report, physics=True, watch=watch)
         t = mark("pull", t)
@@ -405,7 +409,7 @@ class Executor:
         for s in arms:
             here = self.robot.tips[s].pose()[0]
             lower[s] = (np.array([here[0], here[1], heights[s]]), arms[s].theta)
-        self._move(lower, PULL_SPEED, report, physics=True)
+        self._move(lower, LIFT_SPEED, report, physics=True)
         for side in arms:
             self.robot.tips[side].release()
             self.robot.arm(side).set_jaw(0.6)
@@ -413,7 +417,7 @@ class Executor:
         t = mark("release", t)
         self.retreat(report)
         t = mark("retreat", t)
-        self.scene.settle(max_time=1.0)
+        self._settle(report)
         mark("settle", t)
         return self._finish(report, timings, t0)
 
@@ -472,6 +476,15 @@ class Executor:
         else:
             self._kinematic_path([up, home], rep)
 
+    def _settle(self, report: ActionReport) -> None:
+        """Let the cables come to rest after an action (at most :data:`SETTLE_TIME`), counted
+        in the report's physics steps and simulated time."""
+        before = self.scene.steps
+        self.scene.settle(max_time=SETTLE_TIME)
+        steps = self.scene.steps - before
+        report.physics_steps += steps
+        report.sim_time += steps * self.scene.physics.time_step
+
     def _finish(self, report: ActionReport, timings: dict[str, float], t0: float) -> ActionReport:
         report.wall_time = time.perf_counter() - t0
         report.timings = timings
@@ -524,7 +537,7 @@ class Executor:
         )
         self.robot.tips[other].release()
         self.retreat(report)
-        self.scene.settle(max_time=1.0)
+        self._settle(report)
         report.wall_time = time.perf_counter() - t0
         return report
 

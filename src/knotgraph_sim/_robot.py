@@ -173,7 +173,7 @@ def tip_orientation(theta: float) -> tuple[float, float, float, float]:
     """
     y = np.array([math.cos(theta), math.sin(theta), 0.0])
     z = np.array([0.0, 0.0, 1.0])
-    x = np.cross(y, z)
+    x = np.array([y[1], -y[0], 0.0])  # y x z
     m = np.stack([x, y, z], axis=1)
     return _quat_from_matrix(m)
 
@@ -254,6 +254,10 @@ class PsmArm:
         self._upper = [JOINT_LIMITS[n][1] for n in names]
         self._ranges = [hi - lo for lo, hi in zip(self._lower, self._upper, strict=True)]
         self._rest = [0.0, 0.0, 0.10, 0.0, 0.0, 0.0, 0.3, 0.3]
+        # Bumped whenever a joint is set: a repeated move_tip to the same target with no joint
+        # set in between (a holding or stopped arm, every control tick) skips the IK.
+        self._version = 0
+        self._solved: tuple[tuple[float, float, float, float], int] | None = None
         self.set_joints(self._rest)
         self.jaw = 0.6
         self.last_error = 0.0
@@ -262,6 +266,7 @@ class PsmArm:
     def set_joints(self, q: list[float]) -> None:
         """Set the movable joints (clamped to their limits)."""
         c = self.scene.client
+        self._version += 1
         for j, v, lo, hi in zip(self._movable, q, self._lower, self._upper, strict=True):
             p.resetJointState(self.body, j, min(hi, max(lo, v)), physicsClientId=c)
 
@@ -273,6 +278,7 @@ class PsmArm:
     def set_jaw(self, opening: float) -> None:
         """Open the jaws to `opening` radians in total (0 = closed)."""
         self.jaw = opening
+        self._version += 1
         c = self.scene.client
         half = min(0.7854, max(0.0, opening / 2))
         p.resetJointState(self.body, self.joint_index["jaw_1"], half, physicsClientId=c)
@@ -310,7 +316,13 @@ class PsmArm:
             y_t, z_t = rot[:, 1], rot[:, 2]
             wrist = np.asarray(position, dtype=float) + JAW_LENGTH * z_t
             a = z_t
-            b = np.cross(y_t, a)
+            b = np.array(
+                [
+                    y_t[1] * a[2] - y_t[2] * a[1],
+                    y_t[2] * a[0] - y_t[0] * a[2],
+                    y_t[0] * a[1] - y_t[1] * a[0],
+                ]
+            )
             d = rcm - wrist
             phi = math.atan2(float(d @ b), float(d @ a))
             n = math.cos(phi) * a + math.sin(phi) * b
@@ -346,6 +358,9 @@ class PsmArm:
         PyBullet's forward kinematics.
         """
         target = np.asarray(position, dtype=float)
+        key = (float(target[0]), float(target[1]), float(target[2]), float(theta))
+        if self._solved == (key, self._version):
+            return self.last_error
         q = self.solve(target, theta)
         if q is not None:
             self.set_joints([*q, self.jaw / 2, self.jaw / 2])
@@ -373,6 +388,7 @@ class PsmArm:
             else:
                 self.set_joints(keep)
         self.last_error = err
+        self._solved = (key, self._version)
         return err
 
 

@@ -6,6 +6,7 @@ robot in the overhead image.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -134,6 +135,17 @@ class PhysicsParams:
         Lateral friction coefficients.
     rolling_friction : float
         Rolling friction on cable links (without it capsules roll and the ends creep).
+    contact_breaking_threshold : float
+        Contact breaking threshold (m); PyBullet's 2 cm default halves the speed.
+    bending_stiffness, twisting_stiffness : float
+        Linear angular springs (N m / rad) at every joint towards a straight, untwisted rest
+        shape, applied as equal and opposite torques on the two joined links before every step
+        (the point-to-point constraints carry no stiffness of their own). 1e-5 bends a link by
+        about a radian under the weight of a few centimetres of cable; a real hair-tie's
+        ``EI / segment`` is about 1e-2, which an explicit spring on links this light
+        (``I`` about 7e-10 kg m^2) cannot integrate at 240 Hz, and which straightens a laid
+        knot that friction here cannot hold (1e-4 already does; see ``benchmarks/SIM_RESULTS.md``).
+        Twisting is 2/3 of bending (rubber: ``GJ / EI = 1 / (1 + nu)``, ``nu`` about 0.5).
     """
 
     links_per_cable: int = 30
@@ -145,6 +157,8 @@ class PhysicsParams:
     table_friction: float = 0.8
     rolling_friction: float = 1e-4
     contact_breaking_threshold: float = 0.002
+    bending_stiffness: float = 1e-5
+    twisting_stiffness: float = 0.67e-5
 
 
 @dataclass
@@ -315,6 +329,7 @@ class Scene:
         )
         self._build_stage()
         self._pair_cache: tuple[int, FloatArray, FloatArray] | None = None
+        self._spring_cache: tuple[object, list[int], NDArray[np.int_]] | None = None
 
     # -- construction ---------------------------------------------------------------------
 
@@ -449,20 +464,115 @@ class Scene:
     # -- stepping -------------------------------------------------------------------------
 
     def step(self, count: int = 1) -> None:
-        """Advance the physics by `count` steps."""
+        """Advance the physics by `count` steps (joint springs applied before each)."""
+        stiff = self.physics.bending_stiffness > 0 or self.physics.twisting_stiffness > 0
         for _ in range(count):
+            if stiff:
+                self._apply_joint_springs()
             p.stepSimulation(physicsClientId=self.client)
-        self.steps += count
+            self.steps += 1
+
+    def _apply_joint_springs(self) -> None:
+        """Torques of the joints' bending and twisting springs on the cables in play.
+
+        Per joint, the rotation from link i to link i + 1 as a rotation vector phi in link i's
+        frame (z along the capsule): torque ``k * phi`` (bending on x, y; twisting on z) on link
+        i and its opposite on link i + 1. PyBullet clears external torques after every step, so
+        they are recomputed and applied before each one (computing them every second step and
+        holding them in between is unstable: laid knots fall apart within 2 s).
+        """
+        c = self.client
+        key = tuple(cb.extracted for cb in self.cables), len(self.cables)
+        if self._spring_cache is None or self._spring_cache[0] != key:
+            chains = [cb.links for cb in self.cables if not cb.extracted and len(cb.links) > 1]
+            links = [b for chain in chains for b in chain]
+            starts = np.cumsum([0] + [len(chain) for chain in chains])
+            first = np.array(
+                [i for a, b in itertools.pairwise(starts) for i in range(a, b - 1)], dtype=int
+            )
+            self._spring_cache = (key, links, first)
+        _, links, first = self._spring_cache
+        if not links:
+            return
+        q = np.array([p.getBasePositionAndOrientation(b, physicsClientId=c)[1] for b in links]).T
+        # Component-wise on (m,) arrays: numpy's per-call overhead dominates at these sizes.
+        ux, uy, uz, uw = q[0, first], q[1, first], q[2, first], q[3, first]
+        bx, by, bz, bw = q[0, first + 1], q[1, first + 1], q[2, first + 1], q[3, first + 1]
+        # Relative rotation conj(qa) * qb, as a rotation vector in qa's frame.
+        w = uw * bw + ux * bx + uy * by + uz * bz
+        vx = uw * bx - bw * ux - uy * bz + uz * by
+        vy = uw * by - bw * uy - uz * bx + ux * bz
+        vz = uw * bz - bw * uz - ux * by + uy * bx
+        sin = np.sqrt(vx * vx + vy * vy + vz * vz)
+        angle = 2.0 * np.arctan2(sin, np.abs(w))
+        # The shorter way round (w < 0: the same rotation with q negated).
+        f = np.where(sin > 1e-12, angle / np.maximum(sin, 1e-12), 2.0) * np.where(w < 0, -1, 1)
+        kb, kt = self.physics.bending_stiffness, self.physics.twisting_stiffness
+        lx, ly, lz = kb * f * vx, kb * f * vy, kt * f * vz
+        # Into the world frame with link i's rotation: l + 2 w (u x l) + 2 u x (u x l).
+        tx, ty, tz = uy * lz - uz * ly, uz * lx - ux * lz, ux * ly - uy * lx
+        world = np.stack(
+            [
+                lx + 2.0 * (uw * tx + uy * tz - uz * ty),
+                ly + 2.0 * (uw * ty + uz * tx - ux * tz),
+                lz + 2.0 * (uw * tz + ux * ty - uy * tx),
+            ]
+        )
+        torque = np.zeros((3, len(links)))
+        torque[:, first] += world
+        torque[:, first + 1] -= world
+        torque = torque.T
+        for body, t in zip(links, torque.tolist(), strict=True):
+            p.applyExternalTorque(body, -1, t, p.WORLD_FRAME, physicsClientId=c)
 
     def settle(self, max_time: float = 2.0, speed: float = 0.003) -> None:
-        """Step until every link is slower than `speed` (m/s) or `max_time` seconds pass."""
+        """Step until the cables in play are at rest, or `max_time` seconds pass.
+
+        At rest: 90% of the links slower than `speed` (m/s) and none faster than ten times that,
+        checked every 12 steps after the first 24. A few links in contact always jitter at a few
+        mm/s (the largest link speed alone hardly ever falls below 3 mm/s), so a test on the
+        largest speed alone ran most settles to `max_time`.
+        """
         steps = int(max_time / self.physics.time_step)
         done = 0
         while done < steps:
             self.step(12)
             done += 12
-            if done >= 48 and self.max_speed() < speed:
+            if done >= 24 and self.at_rest(speed):
                 break
+
+    def link_speeds(self) -> FloatArray:
+        """Speeds (m/s) of the links of the cables in play."""
+        c = self.client
+        v = [
+            p.getBaseVelocity(body, physicsClientId=c)[0]
+            for cable in self.cables
+            if not cable.extracted
+            for body in cable.links
+        ]
+        out: FloatArray = np.linalg.norm(np.asarray(v, dtype=float).reshape(-1, 3), axis=1)
+        return out
+
+    def at_rest(self, speed: float = 0.003) -> bool:
+        """Whether 90% of the cables' links are slower than `speed` and none exceeds 10x it."""
+        v = self.link_speeds()
+        return v.size == 0 or (float(np.quantile(v, 0.9)) < speed and float(v.max()) < 10.0 * speed)
+
+    def retire(self, cable: CableBody) -> None:
+        """Mark `cable` extracted and freeze it where it lies (its links become static bodies).
+
+        An extracted cable lies in the termination area and is never touched again; frozen, it
+        still collides (and renders) but costs the solver nothing (two of three cables frozen
+        make a step about 2.5x cheaper).
+        """
+        c = self.client
+        cable.extracted = True
+        for body in cable.links:
+            p.resetBaseVelocity(body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=c)
+            p.changeDynamics(body, -1, mass=0.0, physicsClientId=c)
+        for joint in cable.joints:
+            p.removeConstraint(joint, physicsClientId=c)
+        cable.joints = []
 
     def max_speed(self) -> float:
         """The largest link speed in the scene (m/s)."""

@@ -27,6 +27,7 @@ from knotgraph_sim import (
     CABLE_RADIUS,
     Executor,
     GroundTruthPerception,
+    PhysicsParams,
     Robot,
     Scene,
     Workspace,
@@ -75,6 +76,52 @@ def test_two_cables_stay_apart_while_one_is_dragged_over_the_other() -> None:
         assert report.arms["right"].grasped
         assert not bad, bad[:3]
         assert min(worst) >= scene.clearance_tolerance
+    finally:
+        scene.close()
+
+
+def _tail_angle(line: np.ndarray) -> float:
+    """Angle (degrees) between a centreline's first and last five segments."""
+    a, b = line[5, :2] - line[0, :2], line[-1, :2] - line[-6, :2]
+    return math.degrees(math.acos(float(a @ b) / float(np.linalg.norm(a) * np.linalg.norm(b))))
+
+
+@pytest.mark.parametrize(("stiffness", "low", "high"), [(0.0, 89.0, 91.0), (1e-5, 0.0, 45.0)])
+def test_bending_stiffness_unbends_a_cable_stably(
+    stiffness: float, low: float, high: float
+) -> None:
+    # An L-shaped cable on a frictionless stage: only the joint springs can open it.
+    params = PhysicsParams(
+        bending_stiffness=stiffness,
+        twisting_stiffness=0.67 * stiffness,
+        table_friction=0.0,
+        cable_friction=0.0,
+        rolling_friction=0.0,
+    )
+    scene = Scene(physics=params)
+    try:
+        corner = np.array([[-0.075, 0.0, 0.0026], [0.0, 0.0, 0.0026], [0.0, 0.075, 0.0026]])
+        cable = scene.add_cable("a", corner)
+        for _ in range(60):
+            scene.step(4)
+            assert scene.check_stability().ok
+        assert low <= _tail_angle(scene.centreline(cable)) <= high
+    finally:
+        scene.close()
+
+
+def test_a_laid_knot_keeps_its_crossings_with_the_default_stiffness() -> None:
+    assert PhysicsParams().bending_stiffness > 0
+    spec = resolve_knot("square_knot", 0)
+    scene = Scene()
+    try:
+        scene.lay_curves(list(spec.curves), ["red", "white"])
+        laid = knotgraph.reduce(GroundTruthPerception().observe(scene)).crossing_count
+        assert laid == 4
+        for _ in range(60):
+            scene.step(8)
+            assert scene.check_stability().ok
+        assert knotgraph.reduce(GroundTruthPerception().observe(scene)).crossing_count == laid
     finally:
         scene.close()
 
