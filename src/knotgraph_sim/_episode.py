@@ -292,6 +292,7 @@ def _action_record(
     out: dict[str, Any] = {
         "kind": kind,
         "wall_time": round(report.wall_time, 4),
+        "cpu_time": round(report.cpu_time, 4),
         "sim_time": round(report.sim_time, 4),
         "physics_steps": report.physics_steps,
         "timings": {k: round(v, 4) for k, v in report.timings.items()},

@@ -38,7 +38,8 @@ TICK_STEPS = 4
 TRAVEL_HEIGHT = 0.03
 LIFT = 0.012
 TRAVEL_SPEED = 0.15
-PULL_SPEED = 0.06
+PULL_SPEED = 0.09
+"""Speed (m/s) of a Reidemeister or Node Deletion pull (the (dx, dy) motion)."""
 EXTRACT_SPEED = 0.12
 LIFT_SPEED = 0.12
 """Speed (m/s) of the 12 mm lift before the (dx, dy) motion and of the lowering after it."""
@@ -83,6 +84,8 @@ class ActionReport:
     min_jaw_clearance: float = math.inf
     sim_time: float = 0.0
     wall_time: float = 0.0
+    cpu_time: float = 0.0
+    """CPU seconds of this process (wall time minus waiting for a shared machine's cores)."""
     physics_steps: int = 0
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -346,7 +349,7 @@ class Executor:
         pull_speed : float
             Speed (m/s) of the (dx, dy) motion.
         """
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         arms = {"right": action.right, "left": action.left}
         target_cable = dict(zip(("right", "left"), cables, strict=True))
         self._pin_cable = target_cable
@@ -385,7 +388,7 @@ class Executor:
         self._approach(arms, heights, report)
         t = mark("approach", t)
         if report.jaw_collision:
-            return self._finish(report, timings, t0)
+            return self._finish(report, timings, t0, c0)
         for side, a in arms.items():
             if a.grasp:
                 self._close(side, report.arms[side], target_cable.get(side))
@@ -404,7 +407,7 @@ class Executor:
         self._move(goal, pull_speed, report, physics=True, watch=watch)
         t = mark("pull", t)
         if report.jaw_collision:
-            return self._finish(report, timings, t0)
+            return self._finish(report, timings, t0, c0)
         lower = {}
         for s in arms:
             here = self.robot.tips[s].pose()[0]
@@ -419,7 +422,7 @@ class Executor:
         t = mark("retreat", t)
         self._settle(report)
         mark("settle", t)
-        return self._finish(report, timings, t0)
+        return self._finish(report, timings, t0, c0)
 
     def _approach(
         self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport
@@ -485,8 +488,11 @@ class Executor:
         report.physics_steps += steps
         report.sim_time += steps * self.scene.physics.time_step
 
-    def _finish(self, report: ActionReport, timings: dict[str, float], t0: float) -> ActionReport:
+    def _finish(
+        self, report: ActionReport, timings: dict[str, float], t0: float, c0: float
+    ) -> ActionReport:
         report.wall_time = time.perf_counter() - t0
+        report.cpu_time = time.process_time() - c0
         report.timings = timings
         self._pin_cable = {}
         if report.jaw_collision:
@@ -503,7 +509,7 @@ class Executor:
 
     def wedge_recovery(self, side: str) -> ActionReport:
         """SPiDERMan wedge recovery: carry the wedged cable to w_c, pin it, open, go home."""
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         other = "left" if side == "right" else "right"
         report = ActionReport(
             arms={
@@ -539,6 +545,7 @@ class Executor:
         self.retreat(report)
         self._settle(report)
         report.wall_time = time.perf_counter() - t0
+        report.cpu_time = time.process_time() - c0
         return report
 
     def repose(self) -> ActionReport:

@@ -63,7 +63,14 @@ def _trial(job: tuple[str, int, str, str, int]) -> dict[str, Any]:
         out["actions"] = [
             {
                 k: a[k]
-                for k in ("kind", "wall_time", "physics_steps", "timings", "crossings_before")
+                for k in (
+                    "kind",
+                    "wall_time",
+                    "cpu_time",
+                    "physics_steps",
+                    "timings",
+                    "crossings_before",
+                )
                 if k in a
             }
             for a in out.get("actions", [])
