@@ -40,7 +40,7 @@ LIFT = 0.012
 TRAVEL_SPEED = 0.15
 PULL_SPEED = 0.09
 """Speed (m/s) of a Reidemeister or Node Deletion pull (the (dx, dy) motion)."""
-EXTRACT_SPEED = 0.12
+EXTRACT_SPEED = 0.16
 LIFT_SPEED = 0.12
 """Speed (m/s) of the 12 mm lift before the (dx, dy) motion and of the lowering after it."""
 SETTLE_TIME = 1.0
