@@ -196,7 +196,9 @@ def test_move_overlays() -> None:
             assert len(art.arrows) == 1 and len(art.markers) == 2 and len(art.jaw_ticks) == 2
         elif move.kind == "cable_extraction":
             roles = {t.get_text() for t in art.texts}
-            assert "soft pin" in roles and "grasp" in roles
+            assert "grasp" in roles
+            # The last cable is extracted with no pin (the overhand has one cable).
+            assert ("soft pin" in roles) == (move.pin_end is not None)
             assert len(art.arrows) == 1
         else:
             assert any(t.get_text() == "done" for t in art.texts)

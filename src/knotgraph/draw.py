@@ -805,6 +805,8 @@ def draw_move(
         )
     elif move.action is not None:
         arms = [("right", move.action.right), ("left", move.action.left)]
+        if isinstance(move, CableExtraction) and move.pin_end is None:
+            arms = arms[:1]  # no pin: the left arm's tuple is only a rest pose
         for side, arm in arms:
             role = _role(move, arm, side)
             extra += _draw_arm(axes, art, arm, role, base.scale)
