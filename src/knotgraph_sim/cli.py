@@ -2,7 +2,9 @@
 
 ``knotgraph-sim bench`` runs N trials per (tier, colour setting, planner) row with ground-truth
 perception and writes ``bench.json``, ``bench.md`` (a table in the paper's layout) and
-``bench.png`` (success rates with Wilson 95% intervals).
+``bench.png`` (success rates with Wilson 95% intervals); every finished episode is also appended
+to ``episodes.jsonl`` at once, and ``knotgraph-sim report DIR`` rebuilds the outputs from it (for
+a run cut short).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from typing import Any
 
 from knotgraph import plan_next_move, plan_next_move_hulk
 
-__all__ = ["bench", "main", "wilson_interval"]
+__all__ = ["bench", "main", "summarise", "wilson_interval", "write_outputs"]
 
 PLANNERS = {"iron-man": plan_next_move, "hulk": plan_next_move_hulk}
 COLOURS = ("red-white", "white-white")
@@ -133,19 +135,34 @@ def bench(
         from tqdm import tqdm
 
         bar = tqdm(total=len(jobs), desc="episodes")
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for res in pool.map(_trial, jobs):
-                results.append(res)
-                if bar is not None:
-                    bar.update(1)
-    else:
-        for job in jobs:
-            results.append(_trial(job))
-            if bar is not None:
-                bar.update(1)
+    os.makedirs(output, exist_ok=True)
+    # Every finished episode is appended here at once, so a run cut short keeps what it did.
+    partial = open(os.path.join(output, "episodes.jsonl"), "w", encoding="utf-8")  # noqa: SIM115
+
+    def done(res: dict[str, Any]) -> None:
+        results.append(res)
+        partial.write(json.dumps(res) + "\n")
+        partial.flush()
+        if bar is not None:
+            bar.update(1)
+
+    with partial:
+        if workers > 1:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for res in pool.map(_trial, jobs):
+                    done(res)
+        else:
+            for job in jobs:
+                done(_trial(job))
     if bar is not None:
         bar.close()
+    return write_outputs(results, output, tiers=tiers, planners=planners)
+
+
+def summarise(
+    results: list[dict[str, Any]], tiers: tuple[int, ...], planners: tuple[str, ...]
+) -> list[dict[str, Any]]:
+    """The table's rows (one per planner, tier and colour setting) from episode results."""
     rows: list[dict[str, Any]] = []
     for planner in planners:
         for tier in tiers:
@@ -186,6 +203,21 @@ def bench(
                         ),
                     }
                 )
+    return rows
+
+
+def write_outputs(
+    results: list[dict[str, Any]],
+    output: str,
+    *,
+    tiers: tuple[int, ...] = (1, 2, 3),
+    planners: tuple[str, ...] = ("iron-man", "hulk"),
+) -> list[dict[str, Any]]:
+    """Write ``bench.json``, ``bench.md`` and ``bench.png`` for `results` into `output`.
+
+    Also serves a run cut short: ``knotgraph-sim report DIR`` reads ``DIR/episodes.jsonl``.
+    """
+    rows = summarise(results, tiers, planners)
     os.makedirs(output, exist_ok=True)
     with open(os.path.join(output, "bench.json"), "w", encoding="utf-8") as fh:
         json.dump({"rows": rows, "episodes": results}, fh, indent=1)
@@ -243,6 +275,10 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--workers", type=int, default=1, help="parallel processes")
     b.add_argument("--output", default="bench-output")
     b.add_argument("--no-progress", action="store_true")
+    r = sub.add_parser(
+        "report", help="bench.json / .md / .png from a bench output's episodes.jsonl"
+    )
+    r.add_argument("output", help="a bench output folder (its episodes.jsonl is read)")
     d = sub.add_parser("demo", help="one recorded episode (GIF + PNG strip)")
     d.add_argument("--output", default="demo-output")
     d.add_argument("--knot", default=None)
@@ -256,6 +292,19 @@ def main(argv: list[str] | None = None) -> int:
             workers=args.workers,
             output=args.output,
             progress=not args.no_progress,
+        )
+        with open(os.path.join(args.output, "bench.md"), encoding="utf-8") as fh:
+            print(fh.read())
+        return 0 if rows else 1
+    if args.command == "report":
+        with open(os.path.join(args.output, "episodes.jsonl"), encoding="utf-8") as fh:
+            results = [json.loads(line) for line in fh if line.strip()]
+        found = {(r["planner_name"], r["tier"]) for r in results}
+        rows = write_outputs(
+            results,
+            args.output,
+            tiers=tuple(sorted({t for _, t in found})),
+            planners=tuple(p for p in PLANNERS if any(p == q for q, _ in found)),
         )
         with open(os.path.join(args.output, "bench.md"), encoding="utf-8") as fh:
             print(fh.read())

@@ -425,3 +425,40 @@ def test_one_loop_serves_planner_and_policy_episodes() -> None:
     # A policy that stops with a cable still in play fails.
     early = run_episode("straight", policy=lambda scene, state: Decision("done"))
     assert not early.success and early.failure_mode == "early-done"
+
+
+def test_bench_keeps_every_finished_episode_and_report_rebuilds_the_table(
+    tmp_path: object, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import json
+    from pathlib import Path
+
+    from knotgraph_sim import cli
+
+    def fake_trial(job: tuple[str, int, str, str, int]) -> dict[str, object]:
+        knot, seed, colours, planner, tier = job
+        return {
+            "knot": knot,
+            "seed": seed,
+            "success": seed % 2 == 0,
+            "failure_mode": None if seed % 2 == 0 else "C",
+            "disentangling_actions": 3,
+            "recovery_actions": 1,
+            "total_actions": 5,
+            "wall_time": 10.0,
+            "tier": tier,
+            "colour_setting": colours,
+            "planner_name": planner,
+        }
+
+    monkeypatch.setattr(cli, "_trial", fake_trial)
+    out = Path(str(tmp_path)) / "run"
+    rows = cli.bench(trials=2, tiers=(1,), planners=("hulk",), output=str(out), progress=False)
+    lines = (out / "episodes.jsonl").read_text().splitlines()
+    assert len(lines) == 4 and json.loads(lines[0])["planner_name"] == "hulk"
+    # Rows red-white (seeds 0, 1) and white-white (1000, 1001): even seeds succeed.
+    assert [(r["successes"], r["trials"]) for r in rows] == [(1, 2), (1, 2)]
+    table = (out / "bench.md").read_text()
+    (out / "bench.md").unlink()
+    assert cli.main(["report", str(out)]) == 0
+    assert (out / "bench.md").read_text() == table
