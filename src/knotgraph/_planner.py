@@ -10,8 +10,8 @@ from __future__ import annotations
 import bisect
 import itertools
 import math
-from collections.abc import Callable
-from typing import NamedTuple
+from collections.abc import Callable, Sequence
+from typing import NamedTuple, Protocol
 
 from pydantic import BaseModel, ConfigDict
 
@@ -123,9 +123,7 @@ def rightmost_endpoint(config: Configuration) -> EndRef:
     EndRef(cable='a', end=1)
     """
     _require_cables(config)
-    if config.geometry is None:
-        return EndRef(config.cables[-1].name, 1)
-    return min(_ends(config), key=lambda item: (-item[1][0], item[1][1], item[2]))[0]
+    return _right_end(config.cable_names, config)
 
 
 def leftmost_endpoint(config: Configuration, *, besides: str | None = None) -> EndRef:
@@ -135,12 +133,22 @@ def leftmost_endpoint(config: Configuration, *, besides: str | None = None) -> E
     of the first cable other than `besides`.
     """
     _require_cables(config)
-    others = [c.name for c in config.cables if c.name != besides]
+    return _left_end(config.cable_names, config, besides)
+
+
+def _right_end(names: Sequence[str], config: Configuration | None) -> EndRef:
+    """v_r among the cables `names`; positions come from `config` when it has geometry."""
+    if config is None or config.geometry is None:
+        return EndRef(names[-1], 1)
+    return min(_ends(config), key=lambda item: (-item[1][0], item[1][1], item[2]))[0]
+
+
+def _left_end(names: Sequence[str], config: Configuration | None, besides: str | None) -> EndRef:
+    others = [name for name in names if name != besides]
     if not others:
         assert besides is not None
-        right = rightmost_endpoint(config)
-        return EndRef(besides, 1 - right.end)
-    if config.geometry is None:
+        return EndRef(besides, 1 - _right_end(names, config).end)
+    if config is None or config.geometry is None:
         return EndRef(others[0], 0)
     allowed = set(others)
     candidates = [item for item in _ends(config) if item[0].cable in allowed]
@@ -239,33 +247,85 @@ def _hulk_target(config: Configuration, right: EndRef) -> PassRef | None:
     return None
 
 
+class _Scene(Protocol):
+    """What the planner reads of a scene besides geometry.
+
+    A configuration (:class:`_ConfigScene`) or the incremental state of
+    :func:`~knotgraph.disentangle` (``knotgraph._incremental``): one decision procedure,
+    :func:`_decide`, serves both, so the fast path cannot plan differently.
+    """
+
+    @property
+    def cable_names(self) -> Sequence[str]: ...
+
+    def target(self, right: EndRef) -> PassRef | None:
+        """The Node Deletion target walking in from `right`, or ``None``: extract the cable."""
+        ...
+
+    def crossing_of(self, ref: PassRef) -> str: ...
+
+    def top_pass(self, crossing: str) -> PassRef: ...
+
+
+class _ConfigScene:
+    def __init__(
+        self,
+        config: Configuration,
+        target_of: Callable[[Configuration, EndRef], PassRef | None],
+    ) -> None:
+        self.config = config
+        self.target_of = target_of
+
+    @property
+    def cable_names(self) -> Sequence[str]:
+        return self.config.cable_names
+
+    def target(self, right: EndRef) -> PassRef | None:
+        return self.target_of(self.config, right)
+
+    def crossing_of(self, ref: PassRef) -> str:
+        return self.config.pass_at(ref).crossing
+
+    def top_pass(self, crossing: str) -> PassRef:
+        return self.config.stack(crossing)[0]
+
+
 def _plan(
     config: Configuration,
     state: PlannerState,
     target_of: Callable[[Configuration, EndRef], PassRef | None],
 ) -> AnyMove:
-    if not config.cables:
+    return _decide(_ConfigScene(config, target_of), config, state)
+
+
+def _decide(scene: _Scene, config: Configuration | None, state: PlannerState) -> AnyMove:
+    """The next move on `scene`; action tuples (and end positions) come from `config`."""
+    names = scene.cable_names
+    if not names:
         return Done()
-    right = rightmost_endpoint(config)
+    right = _right_end(names, config)
     if not state.reidemeister_done:
-        left = leftmost_endpoint(config, besides=right.cable)
-        return Reidemeister(
-            right=right, left=left, action=_reidemeister_action(config, right, left)
-        )
-    target = target_of(config, right)
+        left = _left_end(names, config, right.cable)
+        action = None if config is None else _reidemeister_action(config, right, left)
+        return Reidemeister(right=right, left=left, action=action)
+    target = scene.target(right)
     if target is None:
         # With one cable left nothing else needs holding back: no pin (not its own other end).
-        lone = all(c.name == right.cable for c in config.cables)
-        pin = None if lone else leftmost_endpoint(config, besides=right.cable)
-        return CableExtraction(
-            cable=right.cable,
-            grasp_end=right,
-            pin_end=pin,
-            action=_extraction_action(config, right, pin, state.termination_point),
+        lone = all(name == right.cable for name in names)
+        pin = None if lone else _left_end(names, config, right.cable)
+        action = (
+            None
+            if config is None
+            else _extraction_action(config, right, pin, state.termination_point)
         )
-    crossing = config.pass_at(target).crossing
-    hold = config.stack(crossing)[0]
-    end, action = _node_deletion_action(config, crossing, hold, target, right)
+        return CableExtraction(cable=right.cable, grasp_end=right, pin_end=pin, action=action)
+    crossing = scene.crossing_of(target)
+    hold = scene.top_pass(crossing)
+    end, nd_action = (
+        (right, None)
+        if config is None
+        else _node_deletion_action(config, crossing, hold, target, right)
+    )
     return NodeDeletion(
         cable=right.cable,
         end=end,
@@ -273,7 +333,7 @@ def _plan(
         target=target,
         hold=hold,
         pull_segment=target.index if end.end == 1 else target.index + 1,
-        action=action,
+        action=nd_action,
     )
 
 
