@@ -6,21 +6,27 @@ open at edge 0 into one cable through :func:`knotgraph.from_pd`. On each diagram
 
 - ``plan_next_move`` latency on a fresh configuration (classification included; median of
   repeats, each on a new copy so nothing is cached);
-- ``disentangle`` total time and move counts (IRON-MAN and HULK);
+- ``disentangle`` total time and move counts (IRON-MAN and HULK), planning from scratch on every
+  configuration (the default) and with ``incremental=True`` (one reduction kept across moves),
+  and whether the two made the same moves;
 - ``reduce(config, moves=("R1", "R2"))`` side by side with spherogram's
   ``Link.simplify("basic")`` (R1 / R2 only) on the same closed diagram: like for like.
 
-Run: ``.venv/bin/python benchmarks/bench_planner.py [--sizes 10 100 1000 10000]``.
+Run: ``.venv/bin/python benchmarks/bench_planner.py [--sizes 10 100 1000 10000] [--cache DIR]``
+(``--cache`` keeps the generated PD codes, since inflating a 10,000-crossing diagram with
+``backtrack`` takes minutes).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import random
 import statistics
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import spherogram
@@ -83,10 +89,23 @@ def fresh(config: Configuration) -> Configuration:
     )
 
 
-def run(sizes: list[int], seed: int) -> list[dict[str, Any]]:
+def cached_link(crossings: int, seed: int, cache: Path | None) -> Any:
+    """`make_link`, its PD code kept in `cache` (a directory) when given."""
+    if cache is None:
+        return make_link(crossings, seed)
+    path = cache / f"link-{crossings}-{seed}.json"
+    if path.exists():
+        return spherogram.Link([tuple(x) for x in json.loads(path.read_text())])
+    link = make_link(crossings, seed)
+    cache.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps([list(x) for x in link.PD_code()]))
+    return link
+
+
+def run(sizes: list[int], seed: int, cache: Path | None = None) -> list[dict[str, Any]]:
     rows = []
     for size in sizes:
-        link = make_link(size, seed)
+        link = cached_link(size, seed, cache)
         repeat = 50 if size <= 100 else (9 if size <= 1000 else 3)
         rows.append(measure(link, from_pd(open_pd(link)), repeat))
         print(f"done {size}", file=sys.stderr)
@@ -98,6 +117,7 @@ def measure(link: Any, config: Configuration, repeat: int) -> dict[str, Any]:
     state = PlannerState(reidemeister_done=True)
     t_plan, _ = timed(lambda: plan_next_move(fresh(config), state=state), repeat)
     t_solve, trace = timed(lambda: disentangle(fresh(config)), max(1, repeat // 3))
+    t_inc, inc = timed(lambda: disentangle(fresh(config), incremental=True), max(1, repeat // 3))
     hulk = disentangle(fresh(config), planner=plan_next_move_hulk)
     t_ours, reduced = timed(lambda: reduce(fresh(config), moves=("R1", "R2")), repeat)
 
@@ -111,6 +131,8 @@ def measure(link: Any, config: Configuration, repeat: int) -> dict[str, Any]:
         "crossings": config.crossing_count,
         "plan_ms": 1e3 * t_plan,
         "solve_ms": 1e3 * t_solve,
+        "incremental_ms": 1e3 * t_inc,
+        "same_moves": inc.moves == trace.moves,
         "moves": trace.move_count,
         "nd": trace.count("node_deletion"),
         "hulk_moves": hulk.move_count,
@@ -126,16 +148,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000, 10000])
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--cache", type=Path, default=None, help="directory for PD codes")
     args = parser.parse_args()
-    rows = run(args.sizes, args.seed)
+    rows = run(args.sizes, args.seed, args.cache)
     print(
-        "| crossings | plan_next_move ms | disentangle ms | moves (ND) | HULK moves "
+        "| crossings | plan_next_move ms | disentangle ms | incremental ms (same moves) "
+        "| moves (ND) | HULK moves "
         "| reduce R1/R2 ms | spherogram basic ms | spherogram / ours | left (ours / sph.) |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
+        same = "yes" if r["same_moves"] else "no"
         print(
             f"| {r['crossings']} | {r['plan_ms']:.3f} | {r['solve_ms']:.1f} | "
+            f"{r['incremental_ms']:.1f} ({same}) | "
             f"{r['moves']} ({r['nd']}) | {r['hulk_moves']} | {r['reduce_ms']:.2f} | "
             f"{r['spherogram_ms']:.2f} | {r['ratio']:.2f} | "
             f"{r['left_ours']} / {r['left_spherogram']} |"

@@ -82,7 +82,7 @@ def test_solve(capsys: pytest.CaptureFixture[str], overhand_file: Path) -> None:
     code, out, _ = run(capsys, "solve", str(overhand_file), "--json")
     trace = json.loads(out)
     assert [m["kind"] for m in trace["moves"]][-1] == "done"
-    assert from_json(json.dumps(trace["configurations"][0])) == from_pass_sequences(OVERHAND)
+    assert from_json(json.dumps(trace["start"])) == from_pass_sequences(OVERHAND)
     code, out, _ = run(capsys, "solve", str(overhand_file), "--hulk")
     assert code == 0 and "Done" in out
 

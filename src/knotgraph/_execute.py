@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 from pydantic import BaseModel, ConfigDict, model_validator
 
 from knotgraph._diagram import _Diagram
+from knotgraph._incremental import _IncrementalScene, run_incremental
 from knotgraph._model import Configuration
 from knotgraph._moves import CableExtraction, Done, EndRef, Move, NodeDeletion, Reidemeister
-from knotgraph._planner import AnyMove, Planner, PlannerState, plan_next_move
+from knotgraph._planner import (
+    AnyMove,
+    Planner,
+    PlannerState,
+    plan_next_move,
+    plan_next_move_hulk,
+)
 from knotgraph._reduce import is_semi_disentangled, reduce
 from knotgraph.exceptions import IllegalMoveError, UnknownReferenceError
 
@@ -136,22 +145,35 @@ def _apply_extraction(config: Configuration, move: CableExtraction) -> Configura
 
 
 class Trace(BaseModel):
-    """A run of a planner to done: the configurations and the moves between them.
+    """A run of a planner to done: where it started and the moves it made.
 
-    ``configurations[i + 1] == apply_move(configurations[i], moves[i])``; the last move is
-    ``Done``, so there is one more move than configuration transitions.
+    The moves end with the only ``Done``. The configurations between them are derived, like
+    everything else in a configuration beyond its cables' passes: ``configurations[0]`` is
+    `start` and ``configurations[i + 1] == apply_move(configurations[i], moves[i])``, so there
+    is one configuration before each move. Storing them would make a trace (and its JSON)
+    quadratic in size; they are computed on first access, O(P) per move.
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
-    configurations: tuple[Configuration, ...]
+    start: Configuration
     moves: tuple[Move, ...]
 
     @model_validator(mode="after")
-    def _check_lengths(self) -> Trace:
-        if len(self.configurations) != len(self.moves):
-            raise ValueError("a trace has one configuration before each move")
+    def _check_done(self) -> Trace:
+        if not self.moves or not isinstance(self.moves[-1], Done):
+            raise ValueError("a trace ends with Done")
+        if any(isinstance(m, Done) for m in self.moves[:-1]):
+            raise ValueError("a trace has one Done, at its end")
         return self
+
+    @cached_property
+    def configurations(self) -> tuple[Configuration, ...]:
+        """The configuration before each move (the last is the empty scene)."""
+        configurations = [self.start]
+        for move in self.moves[:-1]:
+            configurations.append(apply_move(configurations[-1], move))
+        return tuple(configurations)
 
     @property
     def move_count(self) -> int:
@@ -169,6 +191,7 @@ def disentangle(
     planner: Planner = plan_next_move,
     state: PlannerState | None = None,
     max_moves: int | None = None,
+    incremental: bool = False,
 ) -> Trace:
     """Run `planner` from `config` until it says ``Done``, applying each move symbolically.
 
@@ -183,16 +206,36 @@ def disentangle(
     max_moves : int, optional
         Stop with an error past this many moves; by default ``2 + pairwise crossings + cables``
         (one more than IRON-MAN ever needs, so a planner that loops is caught).
+    incremental : bool, optional
+        Keep one working diagram and its reduction across moves instead of planning from
+        scratch on each configuration: near-linear instead of quadratic on large
+        configurations (see Notes). Only for the built-in planners on configurations with a
+        planar map and no geometry; elsewhere it is ignored.
 
     Returns
     -------
     Trace
-        The configurations and moves, JSON-serialisable with ``trace.model_dump_json()``.
+        The start and the moves, JSON-serialisable with ``trace.model_dump_json()``;
+        ``trace.configurations`` holds the configuration before each move.
 
     Raises
     ------
     IllegalMoveError
         If the planner makes an illegal move or exceeds `max_moves`.
+
+    Notes
+    -----
+    By default each move is planned from scratch, so ``trace.moves[i]`` is exactly
+    ``plan_next_move(trace.configurations[i], state=...)``; a run of m moves on P passes costs
+    O(m P k). With ``incremental=True`` one working diagram follows the moves and its reduction
+    is updated only where a move removed passes (``knotgraph._incremental`` says why that
+    reduction stays sound), so the run costs about O(P k log P) in all. The reduction is
+    conservative and, where it has a choice, order dependent: of an odd run of parallel
+    crossings between two cables one survives, and which one depends on the order in which the
+    simplifying moves meet them. The incremental run meets them in another order than a fresh
+    classification does, so on such configurations a Node Deletion may target another crossing
+    of the same run. The sequence of move kinds is the same in every case the test suite has
+    found, and every move is legal for its configuration.
 
     Examples
     --------
@@ -209,6 +252,16 @@ def disentangle(
         else 2 + config.pairwise_crossing_count + len(config.cables)
     )
     state = state or PlannerState()
+    builtin = {plan_next_move: False, plan_next_move_hulk: True}
+    if incremental and planner in builtin and _IncrementalScene.applies_to(config):
+        moves = run_incremental(config, hulk=builtin[planner], state=state, limit=limit)
+        return Trace.model_construct(start=config, moves=tuple(moves))
+    return _disentangle_from_scratch(config, planner, state, limit)
+
+
+def _disentangle_from_scratch(
+    config: Configuration, planner: Planner, state: PlannerState, limit: int
+) -> Trace:
     configurations = [config]
     moves: list[AnyMove] = []
     while True:
@@ -221,4 +274,6 @@ def disentangle(
             raise IllegalMoveError(f"planner made more than {limit} moves without finishing")
         configurations.append(apply_move(configurations[-1], move))
         state = state.advance(move)
-    return Trace.model_construct(configurations=tuple(configurations), moves=tuple(moves))
+    trace = Trace.model_construct(start=config, moves=tuple(moves))
+    trace.__dict__["configurations"] = tuple(configurations)  # already computed
+    return trace

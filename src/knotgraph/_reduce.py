@@ -243,8 +243,16 @@ def is_disentangled(config: Configuration) -> bool:
 
 
 class _Reducer:
-    def __init__(self, config: Configuration, moves: frozenset[SimplifyingMove]) -> None:
-        self.d = _Diagram(config)
+    """The worklist reduction, on a diagram of its own or on one it is handed (and mutates)."""
+
+    def __init__(
+        self,
+        config: Configuration,
+        moves: frozenset[SimplifyingMove],
+        *,
+        diagram: _Diagram | None = None,
+    ) -> None:
+        self.d = _Diagram(config) if diagram is None else diagram
         self.moves = moves
         self.steps: list[ReductionStep] = []
         self.removed_by: dict[PassRef, int] = {}
@@ -265,6 +273,11 @@ class _Reducer:
         for c in order:  # crossings in order of first appearance along the cables in that order
             for p in d.passes_of(c):
                 self.push((1, d.pass_crossing[p], 0))
+        self.drain()
+
+    def drain(self) -> None:
+        """Check queued ends and crossings until none is left: the fixpoint."""
+        d = self.d
         while self.queue:
             item = self.queue.popleft()
             self.queued.discard(item)
@@ -274,8 +287,19 @@ class _Reducer:
                 self.check_crossing(item[1])
 
     def apply(self, move: SimplifyingMove, passes: list[int]) -> None:
-        d = self.d
+        removed = self.remove(passes)
         index = len(self.steps)
+        refs = tuple(self.d.origin[p] for p in removed)
+        self.steps.append(ReductionStep(move, refs))
+        for ref in refs:
+            self.removed_by[ref] = index
+
+    def remove(self, passes: list[int]) -> list[int]:
+        """Remove `passes` (those still alive) and queue what their removal may have freed.
+
+        Returns every pass removed, partners of vanished crossings included.
+        """
+        d = self.d
         removed: list[int] = []
         for p in passes:
             if not d.alive[p]:
@@ -298,10 +322,7 @@ class _Reducer:
                 self.push((1, x, 0))
                 for q in d.stacks[x]:
                     self._push_ends_of(d.pass_cable[q])
-        refs = tuple(d.origin[p] for p in removed)
-        self.steps.append(ReductionStep(move, refs))
-        for ref in refs:
-            self.removed_by[ref] = index
+        return removed
 
     def _push_ends_of(self, cable: int) -> None:
         self.push((0, cable, 0))
