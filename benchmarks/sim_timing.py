@@ -37,7 +37,7 @@ def summarise(actions: list[dict[str, Any]]) -> dict[str, Any]:
         "max": max(wall),
         "over_5s": sum(w > 5.0 for w in wall) / len(wall),
         "cpu_median": statistics.median(cpu) if cpu else None,
-        "steps": statistics.median(int(a.get("physics_steps", 0)) for a in actions),
+        "steps": round(statistics.median(int(a.get("physics_steps", 0)) for a in actions)),
     }
     for phase in PHASES:
         values = [a["timings"][phase] for a in actions if phase in a.get("timings", {})]

@@ -529,9 +529,9 @@ class Scene:
         """Step until the cables in play are at rest, or `max_time` seconds pass.
 
         At rest: 90% of the links slower than `speed` (m/s) and none faster than ten times that,
-        checked every 12 steps after the first 24. A few links in contact always jitter at a few
-        mm/s (the largest link speed alone hardly ever falls below 3 mm/s), so a test on the
-        largest speed alone ran most settles to `max_time`.
+        checked every 12 steps after the first 24. At rest a few links in contact jitter at
+        1-5 mm/s (up to about 13 mm/s with stiffer joint springs), so a test on the largest
+        speed alone often ran a settle to `max_time`.
         """
         steps = int(max_time / self.physics.time_step)
         done = 0
