@@ -35,7 +35,11 @@ from knotgraph import (
     reduce,
 )
 from knotgraph.exceptions import GeometryError
-from knotgraph.strategies import configurations, pass_sequence_configurations
+from knotgraph.strategies import (
+    configurations,
+    geometric_configurations,
+    pass_sequence_configurations,
+)
 
 ANY = configurations(cables=(1, 3), crossings=(0, 8), max_stack=3)
 STACKED = pass_sequence_configurations(cables=(1, 4), crossings=(0, 10), max_stack=4)
@@ -144,7 +148,11 @@ def relabelled(config: Configuration, seed: int) -> tuple[Configuration, dict[st
     return renamed, cable_map
 
 
-@given(st.one_of(ANY, STACKED), st.integers(0, 10_000), st.booleans())
+# Larger scenes: odd runs of parallel crossings, where the reduction has a choice, occur here.
+LARGE = geometric_configurations(cables=(2, 4), points=(10, 24))
+
+
+@given(st.one_of(ANY, STACKED, LARGE), st.integers(0, 10_000), st.booleans())
 def test_classification_is_invariant_under_relabelling(
     config: Configuration, seed: int, keep_map: bool
 ) -> None:

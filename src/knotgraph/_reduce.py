@@ -152,9 +152,11 @@ def reduce(
     -----
     The moves are applied from a first-in first-out worklist, in a fixed order: first the lift
     checks of each cable's end 0 then end 1, in cable order, then each crossing in order of first
-    appearance; a removal re-queues only the crossings and ends next to it. Without a planar map
-    and with several cables, "cable order" is the canonical order of
-    :func:`~knotgraph.canonical_form`, so that relabelling cannot change the result. At a
+    appearance; a removal re-queues only the crossings and ends next to it. With several cables,
+    "cable order" is the canonical order of :func:`~knotgraph.canonical_form`, so that renaming
+    or reordering the cables cannot change the result. The order matters because the moves are
+    not confluent: of an odd run of parallel crossings (say three, the same strand on top at
+    each) R2 removes two, and which one survives depends on the order. At a
     crossing, R1 is tried before R2. Each check is O(k) for a crossing of k passes with a planar
     map, so the whole reduction is O(P k) for P passes. Without a planar map the "encloses
     nothing" checks are conservative: R1 only at crossings of two passes (where a kink can
@@ -408,12 +410,14 @@ class _Reducer:
 def _structural_cable_order(config: Configuration) -> list[int]:
     """The order in which cables seed the worklist: one that does not depend on labels.
 
-    With a planar map every simplifying move stays applicable until its own passes go, so the
-    fixpoint does not depend on the order. Without one, the R2 connectivity test can be undone
-    by other removals; seeding the worklist in the canonical cable order (see
-    :func:`~knotgraph.canonical_form`) keeps the result invariant under relabelling.
+    The reduction is not confluent: of an odd run of parallel crossings between two strands
+    (three crossings, say, with the same strand on top) R2 removes two and one survives, and
+    which one depends on the order the worklist meets them; without a planar map the R2
+    connectivity test can also be undone by other removals. Seeding the worklist in the
+    canonical cable order (see :func:`~knotgraph.canonical_form`) makes that order, and so the
+    result, invariant under renaming and reordering the cables.
     """
-    if config.planar_map is not None or len(config.cables) < 2:
+    if len(config.cables) < 2:
         return list(range(len(config.cables)))
     return list(_canonical_orders(config, False)[0].order)
 
