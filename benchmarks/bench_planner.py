@@ -74,12 +74,17 @@ def make_link(crossings: int, seed: int) -> Any:
 
 
 def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
+    """Median CPU time of this process (``time.process_time``) over `repeat` calls.
+
+    CPU time rather than wall time: the development machine is shared, and other processes'
+    load would otherwise dominate. Nothing here waits on I/O, so on a quiet machine the two agree.
+    """
     times = []
     result = None
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         result = fn()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return statistics.median(times), result
 
 

@@ -53,18 +53,18 @@ class _Diagram:
         crossing_id = {name: i for i, name in enumerate(names)}
         self.pass_cable: list[int] = []
         self.pass_crossing: list[int] = []
-        self.origin: list[PassRef] = []
+        self.cable_start: list[int] = []  # ids run along each cable in turn
         self.first: list[int] = []
         self.last: list[int] = []
         slots: list[dict[int, int]] = [{} for _ in names]
         pid = 0
         for ci, cable in enumerate(config.cables):
+            self.cable_start.append(pid)
             self.first.append(pid if cable.passes else NONE)
-            for index, (crossing, depth) in enumerate(cable.passes):
+            for crossing, depth in cable.passes:
                 x = crossing_id[crossing]
                 self.pass_cable.append(ci)
                 self.pass_crossing.append(x)
-                self.origin.append(PassRef(cable.name, index))
                 slots[x][depth] = pid
                 pid += 1
             self.last.append(pid - 1 if cable.passes else NONE)
@@ -108,6 +108,11 @@ class _Diagram:
                     pid += 1
 
     # -- queries ----------------------------------------------------------------------------
+
+    def origin(self, p: int) -> PassRef:
+        """Pass `p` as the configuration this diagram was made from names it."""
+        c = self.pass_cable[p]
+        return PassRef(self.cable_names[c], p - self.cable_start[c])
 
     def depth(self, p: int) -> int:
         return self.stacks[self.pass_crossing[p]].index(p)

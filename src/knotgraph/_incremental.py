@@ -86,7 +86,7 @@ class _IncrementalScene:
         self.cable_id = {name: c for c, name in enumerate(self.diagram.cable_names)}
         self.crossing_id = {name: x for x, name in enumerate(self.diagram.crossing_names)}
         self.issued: dict[PassRef, int] = {}  # pass refs handed to the planner, to their ids
-        self.reduction = _reduction_of(self.diagram)
+        self._reduction: _Reducer | None = None  # built when first needed
 
     @staticmethod
     def applies_to(config: Configuration) -> bool:
@@ -119,9 +119,9 @@ class _IncrementalScene:
             _Reducer(d.config, frozenset(("R1", "R2")), diagram=d).run()
             removed = [p for p, was in enumerate(alive) if was and not d.alive[p]]
             # Where the reduction has a choice (which crossing of an odd run of parallel
-            # crossings survives) tension may keep another one than the kept reduction did:
-            # reduce afresh, once.
-            self.reduction = _reduction_of(d)
+            # crossings survives) tension may keep another one than a kept reduction would:
+            # reduce afresh, once, when next needed.
+            self._reduction = None
         elif isinstance(move, NodeDeletion):
             c = self.cable_id[move.cable]
             removed = d.retract(c, move.end.end, self.issued[move.target])
@@ -134,9 +134,17 @@ class _IncrementalScene:
         self.issued.clear()  # indices shift with the removals
         for p in removed:
             self.positions.remove(p)
-        # The removals are the move's; the reduction re-checks only what they touched.
-        self.reduction.remove(removed)
-        self.reduction.drain()
+        if self._reduction is not None:
+            # The removals are the move's; the reduction re-checks only what they touched.
+            self._reduction.remove(removed)
+            self._reduction.drain()
+
+    @property
+    def reduction(self) -> _Reducer:
+        """The reduction of the current diagram, kept at its fixpoint."""
+        if self._reduction is None:
+            self._reduction = _reduction_of(self.diagram)
+        return self._reduction
 
     # -- helpers ----------------------------------------------------------------------------
 

@@ -62,20 +62,26 @@ class Classification:
     ----------
     configuration : Configuration
         The configuration that was classified.
-    reduced : Configuration
-        Its reduced configuration (the fixpoint of the simplifying moves).
-    steps : tuple of ReductionStep
-        The moves of the reduction, in the order applied.
-    removed_by : mapping
-        Each trivial pass to the index in `steps` of the move that removed it.
-    origin : tuple of PassRef
-        For each pass of `reduced` (in its cable order), the pass of `configuration` it is.
     """
 
     configuration: Configuration
-    steps: tuple[ReductionStep, ...]
-    removed_by: Mapping[PassRef, int]
     _diagram: _Diagram = field(repr=False)
+    _records: list[tuple[SimplifyingMove, list[int]]] = field(repr=False)
+
+    # The steps are named lazily: planning only needs the reduced diagram, and building a
+    # PassRef per removed pass would be most of the cost of a large reduction.
+    @cached_property
+    def steps(self) -> tuple[ReductionStep, ...]:
+        """The moves of the reduction, in the order applied."""
+        origin = self._diagram.origin
+        return tuple(
+            ReductionStep(move, tuple(origin(p) for p in passes)) for move, passes in self._records
+        )
+
+    @cached_property
+    def removed_by(self) -> Mapping[PassRef, int]:
+        """Each trivial pass to the index in `steps` of the move that removed it."""
+        return {ref: index for index, step in enumerate(self.steps) for ref in step.passes}
 
     @cached_property
     def reduced(self) -> Configuration:
@@ -87,7 +93,7 @@ class Classification:
         """Each pass of `reduced` to the pass of `configuration` it is."""
         d = self._diagram
         return {
-            PassRef(name, index): d.origin[p]
+            PassRef(name, index): d.origin(p)
             for c, name in enumerate(d.cable_names)
             for index, p in enumerate(d.passes_of(c))
         }
@@ -96,7 +102,7 @@ class Classification:
         """The first non-trivial pass met walking `cable` in from `end`, or ``None``."""
         d = self._diagram
         p = d.end_pass(self.configuration.cable_position(cable), end)
-        return None if p == NONE else d.origin[p]
+        return None if p == NONE else d.origin(p)
 
     def is_trivial(self, ref: PassRef) -> bool:
         """Whether the pass `ref` of the classified configuration is trivial."""
@@ -256,8 +262,7 @@ class _Reducer:
     ) -> None:
         self.d = _Diagram(config) if diagram is None else diagram
         self.moves = moves
-        self.steps: list[ReductionStep] = []
-        self.removed_by: dict[PassRef, int] = {}
+        self.records: list[tuple[SimplifyingMove, list[int]]] = []  # each move, its passes
         self.queue: deque[tuple[int, int, int]] = deque()  # (0, cable, end) or (1, crossing, 0)
         self.queued: set[tuple[int, int, int]] = set()
 
@@ -289,12 +294,7 @@ class _Reducer:
                 self.check_crossing(item[1])
 
     def apply(self, move: SimplifyingMove, passes: list[int]) -> None:
-        removed = self.remove(passes)
-        index = len(self.steps)
-        refs = tuple(self.d.origin[p] for p in removed)
-        self.steps.append(ReductionStep(move, refs))
-        for ref in refs:
-            self.removed_by[ref] = index
+        self.records.append((move, self.remove(passes)))
 
     def remove(self, passes: list[int]) -> list[int]:
         """Remove `passes` (those still alive) and queue what their removal may have freed.
@@ -459,9 +459,4 @@ def _connected_without(d: _Diagram, x: int, y: int, cut: set[tuple[int, int]]) -
 def _run(config: Configuration, moves: frozenset[SimplifyingMove]) -> Classification:
     reducer = _Reducer(config, moves)
     reducer.run()
-    return Classification(
-        configuration=config,
-        steps=tuple(reducer.steps),
-        removed_by=reducer.removed_by,
-        _diagram=reducer.d,
-    )
+    return Classification(configuration=config, _diagram=reducer.d, _records=reducer.records)
