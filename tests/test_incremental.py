@@ -27,6 +27,7 @@ from knotgraph import (
     plan_next_move,
     plan_next_move_hulk,
 )
+from knotgraph._diagram import _Diagram
 from knotgraph._execute import _disentangle_from_scratch
 from knotgraph._incremental import _IncrementalScene, _Positions
 from knotgraph._planner import Planner
@@ -112,7 +113,7 @@ def test_positions_track_indices_under_removals(lengths: list[int], rnd: random.
     # Each crossing needs two passes: pair every pass with one on an extra cable.
     cables["z"] = [(x, 1) for passes in list(cables.values()) for x, _ in passes]
     config = from_pass_sequences(cables)
-    positions = _Positions(config)
+    positions = _Positions(_Diagram(config))
     live: list[list[int]] = []
     pid = 0
     for cable in config.cables:

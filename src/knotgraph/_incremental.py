@@ -45,14 +45,10 @@ class _Positions:
     its cable's first id and its own; queries and removals are O(log P).
     """
 
-    def __init__(self, config: Configuration) -> None:
-        self.size = sum(len(c.passes) for c in config.cables)
+    def __init__(self, d: _Diagram) -> None:
+        self.size = len(d.pass_cable)
         self.tree = [0] + [i & -i for i in range(1, self.size + 1)]  # every pass alive
-        self.start: list[int] = []
-        pid = 0
-        for cable in config.cables:
-            self.start.append(pid)
-            pid += len(cable.passes)
+        self.start = d.cable_start
 
     def remove(self, p: int) -> None:
         i = p + 1
@@ -81,7 +77,7 @@ class _IncrementalScene:
     def __init__(self, config: Configuration, *, hulk: bool) -> None:
         self.hulk = hulk
         self.diagram = _Diagram(config)
-        self.positions = _Positions(config)
+        self.positions = _Positions(self.diagram)
         self.present = list(range(len(config.cables)))  # cables still in the scene, in order
         self.cable_id = {name: c for c, name in enumerate(self.diagram.cable_names)}
         self.crossing_id = {name: x for x, name in enumerate(self.diagram.crossing_names)}
