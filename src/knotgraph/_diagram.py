@@ -56,7 +56,7 @@ class _Diagram:
         self.cable_start: list[int] = []  # ids run along each cable in turn
         self.first: list[int] = []
         self.last: list[int] = []
-        slots: list[dict[int, int]] = [{} for _ in names]
+        stacks: list[list[int]] = [[] for _ in names]
         pid = 0
         for ci, cable in enumerate(config.cables):
             self.cable_start.append(pid)
@@ -65,7 +65,12 @@ class _Diagram:
                 x = crossing_id[crossing]
                 self.pass_cable.append(ci)
                 self.pass_crossing.append(x)
-                slots[x][depth] = pid
+                stack = stacks[x]
+                if depth < len(stack):
+                    stack[depth] = pid
+                else:  # deeper passes of this crossing come later along the cables
+                    stack.extend([NONE] * (depth - len(stack)))
+                    stack.append(pid)
                 pid += 1
             self.last.append(pid - 1 if cable.passes else NONE)
         count = pid
@@ -79,12 +84,14 @@ class _Diagram:
         # What removals changed, so that untouched cables and rotations are reused as they are.
         self.touched_crossings: set[int] = set()
         self.touched_cables: set[int] = set()
-        self.stacks = [[s[d] for d in range(len(s))] for s in slots]
-        self.rotation: list[list[tuple[int, int]]] | None = None
+        self.stacks = stacks
+        # Rotations list half-edges as ints, 2 p + side (side 0 towards end 0 of p's cable).
+        self.rotation: list[list[int]] | None = None
         if config.planar_map is not None:
+            planar_map = config.planar_map
             self.rotation = [
-                [(self.stacks[x][h.depth], h.side) for h in config.planar_map[name]]
-                for x, name in enumerate(names)
+                [2 * stack[depth] + side for depth, side in planar_map[name]]
+                for stack, name in zip(stacks, names, strict=True)
             ]
         self._init_geometry(config.geometry, crossing_id)
 
@@ -150,7 +157,7 @@ class _Diagram:
         stack = self.stacks[x]
         stack.remove(p)
         if self.rotation is not None:
-            self.rotation[x] = [h for h in self.rotation[x] if h[0] != p]
+            self.rotation[x] = [h for h in self.rotation[x] if h >> 1 != p]
         if len(stack) == 1:
             q = stack.pop()
             if self.rotation is not None:
@@ -255,7 +262,7 @@ class _Diagram:
                     continue
                 stack = self.stacks[x]
                 planar_map[name] = tuple(
-                    _half_edge(stack.index(p), side) for p, side in self.rotation[x]
+                    _half_edge(stack.index(h >> 1), h & 1) for h in self.rotation[x]
                 )
         geometry = None
         if self.ends is not None:

@@ -193,6 +193,11 @@ class Configuration(BaseModel):
         return {c: tuple(s[d] for d in range(len(s))) for c, s in slots.items()}
 
     @cached_property
+    def _crossing_order(self) -> tuple[str, ...]:
+        # Without building the stacks: planning a fresh configuration needs only this.
+        return tuple(dict.fromkeys(p.crossing for cable in self.cables for p in cable.passes))
+
+    @cached_property
     def _cable_index(self) -> dict[str, int]:
         return {cable.name: i for i, cable in enumerate(self.cables)}
 
@@ -204,12 +209,12 @@ class Configuration(BaseModel):
     @property
     def crossing_names(self) -> tuple[str, ...]:
         """The crossing names in order of first appearance (cable order, end 0 to end 1)."""
-        return tuple(self._stacks)
+        return self._crossing_order
 
     @property
     def crossing_count(self) -> int:
         """The number of crossings (a stacked crossing counts once)."""
-        return len(self._stacks)
+        return len(self._crossing_order)
 
     @property
     def pass_count(self) -> int:
@@ -288,7 +293,7 @@ class Configuration(BaseModel):
 
 
 #: Instance attributes derived from the fields and cached (by cached_property or classify).
-_DERIVED = ("_stacks", "_cable_index", "_knotgraph_classification")
+_DERIVED = ("_stacks", "_crossing_order", "_cable_index", "_knotgraph_classification")
 
 
 # -- validation -------------------------------------------------------------------------------

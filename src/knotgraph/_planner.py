@@ -287,7 +287,14 @@ class _ConfigScene:
         return self.config.pass_at(ref).crossing
 
     def top_pass(self, crossing: str) -> PassRef:
-        return self.config.stack(crossing)[0]
+        if "_stacks" in self.config.__dict__:
+            return self.config.stack(crossing)[0]
+        # One scan is cheaper than building every stack of a fresh configuration.
+        for cable in self.config.cables:
+            for index, (name, depth) in enumerate(cable.passes):
+                if depth == 0 and name == crossing:
+                    return PassRef(cable.name, index)
+        return self.config.stack(crossing)[0]  # raises: no such crossing
 
 
 def _plan(

@@ -263,10 +263,12 @@ class _Reducer:
         self.d = _Diagram(config) if diagram is None else diagram
         self.moves = moves
         self.records: list[tuple[SimplifyingMove, list[int]]] = []  # each move, its passes
-        self.queue: deque[tuple[int, int, int]] = deque()  # (0, cable, end) or (1, crossing, 0)
-        self.queued: set[tuple[int, int, int]] = set()
+        # Work items as ints (no allocation per push): crossing x is x, end e of cable c is
+        # ~(2 c + e), a negative number.
+        self.queue: deque[int] = deque()
+        self.queued: set[int] = set()
 
-    def push(self, item: tuple[int, int, int]) -> None:
+    def push(self, item: int) -> None:
         if item not in self.queued:
             self.queued.add(item)
             self.queue.append(item)
@@ -275,11 +277,10 @@ class _Reducer:
         d = self.d
         order = _structural_cable_order(d.config)
         for c in order:
-            self.push((0, c, 0))
-            self.push((0, c, 1))
+            self._push_ends_of(c)
         for c in order:  # crossings in order of first appearance along the cables in that order
             for p in d.passes_of(c):
-                self.push((1, d.pass_crossing[p], 0))
+                self.push(d.pass_crossing[p])
         self.drain()
 
     def drain(self) -> None:
@@ -288,10 +289,10 @@ class _Reducer:
         while self.queue:
             item = self.queue.popleft()
             self.queued.discard(item)
-            if item[0] == 0:
-                self.check_end(item[1], item[2])
-            elif d.crossing_alive(item[1]):
-                self.check_crossing(item[1])
+            if item < 0:
+                self.check_end(*divmod(~item, 2))
+            elif d.crossing_alive(item):
+                self.check_crossing(item)
 
     def apply(self, move: SimplifyingMove, passes: list[int]) -> None:
         self.records.append((move, self.remove(passes)))
@@ -312,23 +313,23 @@ class _Reducer:
             removed += gone
             for q in (a, b):
                 if q != NONE and d.alive[q]:
-                    self.push((1, d.pass_crossing[q], 0))
+                    self.push(d.pass_crossing[q])
             for q in gone[1:]:  # the partner of a vanished crossing: its neighbours changed too
                 for r in (d.prev[q], d.next[q]):
                     if r != NONE:
-                        self.push((1, d.pass_crossing[r], 0))
+                        self.push(d.pass_crossing[r])
                 self._push_ends_of(d.pass_cable[q])
             if a == NONE or b == NONE:
                 self._push_ends_of(c)
             if d.crossing_alive(x):
-                self.push((1, x, 0))
+                self.push(x)
                 for q in d.stacks[x]:
                     self._push_ends_of(d.pass_cable[q])
         return removed
 
     def _push_ends_of(self, cable: int) -> None:
-        self.push((0, cable, 0))
-        self.push((0, cable, 1))
+        self.push(~(2 * cable))
+        self.push(~(2 * cable + 1))
 
     def check_end(self, cable: int, end: int) -> None:
         if "lift" not in self.moves:
@@ -362,7 +363,7 @@ class _Reducer:
             if d.rotation is None:
                 if len(stack) == 2:
                     return p, q
-            elif _adjacent(d.rotation[x], (p, 1), (q, 0)):
+            elif _adjacent(d.rotation[x], 2 * p + 1, 2 * q):
                 return p, q
         return None
 
@@ -400,11 +401,11 @@ class _Reducer:
         assert rotation is not None
         (p, p2), (q2, q) = first, second
         # q2 is the pass of `second` at the far crossing, q the one back at the start.
-        at_far = (p2, _side_toward(d, p2, p))
-        if _successor(rotation[d.pass_crossing[p2]], at_far) != (q2, _side_toward(d, q2, q)):
+        at_far = _half_toward(d, p2, p)
+        if _successor(rotation[d.pass_crossing[p2]], at_far) != _half_toward(d, q2, q):
             return False
-        at_start = (q, _side_toward(d, q, q2))
-        return _successor(rotation[d.pass_crossing[q]], at_start) == (p, _side_toward(d, p, p2))
+        at_start = _half_toward(d, q, q2)
+        return _successor(rotation[d.pass_crossing[q]], at_start) == _half_toward(d, p, p2)
 
 
 def _structural_cable_order(config: Configuration) -> list[int]:
@@ -422,16 +423,17 @@ def _structural_cable_order(config: Configuration) -> list[int]:
     return list(_canonical_orders(config, False)[0].order)
 
 
-def _side_toward(d: _Diagram, p: int, q: int) -> int:
-    return 1 if d.next[p] == q else 0
+def _half_toward(d: _Diagram, p: int, q: int) -> int:
+    """The half-edge of pass `p` on the side of its neighbour `q` (see ``_Diagram.rotation``)."""
+    return 2 * p + 1 if d.next[p] == q else 2 * p
 
 
-def _successor(rotation: list[tuple[int, int]], half: tuple[int, int]) -> tuple[int, int]:
+def _successor(rotation: list[int], half: int) -> int:
     i = rotation.index(half)
     return rotation[(i + 1) % len(rotation)]
 
 
-def _adjacent(rotation: list[tuple[int, int]], h1: tuple[int, int], h2: tuple[int, int]) -> bool:
+def _adjacent(rotation: list[int], h1: int, h2: int) -> bool:
     i, j = rotation.index(h1), rotation.index(h2)
     return (i - j) % len(rotation) in (1, len(rotation) - 1)
 
