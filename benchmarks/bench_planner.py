@@ -4,7 +4,7 @@ Diagrams: random closed knot diagrams from ``spherogram.random_link`` (one compo
 simplified) inflated with ``Link.backtrack`` (random R1 / R2 moves that add crossings), then cut
 open at edge 0 into one cable through :func:`knotgraph.from_pd`. On each diagram:
 
-- ``plan_next_move`` latency on a fresh configuration (classification included; median of
+- ``plan_next_move`` latency on a fresh configuration (classification included; least of
   repeats, each on a new copy so nothing is cached);
 - ``disentangle`` total time and move counts (IRON-MAN and HULK), planning from scratch on every
   configuration (the default) and with ``incremental=True`` (one reduction kept across moves),
@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import random
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -74,10 +73,11 @@ def make_link(crossings: int, seed: int) -> Any:
 
 
 def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
-    """Median CPU time of this process (``time.process_time``) over `repeat` calls.
+    """Least CPU time of this process (``time.process_time``) over `repeat` calls.
 
-    CPU time rather than wall time: the development machine is shared, and other processes'
-    load would otherwise dominate. Nothing here waits on I/O, so on a quiet machine the two agree.
+    CPU time rather than wall time, and the least rather than the median: the development
+    machine is shared, and other processes' load (waiting for a core, cache thrashing) only ever
+    adds time. Nothing here waits on I/O, so on a quiet machine the two agree.
     """
     times = []
     result = None
@@ -85,7 +85,7 @@ def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
         start = time.process_time()
         result = fn()
         times.append(time.process_time() - start)
-    return statistics.median(times), result
+    return min(times), result
 
 
 def fresh(config: Configuration) -> Configuration:
