@@ -13,12 +13,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from knotgraph import Configuration, HalfEdge, Pass, from_polylines, from_stacked_polylines
 from knotgraph._canonical import canonical_form
 from knotgraph.exceptions import GeometryError
+from knotgraph.strategies import geometric_configurations
 
 # -- the brute-force reference -----------------------------------------------------------------
 
@@ -562,3 +563,140 @@ def test_cyclic_stack_is_refused() -> None:
     assert err.value.rule == "merge-ambiguous"
     assert "cable 'a'" in str(err.value) and "cable 'c'" in str(err.value)
     assert from_polylines(lines, merge_radius=0).crossing_count == 3
+
+
+# -- planar maps of clusters and of strands through one point (regressions) --------------------
+
+
+def _cyclic(rotation: tuple[HalfEdge, ...] | None, expected: list[HalfEdge]) -> bool:
+    assert rotation is not None and len(rotation) == len(expected)
+    start = list(rotation).index(expected[0])
+    return list(rotation[start:] + rotation[:start]) == expected
+
+
+@st.composite
+def table_polylines(draw: st.DrawFn) -> list[list[tuple[float, float, float]]]:
+    """The polylines behind ``geometric_configurations(cables=(1, 4), points=(4, 24))``."""
+    xy = st.floats(0.0, 0.2, allow_nan=False, allow_infinity=False)
+    z = st.floats(0.0, 0.03, allow_nan=False, allow_infinity=False)
+    lines = []
+    for _ in range(draw(st.integers(1, 4))):
+        count = draw(st.integers(4, 24))
+        lines.append(draw(st.lists(st.tuples(xy, xy, z), min_size=count, max_size=count)))
+    return lines
+
+
+# found by hypothesis: a kink tighter than merge_radius just before a pass in the same cluster
+KINK_BEFORE_A_PASS = [
+    [(0.0546875, 0.046875, 0.0), (0.12890625, 0.11328125, 0.0),
+     (0.125, 0.109375, 0.019552247487663023), (0.0, 0.125, 0.012943288918166427),
+     (0.125, 0.0, 0.021352035933128448), (0.1328125, 0.1875, 0.013636397556402604),
+     (0.0859375, 0.0, 0.01100603728210631)],
+]  # fmt: skip
+
+# found by hypothesis on lattice walks: cable 1 passes (6, 11/3) twice and cable 0 once
+THROUGH_ONE_LATTICE_POINT = [
+    [(0, 0, 0), (0, -1, 0), (1, -1, 0), (2, -1, 0), (3, -1, 0), (3, 0, 0), (4, 3, 0), (7, 4, 1),
+     (7, 5, 0)],
+    [(7, 3, 0), (5, 4, 0), (8, 3, 0), (8, 2, 0), (6, 2, 0), (6, 4, 1)],
+]  # fmt: skip
+
+
+@settings(max_examples=300, deadline=None)
+@given(table_polylines(), st.sampled_from([0.0, 0.005, 0.012]))
+@example(KINK_BEFORE_A_PASS, 0.012)
+@example(THROUGH_ONE_LATTICE_POINT, 0.0)
+def test_random_polylines_give_a_valid_planar_map_or_a_geometry_error(
+    lines: list[list[tuple[float, float, float]]], merge_radius: float
+) -> None:
+    """Every input is either realisable (the full validator accepts it) or a GeometryError."""
+    try:
+        config = from_polylines(lines, merge_radius=merge_radius)
+    except GeometryError:
+        return
+    assert Configuration.model_validate(config.model_dump()) == config
+
+
+@settings(max_examples=50, deadline=None)
+@given(geometric_configurations(cables=(1, 4), points=(4, 24), merge_radius=0.012))
+def test_geometric_configurations_with_merging_are_valid(config: Configuration) -> None:
+    # the strategy rejects only GeometryError; a NotPlanarError from the builder fails here
+    assert config.planar_map is not None
+    assert Configuration.model_validate(config.model_dump()) == config
+
+
+def test_pass_after_a_dropped_kink_follows_its_own_segment() -> None:
+    """A run whose first pairwise crossing is a dropped tight kink: the map is the pass's own."""
+    s = 0.001
+    a = [(-0.05, 0, 0), (2 * s, 0, 0), (2 * s, s, 0), (s, s, 1), (s, -4 * s, 1)]  # kink, then down
+    b = [(-0.05, -0.0005, 0.5), (-0.0005, -0.0005, 0.5), (0.0105, -0.0115, 0.5)]  # down-right
+    config = from_polylines([a, b], names=["a", "b"])
+    assert config.cables[0].passes == (Pass("x0", 0),)  # the kink went, the pass over b stays
+    # a leaves the crossing up (end 0) and down (end 1); b up-left (end 0) and down-right (end 1)
+    expected = [HalfEdge(0, 0), HalfEdge(1, 0), HalfEdge(0, 1), HalfEdge(1, 1)]
+    assert config.planar_map is not None and _cyclic(config.planar_map["x0"], expected)
+
+
+def test_kink_before_a_pass_in_a_cluster_is_planar() -> None:
+    config = from_polylines(KINK_BEFORE_A_PASS, merge_radius=0.012)
+    assert Configuration.model_validate(config.model_dump()) == config
+    assert config.crossing_count == 4
+
+
+def _bar_through_a_cross() -> list[list[tuple[float, float, float]]]:
+    bar = [(-0.5, 0.0, 0.0), (0.5, 0.0, 0.0)]
+    cross = [(-1.0, -1.0, 1.0), (1.0, 1.0, 2.0), (1.0, -1.0, 2.0), (-1.0, 1.0, 3.0)]
+    return [bar, cross]
+
+
+@pytest.mark.parametrize("merge_radius", [0.0, 0.005])
+def test_three_strands_through_one_point_are_one_stacked_crossing(merge_radius: float) -> None:
+    """Exactly concurrent strands have no order along the cables: they are one stack."""
+    config = from_polylines(_bar_through_a_cross(), names=["a", "b"], merge_radius=merge_radius)
+    assert config.crossing_count == 1 and config.pairwise_crossing_count == 3
+    assert config.cables[0].passes == (Pass("x0", 2),)
+    assert config.cables[1].passes == (Pass("x0", 1), Pass("x0", 0))  # b at z = 1.5, then 2.5
+    assert config.geometry is not None and config.geometry.crossings == {"x0": (0.0, 0.0)}
+    # CCW from angle 0: a (0 deg), b's first pass (45 deg), b's second (135 deg) to their end 1,
+    # then the opposite half-edges
+    expected = [HalfEdge(2, 1), HalfEdge(1, 1), HalfEdge(0, 1), HalfEdge(2, 0), HalfEdge(1, 0),
+                HalfEdge(0, 0)]  # fmt: skip
+    assert config.planar_map is not None and _cyclic(config.planar_map["x0"], expected)
+    check_rotation_matches_geometry(config)
+    assert Configuration.model_validate(config.model_dump()) == config
+
+
+def test_strands_through_one_lattice_point() -> None:
+    config = from_polylines(THROUGH_ONE_LATTICE_POINT, merge_radius=0)
+    assert config.pairwise_crossing_count == len(reference_events(
+        [np.array(line, dtype=float) for line in THROUGH_ONE_LATTICE_POINT]))  # fmt: skip
+    stacked = [name for name in config.crossing_names if len(config.stack(name)) == 3]
+    assert len(stacked) == 1
+    assert config.geometry is not None
+    assert config.geometry.crossings[stacked[0]] == pytest.approx((6.0, 11 / 3))
+    check_rotation_matches_geometry(config)
+    # three exact lines through the origin, every order of cables and heights
+    lines = [[(-1.0, 0.0, 0.0), (1.0, 0.0, 0.0)], [(0.0, -1.0, 1.0), (0.0, 1.0, 1.0)],
+             [(-1.0, -1.0, 2.0), (1.0, 1.0, 2.0)]]  # fmt: skip
+    for order in ([0, 1, 2], [2, 0, 1], [1, 2, 0]):
+        config = from_polylines([lines[k] for k in order], merge_radius=0)
+        assert config.crossing_count == 1 and config.pairwise_crossing_count == 3
+        check_rotation_matches_geometry(config)
+
+
+def test_strand_through_a_tight_kinks_crossing_is_refused() -> None:
+    """A kink shorter than merge_radius whose crossing another strand goes through exactly."""
+    s = 0.001
+    kink = [(0, 0, 0), (2 * s, 0, 0), (2 * s, s, 0), (s, s, 1), (s, -s, 1), (-s, -s, 1)]
+    strand = [(s + 0.01, -0.01, 0.5), (s - 0.01, 0.01, 0.5)]  # through the kink's crossing (s, 0)
+    _raises(
+        "concurrent-crossings",
+        r"cable 'a' segment 0, cable 'a' segment 3 and cable 'b' segment 0 pass through one "
+        r"point \(0\.001, ",
+        kink,
+        strand,
+    )
+    # without merging the kink is kept: one crossing where a passes twice and b once
+    config = from_polylines([kink, strand], names=["a", "b"], merge_radius=0)
+    assert config.crossing_count == 1 and config.pairwise_crossing_count == 3
+    check_rotation_matches_geometry(config)

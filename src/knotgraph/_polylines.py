@@ -52,8 +52,9 @@ __all__ = [
 #: Default merge radius in metres: the cable diameter (5 mm).
 DEFAULT_MERGE_RADIUS = 0.005
 
-#: Distance (metres) under which a polyline point counts as lying on a segment, and under which
-#: a segment counts as having zero length.
+#: Distance (metres) under which a polyline point counts as lying on a segment, under which
+#: a segment counts as having zero length, and under which two pairwise crossings are at one
+#: point (one stacked crossing).
 TOUCH_TOLERANCE = 1e-9
 
 #: Default tolerance (metres) under which two passes of a crossing have equal heights.
@@ -409,14 +410,23 @@ def _raise_touch(seg: _Segments, i: int, j: int, code: int) -> None:
 
 
 def _clusters(points: FloatArray, radius: float) -> IntArray:
-    """Label each point with its cluster: the components of 'closer than `radius`'."""
+    """Label each point with its cluster: the components of 'closer than `radius`'.
+
+    Points within :data:`TOUCH_TOLERANCE` of each other (strands through one point) are always
+    joined, whatever `radius` (even 0). A cluster's label is its lowest point index.
+    """
     n = len(points)
     labels = np.arange(n, dtype=np.int64)
-    if radius <= 0 or n < 2:
+    if n < 2:
         return labels
     x, y = points[:, 0], points[:, 1]
-    a, b = _box_pairs(x, y, x + radius, y + radius, radius)
-    close = np.hypot(x[a] - x[b], y[a] - y[b]) < radius
+    reach = max(radius, TOUCH_TOLERANCE)
+    span = max(float(np.ptp(x)), float(np.ptp(y)))
+    a, b = _box_pairs(x, y, x + reach, y + reach, max(reach, span / 2.0**20))
+    distance = np.hypot(x[a] - x[b], y[a] - y[b])
+    close = (distance < radius) | (distance <= TOUCH_TOLERANCE)
+    if not close.any():
+        return labels
     parent = list(range(n))
 
     def root(v: int) -> int:
@@ -482,6 +492,20 @@ def _improper_clusters(
         if len(distinct) != len(found) or len(distinct) != len(runs) * (len(runs) - 1) // 2:
             improper.append(c)
     return improper
+
+
+def _raise_concurrent(seg: _Segments, events: _Events, members: IntArray) -> None:
+    """Raise for strands through one point that cannot be read as one stack of passes."""
+    segments = np.unique(np.r_[events.i[members], events.j[members]])
+    where = [seg.where(int(g)) for g in segments]
+    listed = ", ".join(where[:-1]) + " and " + where[-1]
+    raise _fail(
+        f"{listed} pass through one point {_fmt(events.point[members].mean(axis=0))} (within "
+        f"{TOUCH_TOLERANCE:g} m) but their passes there form no stack: a cable crosses itself "
+        f"at that point (a kink shorter than merge_radius) or two of the strands do not cross "
+        f"there, so which strand crosses which is undecidable; move one strand off the point",
+        "concurrent-crossings",
+    )
 
 
 def _exit_angle(
@@ -606,8 +630,15 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     if len(inc_s):
         gap = np.diff(inc_arc)
         dist = np.hypot(*(np.diff(inc_point, axis=0).T))
-        straight = (inc_cable[1:] == inc_cable[:-1]) & (gap <= merge_radius + dist)
-    while True:  # each round unmerges at least one cluster, so this ends
+        # (the tolerance keeps incidences at one point together whatever their rounding)
+        slack = merge_radius + TOUCH_TOLERANCE
+        straight = (inc_cable[1:] == inc_cable[:-1]) & (gap <= slack + dist)
+    # A cluster is *exact* when it only joins pairwise crossings at one point (within
+    # TOUCH_TOLERANCE): strands through one point, whose order along each cable is below the
+    # float precision, so they can only be one stacked crossing. Every cluster is exact without
+    # merging; an unmerged cluster leaves exact ones behind (labels >= n_events).
+    all_exact = merge_radius <= TOUCH_TOLERANCE
+    while True:  # each round unmerges at least one inexact cluster, so this ends
         if len(inc_s):
             inc_cluster = cluster[inc_event]
             same = straight & (inc_cluster[1:] == inc_cluster[:-1])
@@ -619,20 +650,26 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         run_i, run_j = run_of[:n_events], run_of[n_events:]
         kept = np.flatnonzero(run_i != run_j)
         improper = _improper_clusters(cluster, run_i, run_j, kept)
+        exact = [c for c in improper if all_exact or c >= n_events]
+        if exact:
+            _raise_concurrent(seg, events, np.flatnonzero(cluster == exact[0]))
         exits: dict[int, list[tuple[int, int]]] = {}
         if not improper:
             n_runs = int(run[-1]) + 1 if len(run) else 0
             first = np.flatnonzero(np.r_[True, run[1:] != run[:-1]]) if len(run) else run
             last = np.r_[first[1:] - 1, len(run) - 1] if len(run) else run
-            improper = _exit_orders(
-                seg, events, cluster, kept, run_i, run_j, inc_cable[first], inc_s[first],
+            # an exact cluster's planar map is its strands' tangents: no disc around it
+            inexact = kept if all_exact else kept[cluster[kept] < n_events]
+            improper = [] if all_exact else _exit_orders(
+                seg, events, cluster, inexact, run_i, run_j, inc_cable[first], inc_s[first],
                 inc_s[last], merge_radius, exits,
             )  # fmt: skip
         if not improper:
             break
-        # leave those clusters unmerged: each of their pairwise crossings is its own crossing
-        split = np.isin(cluster, np.array(improper, dtype=np.int64))
-        cluster = np.where(split, n_events + np.arange(n_events, dtype=np.int64), cluster)
+        # leave those clusters unmerged: each of their pairwise crossings is its own crossing,
+        # except that crossings at one point stay together (an exact cluster)
+        members = np.flatnonzero(np.isin(cluster, np.array(improper, dtype=np.int64)))
+        cluster[members] = n_events + members[_clusters(events.point[members], 0.0)]
     kept = kept[np.argsort(cluster[kept], kind="stable")]
     label = cluster[kept]
     starts = np.flatnonzero(np.r_[True, label[1:] != label[:-1]]) if len(kept) else kept
@@ -653,6 +690,11 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
             cluster_runs.append(sorted((ri[s], rj[s])))
         else:
             cluster_runs.append(sorted(set(ri[s : s + n]) | set(rj[s : s + n])))
+    # the segment each pass crosses on: a run's first incidence may be a dropped kink on an
+    # earlier segment, whose direction says nothing about the crossing's planar map
+    run_segment = inc_seg[first].copy() if n_runs else np.zeros(0, dtype=np.int64)
+    run_segment[run_i[kept]] = events.i[kept]
+    run_segment[run_j[kept]] = events.j[kept]
     return _Detection(
         seg=seg,
         events=events,
@@ -661,7 +703,7 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         run_cable=inc_cable[first] if n_runs else np.zeros(0, dtype=np.int64),
         run_s_in=inc_s[first],
         run_s_out=inc_s[last],
-        run_segment=inc_seg[first],
+        run_segment=run_segment,
         cluster_events=cluster_events,
         cluster_runs=cluster_runs,
         cluster_point=cluster_point,
@@ -938,6 +980,9 @@ def from_polylines(
     * ``[equal-heights]`` (:func:`from_polylines`) two passes of a crossing whose interpolated
       heights differ by at most `height_tolerance`;
     * ``[merge-ambiguous]`` a merged crossing whose passes lie cyclically over one another;
+    * ``[concurrent-crossings]`` strands through one point (pairwise crossings within
+      :data:`TOUCH_TOLERANCE` of each other) that are no stack there, such as a cable whose kink,
+      shorter than `merge_radius`, crosses itself exactly on another strand;
     * ``[stack-*]`` (:func:`from_stacked_polylines`) a detected crossing without a stack, a stack
       without a detected crossing, or a stack that does not list the crossing's passes;
     * ``[merge-radius]`` a negative or non-finite `merge_radius`; ``[bounds-format]`` bounds that
@@ -958,14 +1003,17 @@ def from_polylines(
     cluster is left unmerged: each of its pairwise crossings is its own crossing. The stack of a
     merged crossing is the order of the pairwise "above" relations (higher = above); if they are
     cyclic a ``[merge-ambiguous]`` error is raised, suggesting a smaller `merge_radius`.
-    ``merge_radius=0`` disables merging.
+    ``merge_radius=0`` disables merging, except for strands through one point: pairwise crossings
+    within :data:`TOUCH_TOLERANCE` of each other have no order along the cables, so they are
+    always one stacked crossing (also inside a cluster left unmerged), whose planar map is the
+    order of the strands' directions there.
 
     **Stacks and planar map.** The higher pass at a crossing is its top (depth 0). Each crossing's
     planar map is the counter-clockwise order of its half-edges taken from the tangents of the
-    passes' segments (for a merged crossing, the order the cables leave it), so a pass's two
-    half-edges are exactly opposite. Edge polylines are the input points between two
+    segments the passes cross on (for a merged crossing, the order the cables leave it), so a
+    pass's two half-edges are exactly opposite. Edge polylines are the input points between two
     vertices, with the crossing point inserted where the cable is cut (the merged point for a
-    merged crossing; input points inside a merged pass are left out).
+    merged crossing; input points inside a merged pass, such as a dropped kink, are left out).
 
     Complexity: the crossing search buckets the segments' bounding boxes in a uniform grid whose
     cell is the mean segment extent (long segments are split into cell-sized pieces), so for
