@@ -20,6 +20,7 @@ Run: ``.venv/bin/python benchmarks/bench_planner.py [--sizes 10 100 1000 10000] 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import random
 import sys
@@ -82,6 +83,8 @@ def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
     times = []
     result = None
     for _ in range(repeat):
+        result = None  # free the last result before collecting
+        gc.collect()
         start = time.process_time()
         result = fn()
         times.append(time.process_time() - start)
@@ -121,9 +124,13 @@ def measure(link: Any, config: Configuration, repeat: int) -> dict[str, Any]:
     """Time planning, solving and reduction on one diagram (and spherogram on its closure)."""
     state = PlannerState(reidemeister_done=True)
     t_plan, _ = timed(lambda: plan_next_move(fresh(config), state=state), repeat)
-    t_solve, trace = timed(lambda: disentangle(fresh(config)), max(1, repeat // 3))
-    t_inc, inc = timed(lambda: disentangle(fresh(config), incremental=True), max(1, repeat // 3))
-    hulk = disentangle(fresh(config), planner=plan_next_move_hulk)
+    # Keep only the moves: a from-scratch trace holds every configuration (O(n^2) objects), and
+    # a heap that large slows the garbage collector in everything timed after it.
+    t_inc, inc = timed(
+        lambda: disentangle(fresh(config), incremental=True).moves, max(1, repeat // 3)
+    )
+    t_solve, moves = timed(lambda: disentangle(fresh(config)).moves, max(1, repeat // 3))
+    hulk = disentangle(fresh(config), planner=plan_next_move_hulk).move_count
     t_ours, reduced = timed(lambda: reduce(fresh(config), moves=("R1", "R2")), repeat)
 
     def spherogram_basic() -> Any:
@@ -137,10 +144,10 @@ def measure(link: Any, config: Configuration, repeat: int) -> dict[str, Any]:
         "plan_ms": 1e3 * t_plan,
         "solve_ms": 1e3 * t_solve,
         "incremental_ms": 1e3 * t_inc,
-        "same_moves": inc.moves == trace.moves,
-        "moves": trace.move_count,
-        "nd": trace.count("node_deletion"),
-        "hulk_moves": hulk.move_count,
+        "same_moves": inc == moves,
+        "moves": len(moves) - 1,  # not counting Done
+        "nd": sum(m.kind == "node_deletion" for m in moves),
+        "hulk_moves": hulk,
         "reduce_ms": 1e3 * t_ours,
         "spherogram_ms": 1e3 * t_sph,
         "ratio": t_sph / t_ours,
