@@ -72,7 +72,7 @@ def main(paths: list[str]) -> int:
     for (planner, kind), actions in sorted(groups.items()):
         s = summarise(actions)
         cells = [planner, kind, s["n"], s["median"], s["p90"], s["max"]]
-        cells += [f"{100 * s['over_5s']:.0f}%", s["cpu_median"], s["steps"]]
+        cells += [f"{100 * s['over_5s']:.1f}%", s["cpu_median"], s["steps"]]
         cells += [s[phase] for phase in PHASES]
         print("| " + " | ".join(_fmt(c) for c in cells) + " |")
     return 0
