@@ -30,7 +30,7 @@ from collections.abc import Sequence
 
 from knotgraph._diagram import NONE, _Diagram
 from knotgraph._model import Configuration, PassRef
-from knotgraph._moves import CableExtraction, Done, NodeDeletion, Reidemeister
+from knotgraph._moves import CableExtraction, Done, EndRef, NodeDeletion, Reidemeister
 from knotgraph._planner import AnyMove, PlannerState, _decide
 from knotgraph._reduce import ALL_MOVES, _Reducer
 from knotgraph.exceptions import IllegalMoveError
@@ -95,8 +95,8 @@ class _IncrementalScene:
     def cable_names(self) -> Sequence[str]:
         return [self.diagram.cable_names[c] for c in self.present]
 
-    def target(self, right: tuple[str, int]) -> PassRef | None:
-        p = self._target_pass(self.cable_id[right[0]], right[1])
+    def target(self, right: EndRef) -> PassRef | None:
+        p = self._target_pass(self.cable_id[right.cable], right.end)
         return None if p == NONE else self._ref(p)
 
     def crossing_of(self, ref: PassRef) -> str:
@@ -112,7 +112,7 @@ class _IncrementalScene:
         d = self.diagram
         if isinstance(move, Reidemeister):
             alive = list(d.alive)
-            _Reducer(d.config, frozenset(("R1", "R2")), diagram=d).run()
+            _Reducer(d, frozenset(("R1", "R2"))).run()
             removed = [p for p, was in enumerate(alive) if was and not d.alive[p]]
             # Where the reduction has a choice (which crossing of an odd run of parallel
             # crossings survives) tension may keep another one than a kept reduction would:
@@ -163,7 +163,7 @@ class _IncrementalScene:
 
 def _reduction_of(d: _Diagram) -> _Reducer:
     """The full reduction of `d`'s current state, on a copy with the same pass ids."""
-    reducer = _Reducer(d.config, frozenset(ALL_MOVES))
+    reducer = _Reducer(_Diagram(d.config), frozenset(ALL_MOVES))
     removed = [p for p, alive in enumerate(d.alive) if not alive]
     reducer.remove(removed)
     reducer.queue.clear()

@@ -251,16 +251,10 @@ def is_disentangled(config: Configuration) -> bool:
 
 
 class _Reducer:
-    """The worklist reduction, on a diagram of its own or on one it is handed (and mutates)."""
+    """The worklist reduction of `diagram`, which it mutates."""
 
-    def __init__(
-        self,
-        config: Configuration,
-        moves: frozenset[SimplifyingMove],
-        *,
-        diagram: _Diagram | None = None,
-    ) -> None:
-        self.d = _Diagram(config) if diagram is None else diagram
+    def __init__(self, diagram: _Diagram, moves: frozenset[SimplifyingMove]) -> None:
+        self.d = diagram
         self.moves = moves
         self.records: list[tuple[SimplifyingMove, list[int]]] = []  # each move, its passes
         # Work items as ints (no allocation per push): crossing x is x, end e of cable c is
@@ -459,6 +453,6 @@ def _connected_without(d: _Diagram, x: int, y: int, cut: set[tuple[int, int]]) -
 
 
 def _run(config: Configuration, moves: frozenset[SimplifyingMove]) -> Classification:
-    reducer = _Reducer(config, moves)
+    reducer = _Reducer(_Diagram(config), moves)
     reducer.run()
     return Classification(configuration=config, _diagram=reducer.d, _records=reducer.records)
