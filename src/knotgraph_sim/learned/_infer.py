@@ -47,9 +47,9 @@ SNAP_RADIUS = 40.0
 MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
 MAX_OFFSET = 30.0
+"""Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
 CENTRE_RADIUS = 6.0
 """Pixels: the mean-shift window that centres a refined grasp point on the cable mask."""
-"""Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
 
 
 @dataclass(frozen=True)
