@@ -10,6 +10,8 @@ odd parallel run survives) a Node Deletion may target another crossing than from
 from __future__ import annotations
 
 import random
+import sys
+from pathlib import Path
 
 import pytest
 from hypothesis import given
@@ -75,16 +77,14 @@ def test_default_run_is_the_planner_on_each_configuration(config: Configuration)
 
 
 def _random_knot_pd(crossings: int, seed: int) -> Configuration:
-    spherogram = pytest.importorskip("spherogram")
-    sys_path_bench = __import__("pathlib").Path(__file__).parents[1] / "benchmarks"
-    import sys
-
-    sys.path.insert(0, str(sys_path_bench))
+    """An inflated random knot diagram cut open, as in ``benchmarks/bench_planner.py``."""
+    pytest.importorskip("spherogram")
+    benchmarks = str(Path(__file__).parents[1] / "benchmarks")
+    sys.path.insert(0, benchmarks)
     try:
         from bench_planner import make_link, open_pd
     finally:
-        sys.path.remove(str(sys_path_bench))
-    del spherogram
+        sys.path.remove(benchmarks)
     return from_pd(open_pd(make_link(crossings, seed)))
 
 
