@@ -18,6 +18,7 @@ pytest.importorskip("torchvision")
 
 from knotgraph import BimanualAction
 from knotgraph_sim import Executor, GroundTruthPerception, Robot, Scene, builtin_knot
+from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned import (
     KEYPOINTS,
     GenerateConfig,
@@ -25,6 +26,7 @@ from knotgraph_sim.learned import (
     TrainConfig,
     cable_mask,
     generate_dataset,
+    in_play_mask,
     label_scene,
     load_labels,
     train,
@@ -76,6 +78,41 @@ def test_labels_land_on_the_cables_they_name() -> None:
             assert seg[round(v), round(u)] in links
     finally:
         scene.close()
+
+
+def _band(img: np.ndarray, camera: Camera, x0: float, x1: float, y: float, rgb: int) -> None:
+    """Paint a 5 mm wide horizontal cable from x0 to x1 at height y (workspace metres)."""
+    (u0, v0), (u1, v1) = (
+        camera.workspace_to_pixel(x0, y + 0.0025),
+        camera.workspace_to_pixel(x1, y - 0.0025),
+    )
+    img[round(v0) : round(v1) + 1, round(u0) : round(u1) + 1] = rgb
+
+
+def test_in_play_mask_drops_an_extracted_tail_but_keeps_cables_in_play() -> None:
+    camera, ws = Camera(), Workspace()
+    img = np.full((480, 640, 3), 40, dtype=np.uint8)
+    tail = ws.term_area.xmin + 0.1  # extracted: reaches deep into the termination area
+    _band(img, camera, 0.08, tail, 0.0, 230)  # white, its tail over the right bound
+    _band(img, camera, -0.05, 0.05, 0.03, 230)  # white, in play
+    img_red = img.copy()
+    _band(img_red, camera, 0.0, ws.term_area.xmin + 0.01, -0.04, 0)  # in play, a little past
+    img_red[..., 0] = np.where(img_red[..., 1] == 0, 220, img_red[..., 0])
+    mask = in_play_mask(img_red, camera, ws)
+    u_in, v_in = camera.workspace_to_pixel(0.0, 0.03)
+    u_tail, v_tail = camera.workspace_to_pixel(0.1, 0.0)
+    u_red, v_red = camera.workspace_to_pixel(0.1, -0.04)
+    assert mask[round(v_in), round(u_in)]
+    assert not mask[round(v_tail), round(u_tail)]
+    assert mask[round(v_red), round(u_red)]
+    # Away from the extracted cable, every cable pixel inside the bounds is in play.
+    everything = cable_mask(img_red)
+    u1 = round(camera.workspace_to_pixel(ws.bounds.xmax, 0.0)[0])
+    for y in (0.03, -0.04):
+        v = round(camera.workspace_to_pixel(0.0, y)[1])
+        rows = slice(v - 8, v + 9)
+        assert everything[rows, :u1].sum() > 100
+        assert (mask[rows, :u1] == everything[rows, :u1]).all()
 
 
 def test_learning_rate_warms_up_then_decays_to_five_percent() -> None:

@@ -42,8 +42,10 @@ from knotgraph_sim.learned._loop import (
     run_policy_episode,
 )
 from knotgraph_sim.learned._render import (
+    EXTRACTED_DEPTH,
     RenderStyle,
     cable_mask,
+    in_play_mask,
     random_style,
     render_styled,
     tool_mask,
@@ -51,6 +53,7 @@ from knotgraph_sim.learned._render import (
 
 __all__ = [
     "CROP_SIZE",
+    "EXTRACTED_DEPTH",
     "KEYPOINTS",
     "LABEL_FIELDS",
     "RESOLUTIONS",
@@ -70,6 +73,7 @@ __all__ = [
     "evaluate",
     "generate_dataset",
     "ground_truth_policy",
+    "in_play_mask",
     "inference_benchmark",
     "label_scene",
     "learned_policy",

@@ -31,9 +31,15 @@ from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._dataset import KEYPOINTS, crop
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
-from knotgraph_sim.learned._render import cable_mask, resize_image, tool_mask
+from knotgraph_sim.learned._render import in_play_mask, resize_image, tool_mask
 
-__all__ = ["Keypoint", "LearnedPerception", "Prediction", "Proposal", "load_checkpoint"]
+__all__ = [
+    "Keypoint",
+    "LearnedPerception",
+    "Prediction",
+    "Proposal",
+    "load_checkpoint",
+]
 
 AnyArray = npt.NDArray[Any]
 
@@ -202,15 +208,7 @@ class LearnedPerception:
     # -- pixels -------------------------------------------------------------------------------
 
     def _workspace_mask(self, image: AnyArray) -> AnyArray:
-        """Cable pixels of the cables in play: inside the bounds (+- 1.5 cm, except on the right,
-        where extracted cables lie in the termination area) and not on the robot's tools."""
-        mask = cable_mask(image, self.exclude)
-        b = self.workspace.bounds
-        u0, v0 = self.camera.workspace_to_pixel(b.xmin - 0.015, b.ymax + 0.015)
-        u1, v1 = self.camera.workspace_to_pixel(b.xmax, b.ymin - 0.015)
-        keep = np.zeros(mask.shape, dtype=bool)
-        keep[max(int(v0), 0) : int(v1) + 1, max(int(u0), 0) : int(u1) + 1] = True
-        return np.asarray(mask & keep, dtype=bool)
+        return in_play_mask(image, self.camera, self.workspace, self.exclude)
 
     @staticmethod
     def _snap(point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:

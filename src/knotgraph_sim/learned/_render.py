@@ -7,6 +7,7 @@ light, the camera pose and image post-processing), never the physics.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,16 +17,25 @@ import pybullet as p
 from PIL import Image, ImageFilter
 
 from knotgraph_sim._geometry import FloatArray
-from knotgraph_sim._scene import Camera, Scene
+from knotgraph_sim._scene import Camera, Scene, Workspace
 
 __all__ = [
+    "EXTRACTED_DEPTH",
     "RenderStyle",
+    "cable_colour_masks",
     "cable_mask",
+    "connected_to",
+    "in_play_mask",
     "random_style",
     "render_styled",
     "resize_image",
     "tool_mask",
 ]
+
+
+EXTRACTED_DEPTH = 0.03
+"""Metres: cable this far inside the termination area (and what connects to it) is extracted;
+a cable in play may reach a little past the bounds (failure A allows 3 cm)."""
 
 
 @dataclass(frozen=True)
@@ -206,14 +216,19 @@ def resize_image(img: FloatArray, width: int, height: int) -> FloatArray:
     return np.asarray(Image.fromarray(img).resize((width, height), resample))
 
 
-def cable_mask(
+def cable_colour_masks(
     img: FloatArray, exclude: npt.NDArray[np.bool_] | None = None
-) -> npt.NDArray[np.bool_]:
-    """Pixels that look like cable (red or white), by colour thresholding: bool (H, W).
+) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """Pixels that look like red cable and like white cable, by colour thresholding.
 
     Red: the red channel clearly above green and blue. White: bright, unsaturated and not
     bluish (the light-grey robot tools are slightly blue). Pixels in `exclude` (for example
-    :func:`tool_mask`, where the robot's own tools are) are left out.
+    :func:`tool_mask`, where the robot's own tools are) are left out of both.
+
+    Returns
+    -------
+    red, white : numpy.ndarray
+        bool (H, W) each; no pixel is in both (a red pixel is saturated, a white one not).
     """
     f = np.asarray(img, dtype=np.int16)
     r, g, b = f[..., 0], f[..., 1], f[..., 2]
@@ -221,10 +236,95 @@ def cable_mask(
     lo = np.minimum(np.minimum(r, g), b)
     red = (r - np.maximum(g, b) > 70) & (r > 110)
     white = (lo > 130) & (hi - lo < 45) & (r >= b)
-    mask = red | white
     if exclude is not None:
-        mask &= ~exclude
-    return np.asarray(mask, dtype=bool)
+        red &= ~exclude
+        white &= ~exclude
+    return np.asarray(red, dtype=bool), np.asarray(white, dtype=bool)
+
+
+def cable_mask(
+    img: FloatArray, exclude: npt.NDArray[np.bool_] | None = None
+) -> npt.NDArray[np.bool_]:
+    """Pixels that look like cable (red or white): bool (H, W); see :func:`cable_colour_masks`."""
+    red, white = cable_colour_masks(img, exclude)
+    return np.asarray(red | white, dtype=bool)
+
+
+def connected_to(
+    mask: npt.NDArray[np.bool_], seeds: npt.NDArray[np.bool_]
+) -> npt.NDArray[np.bool_]:
+    """The pixels of `mask` 8-connected (within `mask`) to a pixel of ``mask & seeds``.
+
+    A breadth-first fill over the mask's pixels only: O(pixels reached), a few milliseconds for
+    a 15 cm cable at 640 x 480.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = np.zeros((3, 6), dtype=bool); m[1, :2] = True; m[1, 3:] = True
+    >>> seeds = np.zeros_like(m); seeds[1, 5] = True
+    >>> connected_to(m, seeds).astype(int)[1].tolist()
+    [0, 0, 0, 1, 1, 1]
+    """
+    h, w = mask.shape
+    out = np.zeros_like(mask, dtype=bool)
+    stack = [(int(v), int(u)) for v, u in np.argwhere(mask & seeds)]
+    for v, u in stack:
+        out[v, u] = True
+    while stack:
+        v, u = stack.pop()
+        for dv in (-1, 0, 1):
+            for du in (-1, 0, 1):
+                y, x = v + dv, u + du
+                if 0 <= y < h and 0 <= x < w and mask[y, x] and not out[y, x]:
+                    out[y, x] = True
+                    stack.append((y, x))
+    return out
+
+
+def in_play_mask(
+    image: FloatArray,
+    camera: Camera,
+    workspace: Workspace,
+    exclude: npt.NDArray[np.bool_] | None = None,
+) -> npt.NDArray[np.bool_]:
+    """Cable pixels of the cables still in play, from the image alone.
+
+    Kept: red or white pixels (:func:`cable_colour_masks`) inside the workspace bounds (+- 1.5
+    cm, except on the right, where the termination area begins), not in `exclude` (the robot's
+    tools), and not connected, within their colour, to cable lying :data:`EXTRACTED_DEPTH` or
+    more inside the termination area.
+
+    The last rule is what lets a finished episode read as done: an extracted cable's tail can
+    trail back over the workspace's right edge, and its pixels there belong to no cable in play.
+
+    Parameters
+    ----------
+    image : numpy.ndarray
+        RGB uint8 (H, W, 3).
+    camera : Camera
+        Maps the workspace to pixels.
+    workspace : Workspace
+        The bounds and the termination area.
+    exclude : numpy.ndarray, optional
+        bool (H, W): pixels never taken as cable.
+
+    Returns
+    -------
+    numpy.ndarray
+        bool (H, W).
+    """
+    red, white = cable_colour_masks(image, exclude)
+    b, t = workspace.bounds, workspace.term_area
+    u_term, _ = camera.workspace_to_pixel(t.xmin + EXTRACTED_DEPTH, 0.0)
+    seeds = np.zeros(red.shape, dtype=bool)
+    seeds[:, max(math.ceil(u_term), 0) :] = True
+    mask = (red & ~connected_to(red, seeds)) | (white & ~connected_to(white, seeds))
+    u0, v0 = camera.workspace_to_pixel(b.xmin - 0.015, b.ymax + 0.015)
+    u1, v1 = camera.workspace_to_pixel(b.xmax, b.ymin - 0.015)
+    keep = np.zeros(mask.shape, dtype=bool)
+    keep[max(int(v0), 0) : int(v1) + 1, max(int(u0), 0) : int(u1) + 1] = True
+    return np.asarray(mask & keep, dtype=bool)
 
 
 def tool_mask(camera: Camera | None = None, dilate: int = 3) -> npt.NDArray[np.bool_]:
