@@ -115,6 +115,25 @@ def test_in_play_mask_drops_an_extracted_tail_but_keeps_cables_in_play() -> None
         assert (mask[rows, :u1] == everything[rows, :u1]).all()
 
 
+@pytest.mark.parametrize("seed", range(20))
+def test_separated_peaks_keep_each_moves_keypoints_apart(seed: int) -> None:
+    from knotgraph_sim.learned._infer import PAIRS, separated_peaks
+
+    rng = np.random.default_rng(seed)
+    heat = rng.random((4, 36, 50)) * 0.2
+    spot = rng.integers(5, 30), rng.integers(5, 45)
+    heat[:, spot[0], spot[1]] = rng.random(4) * 0.5 + 0.5  # every argmax on one spot
+    peaks = separated_peaks(heat, 6.0)
+    for a, b in PAIRS:
+        (ua, va), _ = peaks[a]
+        (ub, vb), _ = peaks[b]
+        assert math.hypot(ua - ub, va - vb) >= 6.0
+        strong = a if heat[KEYPOINTS.index(a)][spot] >= heat[KEYPOINTS.index(b)][spot] else b
+        assert peaks[strong][0] == (spot[1], spot[0])  # the stronger keeps its argmax
+    apart = separated_peaks(heat, 0.0)
+    assert all(apart[k][0] == (spot[1], spot[0]) for k in KEYPOINTS)  # radius 0: nothing moves
+
+
 def test_learning_rate_warms_up_then_decays_to_five_percent() -> None:
     from knotgraph_sim.learned._train import _lr_factor
 

@@ -39,6 +39,7 @@ __all__ = [
     "Prediction",
     "Proposal",
     "load_checkpoint",
+    "separated_peaks",
 ]
 
 AnyArray = npt.NDArray[Any]
@@ -54,6 +55,12 @@ MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
 MAX_OFFSET = 30.0
 """Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
+KEYPOINT_SEPARATION = 0.01
+"""Metres kept between the two keypoints of one move, v_r and v_l or hold and pull (see
+:func:`separated_peaks`): below the closest the labels come (endpoints 12 mm apart on
+a tight overhand; the planner's pull >= 15 mm from its hold), above a few pixels of error."""
+PAIRS = (("right", "left"), ("hold", "pull"))
+"""The keypoints that are grasped together in one move."""
 CENTRE_RADIUS = 6.0
 """Pixels: the mean-shift window that centres a refined grasp point on the cable mask."""
 
@@ -154,6 +161,55 @@ def load_checkpoint(
     return net, gnet, cfg
 
 
+def separated_peaks(heat: AnyArray, radius: float) -> dict[str, tuple[tuple[int, int], float]]:
+    """Each heatmap's argmax ``((u, v), score)``, the keypoints of one move kept apart.
+
+    Two grasps of one move (:data:`PAIRS`) on (nearly) one spot make the jaws meet, and the
+    labels never put them closer than :data:`KEYPOINT_SEPARATION`; so where two argmaxes lie
+    under `radius` apart, one of them is wrong, and the weaker takes its heatmap's best peak
+    outside the disc of `radius` around the stronger.
+
+    Parameters
+    ----------
+    heat : numpy.ndarray
+        (4, H, W) heatmaps in :data:`~knotgraph_sim.learned.KEYPOINTS` order, values in [0, 1].
+    radius : float
+        The separation, in heatmap pixels.
+
+    Returns
+    -------
+    dict
+        keypoint -> ((u, v), peak value).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> heat = np.zeros((4, 20, 30)); heat[:, 5, 5] = [0.9, 0.1, 0.8, 0.7]
+    >>> heat[1, 15, 25] = 0.05  # pull's second peak, away from the hold
+    >>> heat[3, 10, 20] = 0.3  # left's second peak, away from right
+    >>> peaks = separated_peaks(heat, 4.0)
+    >>> peaks["hold"][0], peaks["pull"][0], peaks["right"][0], peaks["left"][0]
+    ((5, 5), (25, 15), (5, 5), (20, 10))
+    """
+    w = heat.shape[-1]
+    peaks: dict[str, tuple[tuple[int, int], float]] = {}
+    for k, key in enumerate(KEYPOINTS):
+        idx = int(np.argmax(heat[k]))
+        peaks[key] = ((idx % w, idx // w), float(heat[k].flat[idx]))
+    ys, xs = np.mgrid[0 : heat.shape[-2], 0:w]
+    for a, b in PAIRS:
+        (ua, va), sa = peaks[a]
+        (ub, vb), sb = peaks[b]
+        if math.hypot(ua - ub, va - vb) >= radius:
+            continue
+        weak, strong = (a, (ub, vb)) if sa < sb else (b, (ua, va))
+        far = np.hypot(xs - strong[0], ys - strong[1]) >= radius
+        layer = np.where(far, heat[KEYPOINTS.index(weak)], -1.0)
+        idx = int(np.argmax(layer))
+        peaks[weak] = ((idx % w, idx // w), float(layer.flat[idx]))
+    return peaks
+
+
 class LearnedPerception:
     """Predict keypoints, grasps and the semi-disentangled flag from an RGB image.
 
@@ -233,6 +289,13 @@ class LearnedPerception:
             p = np.array([coords[near, 1].mean(), coords[near, 0].mean()])
         return (float(p[0]), float(p[1]))
 
+    def _pixels_per_metre(self) -> float:
+        """Image scale at the workspace centre (px of the 640 x 480 image per metre)."""
+        cx, cy = self.workspace.w_c
+        u0, _ = self.camera.workspace_to_pixel(cx, cy)
+        u1, _ = self.camera.workspace_to_pixel(cx + 0.01, cy)
+        return abs(u1 - u0) / 0.01
+
     def predict(self, image: AnyArray) -> Prediction:
         """Run all networks on one 640 x 480 RGB uint8 image."""
         t0 = time.perf_counter()
@@ -245,13 +308,10 @@ class LearnedPerception:
         t1 = time.perf_counter()
         mask = self._workspace_mask(image)
         coords = np.argwhere(mask).astype(float)
-        raw: dict[str, tuple[float, float]] = {}
-        scores: dict[str, float] = {}
-        for k, key in enumerate(KEYPOINTS):
-            idx = int(np.argmax(heat[k]))
-            v, u = divmod(idx, w)
-            raw[key] = from_input((u, v), self.roi, (w, h))
-            scores[key] = float(heat[k].flat[idx])
+        radius = KEYPOINT_SEPARATION * self._pixels_per_metre() * w / (self.roi[2] - self.roi[0])
+        peaks = separated_peaks(heat, radius)
+        raw = {key: from_input(uv, self.roi, (w, h)) for key, (uv, _) in peaks.items()}
+        scores = {key: score for key, (_, score) in peaks.items()}
         snapped = {key: self._snap(pt, coords) for key, pt in raw.items()}
         t2 = time.perf_counter()
         size = int(self.config["crop"])
