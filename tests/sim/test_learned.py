@@ -207,6 +207,23 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
     assert checkpoint.exists()
     assert (out / "checkpoint-e1.pt").exists()
 
+    # One DAgger round: mid-episode states reached by the learned policy, labelled by the planner.
+    dagger = tmp_path / "dagger"
+    generate_dataset(
+        GenerateConfig(
+            out=str(dagger),
+            count=1,
+            seed=6,
+            move_fraction=1.0,
+            progress=False,
+            policy_checkpoint=str(checkpoint),
+        )
+    )
+    (rec,) = load_labels(dagger)  # the first move is a Reidemeister: there is a cable left
+    assert rec["moves_before"] >= 1
+    assert rec["keypoints"]["right"] is not None
+    assert f"the learned policy of `{checkpoint}`" in (dagger / "DATACARD.md").read_text()
+
     from knotgraph_sim.learned._train import _load
 
     both = _load((str(data),), (64, 48), 32, stale=(str(data),), stale_keys=("hold", "pull"))

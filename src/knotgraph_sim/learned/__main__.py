@@ -16,6 +16,8 @@ def _resolution(text: str) -> tuple[int, int]:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from knotgraph_sim.learned._dataset import TRAIN_KNOTS
+
     ap = argparse.ArgumentParser(prog="python -m knotgraph_sim.learned", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
 
@@ -31,6 +33,11 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--move-fraction", type=float, default=0.2)
     g.add_argument("--randomise", type=float, default=1.0)
     g.add_argument("--extra-crops", type=int, default=2)
+    g.add_argument(
+        "--policy-checkpoint",
+        default=None,
+        help="mid-episode moves chosen by this checkpoint's learned policy (DAgger)",
+    )
     g.add_argument("--no-progress", action="store_true")
 
     t = sub.add_parser("train", help="train the keypoint, classifier and grasp networks")
@@ -83,7 +90,7 @@ def _parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("episodes", help="closed loop: learned vs ground-truth perception")
     c.add_argument("--checkpoint", required=True)
-    c.add_argument("--knots", default="two_cable_twist,square_knot")
+    c.add_argument("--knots", default=",".join(TRAIN_KNOTS))
     c.add_argument(
         "--tiers",
         type=int,
@@ -190,6 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 move_fraction=args.move_fraction,
                 randomise=args.randomise,
                 extra_crops=args.extra_crops,
+                policy_checkpoint=args.policy_checkpoint,
                 progress=not args.no_progress,
             )
         )

@@ -68,8 +68,8 @@ RESOLUTIONS = ((640, 480), (320, 240), (160, 120))
 """The image sizes stored for every sample."""
 CROP_SIZE = 200
 """Side of a grasp-refinement crop, pixels of the 640 x 480 image."""
-TRAIN_KNOTS = ("two_cable_twist", "square_knot")
-"""Two-cable Tier-1 catalogue knots: the only types trained on."""
+TRAIN_KNOTS = ("carrick_bend", "sheet_bend", "square_knot", "two_cable_twist")
+"""The two-cable Tier-1 catalogue knots: the only types trained on (as in the paper)."""
 UNSEEN_KNOTS = ("overhand", "figure_eight", "three_cable_braid")
 """Catalogue knots never trained on (held out to test generalisation)."""
 
@@ -80,7 +80,7 @@ LABEL_FIELDS = {
     "tier": "the paper's tier of the knot (0 = single-cable knots)",
     "variant": "'loose' or 'dense'",
     "knot_seed": "seed of the catalogue's smooth perturbation",
-    "moves_before": "ground-truth planner moves executed before the image was taken",
+    "moves_before": "moves executed before the image was taken (see the card for who chose them)",
     "n_cables": "cables still in play (extracted cables left out)",
     "crossings": "crossings of the ground-truth configuration",
     "colours": "nominal colour per cable ('red' / 'white')",
@@ -126,6 +126,11 @@ class GenerateConfig:
         Crops at random cable points per image, besides the keypoint crops.
     progress : bool
         Show a tqdm progress bar.
+    policy_checkpoint : str, optional
+        A :class:`~knotgraph_sim.learned.LearnedPerception` checkpoint: the mid-episode moves are
+        then chosen by its policy from the rendered image (and executed as the learned loop
+        does), not by the planner, so the data shows the states a learned policy gets itself
+        into, still labelled by the planner (one DAgger round). Needs torch.
     """
 
     out: str
@@ -139,6 +144,7 @@ class GenerateConfig:
     randomise: float = 1.0
     extra_crops: int = 2
     progress: bool = True
+    policy_checkpoint: str | None = None
 
 
 # -- labels ----------------------------------------------------------------------------------
@@ -320,6 +326,60 @@ def crop(img: FloatArray, centre: Sequence[float], size: int = CROP_SIZE) -> Flo
     return out
 
 
+_POLICIES: dict[str, Any] = {}
+"""Per process: checkpoint path -> loaded LearnedPerception (loaded once per worker)."""
+
+
+def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) -> int:
+    """Execute up to `count` moves before the image is taken; return how many were made.
+
+    The planner chooses them on the ground-truth configuration, or (with `checkpoint`) the
+    learned policy on the rendered image, executed without the executor's ground-truth grasp
+    refinement, as in :func:`~knotgraph_sim.learned.run_policy_episode`.
+    """
+    from knotgraph_sim._episode import _advance
+
+    executor = Executor(scene, robot)
+    state = PlannerState(termination_point=scene.workspace.p_term)
+    made = 0
+    for _ in range(count):
+        refine = checkpoint is None
+        idle: frozenset[str] = frozenset()
+        hold_top = (False, False)
+        if checkpoint is None:
+            try:
+                config = GroundTruthPerception().observe(scene)
+            except KnotGraphError:
+                break
+            move = plan_next_move(config, state=state)
+            kind, action = move.kind, getattr(move, "action", None)
+            if isinstance(move, NodeDeletion) and move.action is not None:
+                hold_top = (
+                    move.action.right.dx == 0 and move.action.right.dy == 0,
+                    move.action.left.dx == 0 and move.action.left.dy == 0,
+                )
+        else:
+            if checkpoint not in _POLICIES:
+                from knotgraph_sim.learned._infer import LearnedPerception
+
+                _POLICIES[checkpoint] = LearnedPerception(checkpoint)
+            proposal = _POLICIES[checkpoint].propose(
+                scene.render(),
+                reidemeister_done=state.reidemeister_done,
+                termination_point=state.termination_point,
+            )
+            kind, action, idle = proposal.kind, proposal.action, proposal.idle
+        if kind == "done" or action is None:
+            break
+        report = executor.execute(action, refine=refine, hold_top=hold_top, idle=idle)
+        state = _advance(state, kind)
+        made += 1
+        _mark_extracted(scene)
+        if report.jaw_collision or executor.wedged_arms:
+            break
+    return made
+
+
 def make_sample(index: int, cfg: GenerateConfig) -> tuple[dict[str, Any], FloatArray] | None:
     """Build one scene, render and label it; ``None`` when it cannot be labelled.
 
@@ -345,28 +405,7 @@ def make_sample(index: int, cfg: GenerateConfig) -> tuple[dict[str, Any], FloatA
         perception = GroundTruthPerception()
         moves_before = 0
         if rng.random() < cfg.move_fraction:
-            executor = Executor(scene, robot)
-            state = PlannerState(termination_point=scene.workspace.p_term)
-            for _ in range(int(rng.integers(1, 3))):
-                try:
-                    config = perception.observe(scene)
-                except KnotGraphError:
-                    break
-                move = plan_next_move(config, state=state)
-                if move.kind == "done" or move.action is None:
-                    break
-                hold_top = (False, False)
-                if isinstance(move, NodeDeletion):
-                    hold_top = (
-                        move.action.right.dx == 0 and move.action.right.dy == 0,
-                        move.action.left.dx == 0 and move.action.left.dy == 0,
-                    )
-                report = executor.execute(move.action, hold_top=hold_top)
-                state = state.advance(move)
-                moves_before += 1
-                _mark_extracted(scene)
-                if report.jaw_collision or executor.wedged_arms:
-                    break
+            moves_before = _premoves(scene, robot, int(rng.integers(1, 3)), cfg.policy_checkpoint)
         try:
             config = perception.observe(scene)
         except KnotGraphError:
@@ -535,6 +574,11 @@ def _data_card(cfg: GenerateConfig, records: list[dict[str, Any]], seconds: floa
         by_knot[r["knot"]] = by_knot.get(r["knot"], 0) + 1
     semi = sum(r["semi_disentangled"] for r in records)
     moved = sum(r["moves_before"] > 0 for r in records)
+    chooser = (
+        f"the learned policy of `{cfg.policy_checkpoint}`"
+        if cfg.policy_checkpoint
+        else "the ground-truth planner"
+    )
     rows = "\n".join(f"| {k} | {n} |" for k, n in sorted(by_knot.items()))
     fields = "\n".join(f"- `{k}`: {v}" for k, v in LABEL_FIELDS.items())
     return f"""# Data card: knotgraph_sim learned-perception dataset (split `{cfg.split}`)
@@ -555,7 +599,7 @@ images, no downloaded data.
 {rows}
 
 - Semi-disentangled (v_r's cable): {semi} of {len(records)}. Mid-episode states (taken after
-  1-2 ground-truth planner moves executed by the simulated robot): {moved}.
+  1-2 moves executed by the simulated robot, chosen by {chooser}): {moved}.
 - Domain randomisation (strength {cfg.randomise}): light direction, colour and coefficients;
   cable shades (red / white; both white with p = 0.3); stage tint; camera centre +-5 mm and
   height +-1.5 cm (labels projected with the jittered camera); Gaussian blur (p = 0.5, radius
@@ -576,14 +620,17 @@ images, no downloaded data.
 - v_r (`right`): the rightmost cable endpoint; v_l (`left`): the leftmost endpoint on another
   cable (the other end of the same cable when only one is left).
 - `hold` / `pull`: the planner's Node Deletion at the first non-trivial crossing from v_r (with
-  the opening Reidemeister move taken as done): hold at the crossing (top pass), pull 2 cm along
-  v_r's cable from it. Null when v_r's cable is semi-disentangled (the planner would extract it).
+  the opening Reidemeister move taken as done): hold at the crossing (top pass), pull on the
+  target cable on the side of the crossing away from the free end, 2 cm along it or further,
+  until at least 15 mm from the hold (`knotgraph`'s `PULL_GRASP_DISTANCE` and
+  `MIN_GRASP_SPACING`). Null when v_r's cable is semi-disentangled (the planner would extract
+  it).
 - Pixel coordinates are at 640 x 480 (u right, v down); heights are taken into account in the
   projection (the camera is a pinhole at ~0.6 m).
 
 ## Known limits
 - Rendered cables are chains of capsules with flat shading: much simpler than real images.
-- Mid-episode states come from the ground-truth loop, so they are the states a good policy sees,
-  not the states a bad learned policy gets itself into.
+- Mid-episode states chosen by the planner are the states a good policy sees, not those a bad
+  learned policy gets itself into (`policy_checkpoint` gives those, for one checkpoint).
 - The robot's tools are visible at their home poses in every image.
 """
