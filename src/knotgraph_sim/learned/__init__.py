@@ -13,7 +13,7 @@ Examples
 >>> KEYPOINTS
 ('hold', 'pull', 'right', 'left')
 >>> TRAIN_KNOTS
-('two_cable_twist', 'square_knot')
+('carrick_bend', 'sheet_bend', 'square_knot', 'two_cable_twist')
 """
 
 from __future__ import annotations
