@@ -134,6 +134,22 @@ def test_separated_peaks_keep_each_moves_keypoints_apart(seed: int) -> None:
     assert all(apart[k][0] == (spot[1], spot[0]) for k in KEYPOINTS)  # radius 0: nothing moves
 
 
+def test_snapping_keeps_a_point_nearer_a_parked_tool_than_any_cable() -> None:
+    from knotgraph_sim.learned._models import GraspNet, KeypointNet
+
+    config = {"resolution": [64, 48], "crop": 32, "roi": [8, 96, 408, 384]}
+    nets = (KeypointNet("resnet18", 16), GraspNet("resnet18", 32), config)
+    perception = LearnedPerception(nets=nets)
+    assert perception.exclude is not None
+    tool = np.argwhere(perception.exclude)
+    v, u = (float(x) for x in tool[len(tool) // 2])  # a pixel on a parked tool
+    cable = np.array([[v, u + 30.0], [v + 1.0, u + 30.0]])  # visible cable 30 px to its right
+    assert perception._snap((u + 2.0, v), cable) == (u + 2.0, v)  # the tool is nearer
+    assert perception._snap((u + 26.0, v), cable) == (u + 30.0, v)  # the cable is nearer
+    far = np.array([[v, u + 200.0]])
+    assert perception._snap((u + 100.0, v), far) == (u + 100.0, v)  # beyond SNAP_RADIUS
+
+
 def test_learning_rate_warms_up_then_decays_to_five_percent() -> None:
     from knotgraph_sim.learned._train import _lr_factor
 

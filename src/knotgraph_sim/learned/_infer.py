@@ -74,7 +74,7 @@ class Keypoint:
     raw : (float, float)
         The heatmap argmax.
     snapped : (float, float)
-        `raw` projected onto the cable mask (colour threshold).
+        `raw` projected onto the in-play cable mask (unless a parked tool is nearer).
     refined : (float, float)
         `snapped` moved by the crop network's offset (the grasp point).
     theta : float
@@ -259,6 +259,11 @@ class LearnedPerception:
         self.resolution = (int(self.config["resolution"][0]), int(self.config["resolution"][1]))
         self.roi = tuple(int(x) for x in self.config.get("roi", FULL_ROI))
         self.exclude = tool_mask(self.camera) if exclude_tools else None
+        self._tool_coords = (
+            np.argwhere(self.exclude).astype(float)
+            if self.exclude is not None
+            else np.zeros((0, 2))
+        )
         self.centre_grasps = centre_grasps
 
     # -- pixels -------------------------------------------------------------------------------
@@ -266,13 +271,25 @@ class LearnedPerception:
     def _workspace_mask(self, image: AnyArray) -> AnyArray:
         return in_play_mask(image, self.camera, self.workspace, self.exclude)
 
-    @staticmethod
-    def _snap(point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
+    def _snap(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
+        """`point` moved to the nearest in-play cable pixel within :data:`SNAP_RADIUS`.
+
+        Unless a parked tool is nearer than any cable pixel: the cable there may run under the
+        tool, hidden (v_r often ends under the right tool), so the nearest visible cable pixel
+        is no better a guess than the network's own.
+        """
         if len(coords) == 0:
             return point
         d = np.hypot(coords[:, 1] - point[0], coords[:, 0] - point[1])
         i = int(np.argmin(d))
         if d[i] > SNAP_RADIUS:
+            return point
+        if len(self._tool_coords) and bool(
+            (
+                np.hypot(self._tool_coords[:, 1] - point[0], self._tool_coords[:, 0] - point[1])
+                < d[i]
+            ).any()
+        ):
             return point
         return (float(coords[i, 1]), float(coords[i, 0]))
 
