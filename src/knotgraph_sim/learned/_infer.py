@@ -76,7 +76,8 @@ class Keypoint:
     snapped : (float, float)
         `raw` projected onto the in-play cable mask (unless a parked tool is nearer).
     refined : (float, float)
-        `snapped` moved by the crop network's offset (the grasp point).
+        The grasp point: `raw` on the nearest visible cable, moved by the crop network's
+        offset and centred on the cable.
     theta : float
         The crop network's jaw angle (workspace frame, radians, in (-pi/2, pi/2]).
     score : float
@@ -271,34 +272,38 @@ class LearnedPerception:
     def _workspace_mask(self, image: AnyArray) -> AnyArray:
         return in_play_mask(image, self.camera, self.workspace, self.exclude)
 
-    def _snap(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
-        """`point` moved to the nearest in-play cable pixel within :data:`SNAP_RADIUS`.
-
-        Unless a parked tool is nearer than any cable pixel: the cable there may run under the
-        tool, hidden (v_r often ends under the right tool), so the nearest visible cable pixel
-        is no better a guess than the network's own.
-        """
+    @staticmethod
+    def _nearest_cable(point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
+        """`point` moved to the nearest cable pixel of `coords` within :data:`SNAP_RADIUS`."""
         if len(coords) == 0:
             return point
         d = np.hypot(coords[:, 1] - point[0], coords[:, 0] - point[1])
         i = int(np.argmin(d))
         if d[i] > SNAP_RADIUS:
             return point
-        if len(self._tool_coords) and bool(
-            (
-                np.hypot(self._tool_coords[:, 1] - point[0], self._tool_coords[:, 0] - point[1])
-                < d[i]
-            ).any()
-        ):
-            return point
         return (float(coords[i, 1]), float(coords[i, 0]))
+
+    def _snap(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
+        """The keypoint estimate: `point` on the nearest in-play cable pixel, unless a parked
+        tool is nearer than any cable pixel.
+
+        The cable there may run under the tool, hidden (v_r often ends under the right tool),
+        so the nearest visible cable pixel is no better an estimate than the network's own.
+        (Grasps still start from visible cable: see :meth:`predict`.)
+        """
+        snapped = self._nearest_cable(point, coords)
+        if snapped == point or not len(self._tool_coords):
+            return snapped
+        d_cable = math.dist(point, snapped)
+        d_tool = np.hypot(self._tool_coords[:, 1] - point[0], self._tool_coords[:, 0] - point[1])
+        return point if bool((d_tool < d_cable).any()) else snapped
 
     def _centre(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
         """Put a grasp point on the cable mask and centre it across the cable (mean shift over
         the mask pixels within :data:`CENTRE_RADIUS`; near a tip this also moves it inward)."""
         if not self.centre_grasps or len(coords) == 0:
             return point
-        p = np.asarray(self._snap(point, coords), dtype=float)
+        p = np.asarray(self._nearest_cable(point, coords), dtype=float)
         for _ in range(2):
             near = np.hypot(coords[:, 1] - p[0], coords[:, 0] - p[1]) <= CENTRE_RADIUS
             if not near.any():
@@ -330,11 +335,14 @@ class LearnedPerception:
         raw = {key: from_input(uv, self.roi, (w, h)) for key, (uv, _) in peaks.items()}
         scores = {key: score for key, (_, score) in peaks.items()}
         snapped = {key: self._snap(pt, coords) for key, pt in raw.items()}
+        # Grasps start from visible cable (a hidden end under a parked tool cannot be grasped
+        # where it is estimated to lie).
+        base = {key: self._nearest_cable(pt, coords) for key, pt in raw.items()}
         t2 = time.perf_counter()
         size = int(self.config["crop"])
         crops = [
             resize_image(crop(image, (round(pt[0]), round(pt[1]))), size, size)
-            for pt in snapped.values()
+            for pt in base.values()
         ]
         with torch.inference_mode():
             out = self.grasp_net(_to_batch(crops).to(self.device)).cpu().numpy()
@@ -347,7 +355,7 @@ class LearnedPerception:
             norm = float(np.hypot(*off))
             if norm > MAX_OFFSET:
                 off *= MAX_OFFSET / norm
-            su, sv = snapped[key]
+            su, sv = base[key]
             cu, cv = round(su), round(sv)
             refined = self._centre((cu + float(off[0]), cv + float(off[1])), coords)
             keypoints[key] = Keypoint(raw[key], snapped[key], refined, _wrap(theta), scores[key])
