@@ -150,6 +150,27 @@ def test_snapping_keeps_a_point_nearer_a_parked_tool_than_any_cable() -> None:
     assert perception._snap((u + 100.0, v), far) == (u + 100.0, v)  # beyond SNAP_RADIUS
 
 
+COMMITTED = Path(__file__).resolve().parents[2] / "models/learned-perception/resnet18-ws200x144.pt"
+
+
+@pytest.mark.skipif(not COMMITTED.exists(), reason="no committed checkpoint")
+@pytest.mark.parametrize("knot", ["carrick_bend", "sheet_bend"])
+def test_committed_checkpoint_finds_the_endpoints_of_a_trained_knot(knot: str) -> None:
+    from knotgraph_sim._episode import resolve_knot
+
+    perception = LearnedPerception(COMMITTED)
+    scene = Scene()
+    try:
+        scene.lay_curves(list(resolve_knot(knot).curves), ["red", "white"])
+        labels = label_scene(scene, GroundTruthPerception().observe(scene))
+        pred = perception.predict(scene.render())
+    finally:
+        scene.close()
+    for key in KEYPOINTS:  # the nominal layout: every keypoint within PCK@16
+        assert math.dist(pred.keypoints[key].snapped, labels["keypoints"][key]) <= 16.0, key
+    assert pred.semi_disentangled == labels["semi_disentangled"]
+
+
 def test_learning_rate_warms_up_then_decays_to_five_percent() -> None:
     from knotgraph_sim.learned._train import _lr_factor
 
