@@ -365,6 +365,18 @@ A policy that must not see the simulator's ground truth reads only what it rende
 """
 
 
+def holds_top(move: Any) -> tuple[bool, bool]:
+    """Per arm (right, left): whether it holds a Node Deletion's top pass (its zero-motion
+    grasp); ``(False, False)`` for every other move."""
+    action = getattr(move, "action", None)
+    if not isinstance(move, NodeDeletion) or action is None:
+        return (False, False)
+    return (
+        action.right.dx == 0 and action.right.dy == 0,
+        action.left.dx == 0 and action.left.dy == 0,
+    )
+
+
 def planner_decision(move: Any, config: Configuration | None = None) -> Decision:
     """The :class:`Decision` executing a planned knotgraph move as the simulator does.
 
@@ -375,16 +387,10 @@ def planner_decision(move: Any, config: Configuration | None = None) -> Decision
     if isinstance(move, Done):
         return Decision("done", config=config, move=move)
     action = move.action
-    hold_top = (False, False)
-    if isinstance(move, NodeDeletion) and action is not None:
-        hold_top = (
-            action.right.dx == 0 and action.right.dy == 0,
-            action.left.dx == 0 and action.left.dy == 0,
-        )
     return Decision(
         move.kind,
         action,
-        hold_top=hold_top,
+        hold_top=holds_top(move),
         idle=idle_arms(move),
         cables=arm_cables(move, action) if action is not None else (None, None),
         pull_speed=EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED,

@@ -144,10 +144,14 @@ def test_snapping_keeps_a_point_nearer_a_parked_tool_than_any_cable() -> None:
     tool = np.argwhere(perception.exclude)
     v, u = (float(x) for x in tool[len(tool) // 2])  # a pixel on a parked tool
     cable = np.array([[v, u + 30.0], [v + 1.0, u + 30.0]])  # visible cable 30 px to its right
-    assert perception._snap((u + 2.0, v), cable) == (u + 2.0, v)  # the tool is nearer
-    assert perception._snap((u + 26.0, v), cable) == (u + 30.0, v)  # the cable is nearer
+
+    def snap(point: tuple[float, float], coords: np.ndarray) -> tuple[float, float]:
+        return perception._snap(point, perception._nearest_cable(point, coords))
+
+    assert snap((u + 2.0, v), cable) == (u + 2.0, v)  # the tool is nearer
+    assert snap((u + 26.0, v), cable) == (u + 30.0, v)  # the cable is nearer
     far = np.array([[v, u + 200.0]])
-    assert perception._snap((u + 100.0, v), far) == (u + 100.0, v)  # beyond SNAP_RADIUS
+    assert snap((u + 100.0, v), far) == (u + 100.0, v)  # beyond SNAP_RADIUS
 
 
 COMMITTED = Path(__file__).resolve().parents[2] / "models/learned-perception/resnet18-ws200x144.pt"

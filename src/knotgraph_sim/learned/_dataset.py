@@ -327,52 +327,40 @@ def crop(img: FloatArray, centre: Sequence[float], size: int = CROP_SIZE) -> Flo
 
 
 _POLICIES: dict[str, Any] = {}
-"""Per process: checkpoint path -> loaded LearnedPerception (loaded once per worker)."""
+"""Per process: checkpoint path -> its learned policy (the checkpoint loaded once per worker)."""
 
 
 def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) -> int:
     """Execute up to `count` moves before the image is taken; return how many were made.
 
-    The planner chooses them on the ground-truth configuration, or (with `checkpoint`) the
-    learned policy on the rendered image, executed without the executor's ground-truth grasp
-    refinement, as in :func:`~knotgraph_sim.learned.run_policy_episode`.
+    :func:`~knotgraph_sim.learned.ground_truth_policy` chooses them, or (with `checkpoint`)
+    :func:`~knotgraph_sim.learned.learned_policy` from the rendered image, each executed as
+    :func:`~knotgraph_sim.learned.run_policy_episode` executes it.
     """
     from knotgraph_sim._episode import _advance
+    from knotgraph_sim.learned._loop import ground_truth_policy, learned_policy
 
+    policy = ground_truth_policy
+    if checkpoint is not None:
+        if checkpoint not in _POLICIES:
+            from knotgraph_sim.learned._infer import LearnedPerception
+
+            _POLICIES[checkpoint] = learned_policy(LearnedPerception(checkpoint))
+        policy = _POLICIES[checkpoint]
     executor = Executor(scene, robot)
     state = PlannerState(termination_point=scene.workspace.p_term)
     made = 0
     for _ in range(count):
-        refine = checkpoint is None
-        idle: frozenset[str] = frozenset()
-        hold_top = (False, False)
-        if checkpoint is None:
-            try:
-                config = GroundTruthPerception().observe(scene)
-            except KnotGraphError:
-                break
-            move = plan_next_move(config, state=state)
-            kind, action = move.kind, getattr(move, "action", None)
-            if isinstance(move, NodeDeletion) and move.action is not None:
-                hold_top = (
-                    move.action.right.dx == 0 and move.action.right.dy == 0,
-                    move.action.left.dx == 0 and move.action.left.dy == 0,
-                )
-        else:
-            if checkpoint not in _POLICIES:
-                from knotgraph_sim.learned._infer import LearnedPerception
-
-                _POLICIES[checkpoint] = LearnedPerception(checkpoint)
-            proposal = _POLICIES[checkpoint].propose(
-                scene.render(),
-                reidemeister_done=state.reidemeister_done,
-                termination_point=state.termination_point,
-            )
-            kind, action, idle = proposal.kind, proposal.action, proposal.idle
-        if kind == "done" or action is None:
+        try:
+            step = policy(scene, scene.render(), state)
+        except KnotGraphError:
+            break  # a scene the ground truth cannot read ends the moves (labelled as it lies)
+        if step.kind == "done" or step.action is None:
             break
-        report = executor.execute(action, refine=refine, hold_top=hold_top, idle=idle)
-        state = _advance(state, kind)
+        report = executor.execute(
+            step.action, refine=step.refine, hold_top=step.hold_top, idle=step.idle
+        )
+        state = _advance(state, step.kind)
         made += 1
         _mark_extracted(scene)
         if report.jaw_collision or executor.wedged_arms:

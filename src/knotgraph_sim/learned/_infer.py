@@ -266,6 +266,13 @@ class LearnedPerception:
             else np.zeros((0, 2))
         )
         self.centre_grasps = centre_grasps
+        # KEYPOINT_SEPARATION in heatmap pixels (the camera and the input size are fixed).
+        self._separation = (
+            KEYPOINT_SEPARATION
+            * self._pixels_per_metre()
+            * self.resolution[0]
+            / (self.roi[2] - self.roi[0])
+        )
 
     # -- pixels -------------------------------------------------------------------------------
 
@@ -283,20 +290,21 @@ class LearnedPerception:
             return point
         return (float(coords[i, 1]), float(coords[i, 0]))
 
-    def _snap(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
-        """The keypoint estimate: `point` on the nearest in-play cable pixel, unless a parked
-        tool is nearer than any cable pixel.
+    def _snap(
+        self, point: tuple[float, float], nearest: tuple[float, float]
+    ) -> tuple[float, float]:
+        """The keypoint estimate: `nearest` (:meth:`_nearest_cable` of `point`), unless a
+        parked tool is nearer to `point` than that cable pixel.
 
         The cable there may run under the tool, hidden (v_r often ends under the right tool),
         so the nearest visible cable pixel is no better an estimate than the network's own.
         (Grasps still start from visible cable: see :meth:`predict`.)
         """
-        snapped = self._nearest_cable(point, coords)
-        if snapped == point or not len(self._tool_coords):
-            return snapped
-        d_cable = math.dist(point, snapped)
+        if nearest == point or not len(self._tool_coords):
+            return nearest
+        d_cable = math.dist(point, nearest)
         d_tool = np.hypot(self._tool_coords[:, 1] - point[0], self._tool_coords[:, 0] - point[1])
-        return point if bool((d_tool < d_cable).any()) else snapped
+        return point if bool((d_tool < d_cable).any()) else nearest
 
     def _centre(self, point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
         """Put a grasp point on the cable mask and centre it across the cable (mean shift over
@@ -330,14 +338,13 @@ class LearnedPerception:
         t1 = time.perf_counter()
         mask = self._workspace_mask(image)
         coords = np.argwhere(mask).astype(float)
-        radius = KEYPOINT_SEPARATION * self._pixels_per_metre() * w / (self.roi[2] - self.roi[0])
-        peaks = separated_peaks(heat, radius)
+        peaks = separated_peaks(heat, self._separation)
         raw = {key: from_input(uv, self.roi, (w, h)) for key, (uv, _) in peaks.items()}
         scores = {key: score for key, (_, score) in peaks.items()}
-        snapped = {key: self._snap(pt, coords) for key, pt in raw.items()}
         # Grasps start from visible cable (a hidden end under a parked tool cannot be grasped
-        # where it is estimated to lie).
+        # where it is estimated to lie); the estimate may stay by the tool.
         base = {key: self._nearest_cable(pt, coords) for key, pt in raw.items()}
+        snapped = {key: self._snap(pt, base[key]) for key, pt in raw.items()}
         t2 = time.perf_counter()
         size = int(self.config["crop"])
         crops = [

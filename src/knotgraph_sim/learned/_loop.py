@@ -17,8 +17,8 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from knotgraph import BimanualAction, NodeDeletion, PlannerState, plan_next_move
-from knotgraph_sim._episode import Decision, resolve_knot, run_episode
+from knotgraph import BimanualAction, PlannerState, plan_next_move
+from knotgraph_sim._episode import Decision, holds_top, resolve_knot, run_episode
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception
 from knotgraph_sim._scene import Scene
@@ -52,13 +52,7 @@ def ground_truth_policy(scene: Scene, image: FloatArray, state: PlannerState) ->
     del image
     config = GroundTruthPerception().observe(scene)
     move = plan_next_move(config, state=state)
-    hold_top = (False, False)
-    if isinstance(move, NodeDeletion) and move.action is not None:
-        hold_top = (
-            move.action.right.dx == 0 and move.action.right.dy == 0,
-            move.action.left.dx == 0 and move.action.left.dy == 0,
-        )
-    return Step(move.kind, getattr(move, "action", None), refine=True, hold_top=hold_top)
+    return Step(move.kind, getattr(move, "action", None), refine=True, hold_top=holds_top(move))
 
 
 def learned_policy(perception: Any) -> Policy:

@@ -267,10 +267,8 @@ def connected_to(
     [0, 0, 0, 1, 1, 1]
     """
     h, w = mask.shape
-    out = np.zeros_like(mask, dtype=bool)
-    stack = [(int(v), int(u)) for v, u in np.argwhere(mask & seeds)]
-    for v, u in stack:
-        out[v, u] = True
+    out = np.asarray(mask & seeds, dtype=bool)
+    stack = [(int(v), int(u)) for v, u in np.argwhere(out)]
     while stack:
         v, u = stack.pop()
         for dv in (-1, 0, 1):
