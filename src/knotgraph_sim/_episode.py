@@ -299,6 +299,7 @@ def _action_record(
         "grasped": {s: a.grasped for s, a in report.arms.items()},
         "tension_stop": {s: a.tension_stop for s, a in report.arms.items()},
         "jaw_collision": report.jaw_collision,
+        "guard_stop": report.guard_stop,
         "wedged": {s: a.wedged for s, a in report.arms.items()},
         "slipped": {s: a.slipped for s, a in report.arms.items()},
         "grasped_cable": {s: a.grasped_cable for s, a in report.arms.items()},
@@ -339,6 +340,10 @@ class Decision:
         Per arm: the cable its grasp or pin is meant for (refinement and jaws keep to it).
     pull_speed : float
         Speed (m/s) of the (dx, dy) motion.
+    pull_guard : callable, optional
+        ``pull_guard(image) -> bool``, called on a fresh rendering every
+        :data:`~knotgraph_sim._primitives.GUARD_EVERY` metres of the pull; True stops the pull
+        there (a perception check that the move is going wrong).
     config, move
         The perceived configuration and planned move, when the policy has them (recorded).
     info : dict
@@ -352,6 +357,7 @@ class Decision:
     idle: frozenset[str] = frozenset()
     cables: tuple[str | None, str | None] = (None, None)
     pull_speed: float = PULL_SPEED
+    pull_guard: Callable[[FloatArray], bool] | None = None
     config: Configuration | None = None
     move: Any = None
     info: dict[str, Any] = field(default_factory=dict)
@@ -363,6 +369,15 @@ Policy = Callable[[Scene, PlannerState], Decision]
 A policy that must not see the simulator's ground truth reads only what it renders from `scene`
 (``scene.render()``); the referee and the recovery triggers use the ground truth either way.
 """
+
+
+def camera_guard(
+    scene: Scene, guard: Callable[[FloatArray], bool] | None
+) -> Callable[[], bool] | None:
+    """The executor's pull guard for an image check: `guard` on a fresh rendering of `scene`."""
+    if guard is None:
+        return None
+    return lambda: guard(scene.render())
 
 
 def holds_top(move: Any) -> tuple[bool, bool]:
@@ -569,6 +584,7 @@ def run_episode(
                 cables=decision.cables,
                 pull_speed=decision.pull_speed,
                 idle=decision.idle,
+                pull_guard=camera_guard(scene, decision.pull_guard),
             )
             state = _advance(state, decision.kind)
             repose_streak = 0

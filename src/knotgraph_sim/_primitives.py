@@ -57,6 +57,8 @@ TENSION_LAG = 0.008
 SLIP_LAG = 0.025
 LOKI_RADIUS = 0.012
 END_INSET = 0.005
+GUARD_EVERY = 0.02
+"""Metres of pull between two calls of an action's pull guard (see :meth:`Executor.execute`)."""
 
 
 @dataclass
@@ -88,6 +90,8 @@ class ActionReport:
     """CPU seconds of this process (wall time minus waiting for a shared machine's cores)."""
     physics_steps: int = 0
     timings: dict[str, float] = field(default_factory=dict)
+    guard_stop: bool = False
+    """The pull guard stopped the (dx, dy) motion before its end."""
 
 
 class GraspRefiner(Protocol):
@@ -210,12 +214,18 @@ class Executor:
         *,
         physics: bool,
         watch: dict[str, str] | None = None,
+        guard: Callable[[], bool] | None = None,
     ) -> None:
-        """Move the named tips in straight lines to their goals at `speed`, simultaneously."""
+        """Move the named tips in straight lines to their goals at `speed`, simultaneously.
+
+        `guard` is called every :data:`GUARD_EVERY` metres; when it returns True every tip stops
+        where it is (``report.guard_stop``).
+        """
         starts = {side: self.robot.tips[side].pose()[0] for side in goals}
         dist = max(float(np.linalg.norm(goals[s][0] - starts[s])) for s in goals)
         dt = TICK_STEPS * self.scene.physics.time_step
         ticks = max(1, math.ceil(dist / speed / dt))
+        guard_ticks = max(1, round(GUARD_EVERY / speed / dt))
         stopped: dict[str, FloatArray] = {}
         for k in range(1, ticks + 1):
             f = k / ticks
@@ -240,6 +250,9 @@ class Executor:
                         stopped[side] = tip.pose()[0]
                         report.arms[side].tension_stop = True
             if report.jaw_collision:
+                return
+            if guard is not None and k % guard_ticks == 0 and k < ticks and guard():
+                report.guard_stop = True
                 return
 
     def _update_pin(self, side: str) -> None:
@@ -329,6 +342,7 @@ class Executor:
         idle: frozenset[str] = frozenset(),
         cables: tuple[str | None, str | None] = (None, None),
         pull_speed: float = PULL_SPEED,
+        pull_guard: Callable[[], bool] | None = None,
     ) -> ActionReport:
         """Execute `action` (both arms at once) and return what happened.
 
@@ -348,6 +362,10 @@ class Executor:
             closing jaws then keep to that cable.
         pull_speed : float
             Speed (m/s) of the (dx, dy) motion.
+        pull_guard : callable, optional
+            Called every :data:`GUARD_EVERY` metres of the (dx, dy) motion; when it returns True
+            the motion stops there and the action ends as usual (lower, release, retreat), with
+            ``guard_stop`` set in the report. A perception check that the pull is going wrong.
         """
         t0, c0 = time.perf_counter(), time.process_time()
         arms = {"right": action.right, "left": action.left}
@@ -404,7 +422,7 @@ class Executor:
         watch = {s: "grasp" for s in arms if report.arms[s].grasped}
         self._move(lifted, LIFT_SPEED, report, physics=True, watch=watch)
         goal = {s: (lifted[s][0] + np.array([a.dx, a.dy, 0.0]), a.theta) for s, a in arms.items()}
-        self._move(goal, pull_speed, report, physics=True, watch=watch)
+        self._move(goal, pull_speed, report, physics=True, watch=watch, guard=pull_guard)
         t = mark("pull", t)
         if report.jaw_collision:
             return self._finish(report, timings, t0, c0)

@@ -8,6 +8,7 @@ import math
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -301,3 +302,56 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
         assert perception.propose(empty, reidemeister_done=True).kind == "done"
     finally:
         scene.close()
+
+
+NO_SCENE: Any = None
+"""What a learned policy is handed for the scene in these tests: it must not look at it."""
+
+
+class _FakePerception:
+    """h always says semi-disentangled; the pull guard says what `drag` says."""
+
+    def __init__(self, drag: bool) -> None:
+        self.drag = drag
+        self.allowed: list[bool] = []
+
+    def propose(self, image: np.ndarray, **kw: object) -> object:
+        from knotgraph import ArmAction
+        from knotgraph_sim.learned._infer import Keypoint, Prediction, Proposal
+
+        self.allowed.append(bool(kw.get("allow_extraction", True)))
+        point = Keypoint((10.0, 10.0), (10.0, 10.0), (11.0, 10.0), 0.0, 0.9)
+        pred = Prediction(dict.fromkeys(KEYPOINTS, point), 0.99, 1000, {"total": 0.05})
+        arm = ArmAction(0.0, 0.0, 0.0, 0.05, 0.0, True)
+        kind = "cable_extraction" if self.allowed[-1] else "node_deletion"
+        return Proposal(kind, BimanualAction(arm, arm), pred)
+
+    def drags_other_cable(
+        self, before: np.ndarray, now: np.ndarray, grasp: tuple[float, float]
+    ) -> bool:
+        assert grasp == (11.0, 10.0)  # the refined right endpoint, where the pull grasps
+        return self.drag
+
+
+@pytest.mark.parametrize("drag", [True, False])
+def test_an_extraction_the_guard_stops_is_followed_by_a_node_deletion(drag: bool) -> None:
+    from knotgraph import PlannerState
+    from knotgraph_sim.learned import learned_policy
+
+    fake = _FakePerception(drag)
+    policy = learned_policy(fake)
+    image = np.zeros((480, 640, 3), dtype=np.uint8)
+    state = PlannerState(reidemeister_done=True)
+    first = policy(NO_SCENE, image, state)
+    assert first.kind == "cable_extraction" and first.pull_guard is not None
+    assert first.pull_guard(image) is drag
+    second = policy(NO_SCENE, image, state)
+    third = policy(NO_SCENE, image, state)
+    if drag:  # h is overruled once, then asked again
+        assert second.kind == "node_deletion" and second.info["after_guard_stop"]
+        assert fake.allowed == [True, False, True]
+    else:
+        assert second.kind == "cable_extraction" and "after_guard_stop" not in second.info
+        assert fake.allowed == [True, True, True]
+    assert third.kind == "cable_extraction"
+    assert learned_policy(fake, guard=False)(NO_SCENE, image, state).pull_guard is None

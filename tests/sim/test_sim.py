@@ -173,6 +173,41 @@ def test_extraction_moves_a_lone_cable_into_the_termination_area() -> None:
         scene.close()
 
 
+@pytest.mark.parametrize("stop_at", [2, None])
+def test_a_pull_guard_stops_the_pull_where_it_says_so(stop_at: int | None) -> None:
+    from knotgraph_sim._primitives import GUARD_EVERY
+
+    scene = _scene("straight")
+    try:
+        executor = Executor(scene, Robot(scene))
+        config = GroundTruthPerception().observe(scene)
+        state = PlannerState(reidemeister_done=True, termination_point=scene.workspace.p_term)
+        move = plan_next_move(config, state=state)
+        assert isinstance(move, CableExtraction) and move.action is not None
+        calls: list[int] = []
+
+        def guard() -> bool:
+            calls.append(1)
+            return len(calls) == stop_at
+
+        grip = np.array([move.action.right.x, move.action.right.y])
+        rep = executor.execute(move.action, pull_guard=guard)
+        pulled = math.hypot(move.action.right.dx, move.action.right.dy)
+        if stop_at is None:  # never stopped: called every GUARD_EVERY metres, and extracted
+            assert not rep.guard_stop
+            assert abs(len(calls) - pulled / GUARD_EVERY) <= 1.0
+            assert not referee_extractions(scene)
+            assert scene.cable(move.cable).extracted
+        else:  # stopped after two checks: the end moved about 4 cm of the pull, not all of it
+            assert rep.guard_stop and len(calls) == stop_at
+            line = scene.centreline(scene.cable(move.cable))
+            moved = min(float(np.linalg.norm(end[:2] - grip)) for end in (line[0], line[-1]))
+            assert moved < pulled - 0.05
+            assert not referee_extractions(scene) and not scene.cable(move.cable).extracted
+    finally:
+        scene.close()
+
+
 def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
     # Cable a is extracted; cable b's end, which the other arm soft-pins, lies 4 mm beside a.
     scene = Scene()

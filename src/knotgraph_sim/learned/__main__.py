@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -104,6 +104,11 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--policies", default="learned,ground-truth")
     c.add_argument("--out", default=None, help="write the results JSON here")
     c.add_argument("--threads", type=int, default=1)
+    c.add_argument(
+        "--no-guard",
+        action="store_true",
+        help="learned policy without the pixel check that stops an extraction dragging a cable",
+    )
     return ap
 
 
@@ -136,13 +141,17 @@ def _episodes(args: argparse.Namespace) -> int:
     from knotgraph.exceptions import UnknownReferenceError
     from knotgraph_sim.learned._infer import LearnedPerception
     from knotgraph_sim.learned._loop import (
+        Policy,
         ground_truth_policy,
         learned_policy,
         run_policy_episode,
     )
 
     perception = LearnedPerception(args.checkpoint, threads=args.threads)
-    policies = {"learned": learned_policy(perception), "ground-truth": ground_truth_policy}
+    policies: dict[str, Callable[[], Policy]] = {  # a fresh policy (and memory) per episode
+        "learned": lambda: learned_policy(perception, guard=not args.no_guard),
+        "ground-truth": lambda: ground_truth_policy,
+    }
     names = [n.strip() for n in args.policies.split(",") if n.strip()]
     if args.tiers:
         knots = [k for t in args.tiers for k in list_knots(t)]
@@ -158,7 +167,7 @@ def _episodes(args: argparse.Namespace) -> int:
         for seed in range(args.seed_start, args.seed_start + args.seeds):
             for name in names:
                 res = run_policy_episode(
-                    knot, policies[name], policy_name=name, seed=seed, budget=args.budget
+                    knot, policies[name](), policy_name=name, seed=seed, budget=args.budget
                 )
                 rows.append({**res.to_dict(), "tier": tier})
                 print(json.dumps(rows[-1]), flush=True)

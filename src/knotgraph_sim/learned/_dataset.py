@@ -326,8 +326,8 @@ def crop(img: FloatArray, centre: Sequence[float], size: int = CROP_SIZE) -> Flo
     return out
 
 
-_POLICIES: dict[str, Any] = {}
-"""Per process: checkpoint path -> its learned policy (the checkpoint loaded once per worker)."""
+_PERCEPTIONS: dict[str, Any] = {}
+"""Per process: checkpoint path -> its LearnedPerception (the checkpoint loaded once per worker)."""
 
 
 def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) -> int:
@@ -337,16 +337,16 @@ def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) ->
     :func:`~knotgraph_sim.learned.learned_policy` from the rendered image, each executed as
     :func:`~knotgraph_sim.learned.run_policy_episode` executes it.
     """
-    from knotgraph_sim._episode import _advance
-    from knotgraph_sim.learned._loop import ground_truth_policy, learned_policy
+    from knotgraph_sim._episode import _advance, camera_guard
+    from knotgraph_sim.learned._loop import Policy, ground_truth_policy, learned_policy
 
-    policy = ground_truth_policy
+    policy: Policy = ground_truth_policy
     if checkpoint is not None:
-        if checkpoint not in _POLICIES:
+        if checkpoint not in _PERCEPTIONS:
             from knotgraph_sim.learned._infer import LearnedPerception
 
-            _POLICIES[checkpoint] = learned_policy(LearnedPerception(checkpoint))
-        policy = _POLICIES[checkpoint]
+            _PERCEPTIONS[checkpoint] = LearnedPerception(checkpoint)
+        policy = learned_policy(_PERCEPTIONS[checkpoint])  # a fresh memory per scene
     executor = Executor(scene, robot)
     state = PlannerState(termination_point=scene.workspace.p_term)
     made = 0
@@ -358,7 +358,11 @@ def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) ->
         if step.kind == "done" or step.action is None:
             break
         report = executor.execute(
-            step.action, refine=step.refine, hold_top=step.hold_top, idle=step.idle
+            step.action,
+            refine=step.refine,
+            hold_top=step.hold_top,
+            idle=step.idle,
+            pull_guard=camera_guard(scene, step.pull_guard),
         )
         state = _advance(state, step.kind)
         made += 1

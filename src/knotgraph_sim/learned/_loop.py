@@ -40,6 +40,8 @@ class Step:
     hold_top: tuple[bool, bool] = (False, False)
     idle: frozenset[str] = frozenset()
     """Arms that stay parked."""
+    pull_guard: Callable[[FloatArray], bool] | None = None
+    """``pull_guard(image)``, called during the pull; True stops it (see ``Decision``)."""
     info: dict[str, Any] = field(default_factory=dict)
 
 
@@ -55,8 +57,18 @@ def ground_truth_policy(scene: Scene, image: FloatArray, state: PlannerState) ->
     return Step(move.kind, getattr(move, "action", None), refine=True, hold_top=holds_top(move))
 
 
-def learned_policy(perception: Any) -> Policy:
-    """A policy from a :class:`~knotgraph_sim.learned.LearnedPerception` (pixels only)."""
+def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
+    """A policy from a :class:`~knotgraph_sim.learned.LearnedPerception` (pixels only).
+
+    With `guard`, every Cable Extraction is watched from the camera while it pulls: when the
+    pulled cable drags another cable along
+    (:meth:`~knotgraph_sim.learned.LearnedPerception.drags_other_cable`), the pull stops and the
+    next move is a Node Deletion whatever h says. h takes an entangled cable for a
+    semi-disentangled one mostly on knot types it was not trained on; dropping such a cable in
+    the termination area is failure D. Each call of :func:`learned_policy` has its own memory of
+    that stop: use a new policy for every episode.
+    """
+    stopped = [False]  # the last extraction was stopped by the guard
 
     def policy(scene: Scene, image: FloatArray, state: PlannerState) -> Step:
         del scene
@@ -64,15 +76,28 @@ def learned_policy(perception: Any) -> Policy:
             image,
             reidemeister_done=state.reidemeister_done,
             termination_point=state.termination_point,
+            allow_extraction=not stopped[0],
         )
+        info: dict[str, Any] = {"after_guard_stop": True} if stopped[0] else {}
+        stopped[0] = False
         pred = proposal.prediction
+        pull_guard = None
+        if guard and proposal.kind == "cable_extraction":
+            grasp = pred.keypoints["right"].refined
+
+            def pull_guard(now: FloatArray) -> bool:
+                stopped[0] = bool(perception.drags_other_cable(image, now, grasp))
+                return stopped[0]
+
         return Step(
             proposal.kind,
             proposal.action,
             idle=proposal.idle,
+            pull_guard=pull_guard,
             info={
                 "semi_probability": round(pred.semi_probability, 3),
                 "ms": round(1000 * pred.timings["total"], 1),
+                **info,
             },
         )
 
@@ -146,6 +171,7 @@ def run_policy_episode(
             refine=step.refine,
             hold_top=step.hold_top,
             idle=step.idle,
+            pull_guard=step.pull_guard,
             info=step.info,
         )
 

@@ -25,6 +25,7 @@ __all__ = [
     "cable_colour_masks",
     "cable_mask",
     "connected_to",
+    "dragged_fraction",
     "in_play_mask",
     "random_style",
     "render_styled",
@@ -325,6 +326,75 @@ def in_play_mask(
     return np.asarray(mask & keep, dtype=bool)
 
 
+def _dilate(mask: npt.NDArray[np.bool_], radius: int) -> npt.NDArray[np.bool_]:
+    img = Image.fromarray((mask * 255).astype(np.uint8))
+    return np.asarray(img.filter(ImageFilter.MaxFilter(2 * radius + 1))) > 0
+
+
+def dragged_fraction(
+    before: FloatArray,
+    now: FloatArray,
+    grasp: tuple[float, float],
+    *,
+    radius: int = 30,
+    exclude: npt.NDArray[np.bool_] | None = None,
+    min_pixels: int = 150,
+) -> float:
+    """The share of the other-coloured cable that has moved with a pull, from two images.
+
+    The grasped cable's colour is the colour of the cable pixel nearest `grasp` in `before`.
+    The share is that of the other colour's pixels in `now` lying more than `radius` px from
+    every pixel of that colour in `before`. A cable pulled free leaves the other cables where
+    they lay, or slides them a little off its trivial crossings; a cable still entangled drags
+    another along, and the share grows towards 1 with the pull. Cable of the grasped cable's
+    own colour is not seen (a limitation with like-coloured cables).
+
+    Parameters
+    ----------
+    before, now : numpy.ndarray
+        RGB uint8 (H, W, 3): the image the move was chosen from, and one taken during it.
+    grasp : (u, v)
+        The grasp's pixel in `before`.
+    radius : int
+        Pixels a cable may shift without counting as moved (30 px is 2 cm at the default
+        camera).
+    exclude : numpy.ndarray, optional
+        bool (H, W): pixels never taken as cable in `before` (the parked tools).
+    min_pixels : int
+        Fewer other-coloured pixels than this in `now` (none left, or hidden under the tools)
+        gives 0.0: too few to tell.
+
+    Returns
+    -------
+    float
+        In [0, 1].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> before = np.zeros((60, 120, 3), dtype=np.uint8)
+    >>> before[10:13, 5:55] = (200, 30, 30)     # the red cable, grasped at its left end
+    >>> before[40:44, 5:55] = (220, 220, 215)   # a white cable
+    >>> now = before.copy(); now[10:13, 5:55] = 0; now[10:13, 60:110] = (200, 30, 30)
+    >>> dragged_fraction(before, now, (6.0, 11.0))
+    0.0
+    >>> now[40:44, 5:55] = 0; now[40:44, 60:110] = (220, 220, 215)  # the white one came along
+    >>> dragged_fraction(before, now, (6.0, 11.0))  # the half beyond 30 px of where it lay
+    0.5
+    """
+    red_b, white_b = cable_colour_masks(before, exclude)
+    cells = np.argwhere(red_b | white_b)
+    if cells.size == 0:
+        return 0.0
+    v, u = cells[int(np.argmin((cells[:, 1] - grasp[0]) ** 2 + (cells[:, 0] - grasp[1]) ** 2))]
+    red_n, white_n = cable_colour_masks(now)
+    other_b, other_n = (white_b, white_n) if red_b[v, u] else (red_b, red_n)
+    total = int(other_n.sum())
+    if total < min_pixels:
+        return 0.0
+    return float((other_n & ~_dilate(other_b, radius)).sum()) / total
+
+
 def tool_mask(camera: Camera | None = None, dilate: int = 3) -> npt.NDArray[np.bool_]:
     """Where the robot's tools, parked at home, appear in the image: bool (H, W).
 
@@ -343,8 +413,5 @@ def tool_mask(camera: Camera | None = None, dilate: int = 3) -> npt.NDArray[np.b
     ids = np.where(seg >= 0, seg & ((1 << 24) - 1), -1)
     mask = ids >= before
     if dilate > 0:
-        img = Image.fromarray((mask * 255).astype(np.uint8)).filter(
-            ImageFilter.MaxFilter(2 * dilate + 1)
-        )
-        mask = np.asarray(img) > 0
+        mask = _dilate(mask, dilate)
     return np.asarray(mask, dtype=bool)
