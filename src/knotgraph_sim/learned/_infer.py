@@ -32,6 +32,7 @@ from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._dataset import KEYPOINTS, crop
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
 from knotgraph_sim.learned._render import (
+    _dilate,
     dragged_fraction,
     in_play_mask,
     resize_image,
@@ -292,6 +293,22 @@ class LearnedPerception:
     def _workspace_mask(self, image: AnyArray) -> AnyArray:
         return in_play_mask(image, self.camera, self.workspace, self.exclude)
 
+    def _near_cable(self, heat: AnyArray, mask: AnyArray) -> AnyArray:
+        """`heat` with zeros farther than :data:`SNAP_RADIUS` from every in-play cable pixel.
+
+        A keypoint is a point of a cable in play (an end hidden under a parked tool lies within
+        a tool's width of the cable's visible part). Without this an end of an extracted cable
+        whose tail hangs back out of the termination area can win v_r's argmax, and the jaws
+        close on the same empty spot move after move. Unchanged when no cable is in play.
+        """
+        if not mask.any():
+            return heat
+        w, h = self.resolution
+        small = roi_input(np.repeat(mask[..., None] * np.uint8(255), 3, axis=2), self.roi, (w, h))
+        radius = max(1, round(SNAP_RADIUS * w / (self.roi[2] - self.roi[0])))
+        near = _dilate(small[..., 0] > 0, radius)
+        return np.where(near[None], heat, 0.0)
+
     @staticmethod
     def _nearest_cable(point: tuple[float, float], coords: AnyArray) -> tuple[float, float]:
         """`point` moved to the nearest cable pixel of `coords` within :data:`SNAP_RADIUS`."""
@@ -351,7 +368,7 @@ class LearnedPerception:
         t1 = time.perf_counter()
         mask = self._workspace_mask(image)
         coords = np.argwhere(mask).astype(float)
-        peaks = separated_peaks(heat, self._separation)
+        peaks = separated_peaks(self._near_cable(heat, mask), self._separation)
         raw = {key: from_input(uv, self.roi, (w, h)) for key, (uv, _) in peaks.items()}
         scores = {key: score for key, (_, score) in peaks.items()}
         # Grasps start from visible cable (a hidden end under a parked tool cannot be grasped
