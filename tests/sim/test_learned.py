@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 pytest.importorskip("pybullet")
 pytest.importorskip("torch")
@@ -355,3 +357,100 @@ def test_an_extraction_the_guard_stops_is_followed_by_a_node_deletion(drag: bool
         assert fake.allowed == [True, True, True]
     assert third.kind == "cable_extraction"
     assert learned_policy(fake, guard=False)(NO_SCENE, image, state).pull_guard is None
+
+
+RED, WHITE = (200, 30, 30), (220, 220, 215)
+
+
+def _chebyshev_beyond(now: np.ndarray, before: np.ndarray, radius: int) -> int:
+    """Brute force: pixels of `now` farther than `radius` (Chebyshev) from every `before` pixel."""
+    a, b = np.argwhere(now), np.argwhere(before)
+    if len(a) == 0:
+        return 0
+    d = np.abs(a[:, None, :] - b[None, :, :]).max(axis=2).min(axis=1)
+    return int((d > radius).sum())
+
+
+@given(
+    st.integers(-30, 30),
+    st.integers(-20, 20),
+    st.integers(0, 40),
+    st.integers(1, 12),
+    st.booleans(),
+)
+def test_dragged_fraction_is_the_share_of_the_other_cable_beyond_the_radius(
+    du: int, dv: int, red_shift: int, radius: int, grasp_red: bool
+) -> None:
+    from knotgraph_sim.learned import dragged_fraction
+
+    before = np.zeros((50, 130, 3), dtype=np.uint8)
+    before[8:10, 40:80] = RED
+    before[30:32, 40:80] = WHITE
+    now = np.zeros_like(before)
+    now[8:10, 40 + red_shift // 2 : 80 + red_shift // 2] = RED
+    now[30 + dv // 4 : 32 + dv // 4, 40 + du : 80 + du] = WHITE
+    if not grasp_red:  # grasp the white cable instead: the red one is the other, and stayed
+        now[8:10] = 0
+        now[8:10, 40:80] = RED
+    grasp = (41.0, 9.0) if grasp_red else (41.0, 31.0)
+    share = dragged_fraction(before, now, grasp, radius=radius, min_pixels=10)
+    other = (np.all(before == WHITE, axis=2), np.all(now == WHITE, axis=2))
+    if not grasp_red:
+        other = (np.all(before == RED, axis=2), np.all(now == RED, axis=2))
+    expected = _chebyshev_beyond(other[1], other[0], radius) / int(other[1].sum())
+    assert share == pytest.approx(expected)
+    assert 0.0 <= share <= 1.0
+    if max(abs(du), abs(dv // 4)) <= radius:
+        assert share == 0.0  # a shift within the radius never counts
+
+
+def test_dragged_fraction_is_zero_without_enough_of_the_other_colour() -> None:
+    from knotgraph_sim.learned import dragged_fraction
+
+    before = np.zeros((50, 90, 3), dtype=np.uint8)
+    before[8:10, 20:60] = RED
+    now = np.zeros_like(before)
+    now[8:10, 50:90] = RED
+    now[40:42, 0:5] = WHITE  # 10 white pixels appear: too few to tell
+    assert dragged_fraction(before, now, (21.0, 9.0), radius=3) == 0.0
+    assert dragged_fraction(before, now, (21.0, 9.0), radius=3, min_pixels=10) == 1.0
+    assert dragged_fraction(np.zeros_like(before), now, (21.0, 9.0)) == 0.0  # no cable before
+
+
+@given(st.integers(0, 2**31 - 1), st.integers(0, 9))
+def test_mask_dilation_matches_brute_force(seed: int, radius: int) -> None:
+    from knotgraph_sim.learned._render import _dilate
+
+    mask = np.random.default_rng(seed).random((17, 23)) > 0.97
+    grown = _dilate(mask, radius)
+    cells = np.argwhere(np.ones_like(mask))
+    if not mask.any():
+        assert not grown.any()
+        return
+    on = np.argwhere(mask)
+    d = np.abs(cells[:, None, :] - on[None, :, :]).max(axis=2).min(axis=1)
+    assert (grown.reshape(-1) == (d <= radius)).all()
+
+
+def test_keypoints_lie_near_cable_in_play() -> None:
+    from knotgraph_sim.learned._infer import SNAP_RADIUS
+    from knotgraph_sim.learned._models import GraspNet, KeypointNet
+
+    config = {"resolution": [200, 144], "crop": 32, "roi": [8, 96, 408, 384]}
+    nets = (KeypointNet("resnet18", 16), GraspNet("resnet18", 32), config)
+    perception = LearnedPerception(nets=nets, exclude_tools=False)
+    mask = np.zeros((480, 640), dtype=bool)
+    mask[200:204, 100:180] = True  # the cable in play, in 640 x 480 pixels
+    heat = np.zeros((4, 144, 200))
+    heat[:, 120, 190] = 0.9  # the strongest peak, far from it (at 640 x 480: u 388, v 336)
+    heat[:, 53, 60] = 0.4  # a weaker one on it (u 128, v 202)
+    reach = round(SNAP_RADIUS / 2)  # SNAP_RADIUS in heatmap pixels (the input is half size)
+    heat[:, 53 + reach, 60] = 0.2  # SNAP_RADIUS below the cable's last heatmap row: kept
+    heat[:, 53 + reach + 2, 60] = 0.2  # 2 heatmap px (4 image px) beyond it: dropped
+    near = perception._near_cable(heat, mask)
+    for k in range(4):
+        v, u = np.unravel_index(int(np.argmax(near[k])), near[k].shape)
+        assert (int(v), int(u)) == (53, 60)
+    assert near[0, 53, 60] == 0.4 and near[0, 53 + reach, 60] == 0.2
+    assert near[0, 53 + reach + 2, 60] == 0.0 and near[0, 120, 190] == 0.0
+    assert (perception._near_cable(heat, np.zeros_like(mask)) == heat).all()  # no cable: as is
