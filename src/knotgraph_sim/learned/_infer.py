@@ -74,8 +74,9 @@ DRAG_RADIUS = 0.02
 DRAG_SHARE = 0.5
 """Share of the other-coloured cable beyond :data:`DRAG_RADIUS` that means the pulled cable is
 dragging it (see :meth:`LearnedPerception.drags_other_cable`). Chosen from 36 extractions of the
-v3 policy: the 23 of semi-disentangled cables reached at most 0.37; 6 of the 13 of entangled
-cables passed 0.5 before the drop."""
+v3 policy (20 episodes, the model card's guard calibration): the 23 of semi-disentangled cables
+reached at most 0.37; 6 of the 10 that dropped an entangled cable (failure D) passed 0.5 before
+the drop."""
 """Pixels: the mean-shift window that centres a refined grasp point on the cable mask."""
 
 
