@@ -454,3 +454,28 @@ def test_keypoints_lie_near_cable_in_play() -> None:
     assert near[0, 53, 60] == 0.4 and near[0, 53 + reach, 60] == 0.2
     assert near[0, 53 + reach + 2, 60] == 0.0 and near[0, 120, 190] == 0.0
     assert (perception._near_cable(heat, np.zeros_like(mask)) == heat).all()  # no cable: as is
+
+
+@pytest.mark.parametrize(("gap_px", "idle"), [(2.0, {"left"}), (30.0, set())])
+def test_a_reidemeister_on_one_spot_pulls_with_the_right_arm_alone(
+    gap_px: float, idle: set[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from knotgraph_sim.learned._infer import SAME_SPOT, Keypoint, Prediction
+    from knotgraph_sim.learned._models import GraspNet, KeypointNet
+
+    config = {"resolution": [64, 48], "crop": 32, "roi": [8, 96, 408, 384]}
+    perception = LearnedPerception(
+        nets=(KeypointNet("resnet18", 16), GraspNet("resnet18", 32), config)
+    )
+    assert 2.0 / perception._pixels_per_metre() < SAME_SPOT < 30.0 / perception._pixels_per_metre()
+
+    def point(u: float) -> Keypoint:
+        return Keypoint((u, 240.0), (u, 240.0), (u, 240.0), 0.0, 0.9)
+
+    keypoints = {"hold": point(150.0), "pull": point(250.0)}
+    keypoints |= {"right": point(200.0 + gap_px), "left": point(200.0)}
+    monkeypatch.setattr(
+        perception, "predict", lambda image: Prediction(keypoints, 0.1, 5000, {"total": 0.0})
+    )
+    proposal = perception.propose(np.zeros((480, 640, 3), np.uint8), reidemeister_done=False)
+    assert proposal.kind == "reidemeister" and set(proposal.idle) == idle

@@ -59,6 +59,10 @@ SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
 MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
+SAME_SPOT = 0.005
+"""Metres: a Reidemeister move's two grasps closer than this are on one spot, and only the
+right arm pulls. Set between the closest pair of Tier-0 opening grasps that executed without a
+collision (7.7 mm) and the farthest that collided (3.1 mm), v3 at 178b003."""
 MAX_OFFSET = 30.0
 """Largest grasp refinement offset accepted from the crop network (px at 640 x 480)."""
 KEYPOINT_SEPARATION = 0.01
@@ -461,7 +465,11 @@ class LearnedPerception:
             left = ArmAction(
                 l_xy[0], l_xy[1], kp["left"].theta, b.xmin + BOUND_MARGIN - l_xy[0], 0.0, True
             )
-            return Proposal("reidemeister", BimanualAction(right, left), pred)
+            # Both grasps on one spot (refinement can bring separated peaks back together on
+            # one end of a tight knot): the jaws would meet; the right arm pulls alone.
+            apart = math.dist(r_xy, l_xy) >= SAME_SPOT
+            idle = frozenset() if apart else frozenset({"left"})
+            return Proposal("reidemeister", BimanualAction(right, left), pred, idle)
         if pred.semi_disentangled and allow_extraction:
             term = termination_point or self.workspace.p_term
             grasp = ArmAction(
