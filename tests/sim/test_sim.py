@@ -157,15 +157,21 @@ def test_arms_reach_the_workspace_corners_within_joint_limits() -> None:
         scene.close()
 
 
+def _lone_extraction(scene: Scene) -> tuple[Executor, CableExtraction, BimanualAction]:
+    """The executor and the planned Cable Extraction of a scene's one straight cable."""
+    executor = Executor(scene, Robot(scene))
+    config = GroundTruthPerception().observe(scene)
+    state = PlannerState(reidemeister_done=True, termination_point=scene.workspace.p_term)
+    move = plan_next_move(config, state=state)
+    assert isinstance(move, CableExtraction) and move.action is not None
+    return executor, move, move.action
+
+
 def test_extraction_moves_a_lone_cable_into_the_termination_area() -> None:
     scene = _scene("straight")
     try:
-        executor = Executor(scene, Robot(scene))
-        config = GroundTruthPerception().observe(scene)
-        state = PlannerState(reidemeister_done=True, termination_point=scene.workspace.p_term)
-        move = plan_next_move(config, state=state)
-        assert isinstance(move, CableExtraction) and move.action is not None
-        executor.execute(move.action)
+        executor, move, action = _lone_extraction(scene)
+        executor.execute(action)
         assert not referee_extractions(scene)
         assert scene.cable(move.cable).extracted
         assert GroundTruthPerception().observe(scene).cables == ()
@@ -179,20 +185,16 @@ def test_a_pull_guard_stops_the_pull_where_it_says_so(stop_at: int | None) -> No
 
     scene = _scene("straight")
     try:
-        executor = Executor(scene, Robot(scene))
-        config = GroundTruthPerception().observe(scene)
-        state = PlannerState(reidemeister_done=True, termination_point=scene.workspace.p_term)
-        move = plan_next_move(config, state=state)
-        assert isinstance(move, CableExtraction) and move.action is not None
+        executor, move, action = _lone_extraction(scene)
         calls: list[int] = []
 
         def guard() -> bool:
             calls.append(1)
             return len(calls) == stop_at
 
-        grip = np.array([move.action.right.x, move.action.right.y])
-        rep = executor.execute(move.action, pull_guard=guard)
-        pulled = math.hypot(move.action.right.dx, move.action.right.dy)
+        grip = np.array([action.right.x, action.right.y])
+        rep = executor.execute(action, pull_guard=guard)
+        pulled = math.hypot(action.right.dx, action.right.dy)
         if stop_at is None:  # never stopped: called every GUARD_EVERY metres, and extracted
             assert not rep.guard_stop
             assert abs(len(calls) - pulled / GUARD_EVERY) <= 1.0
