@@ -10,7 +10,13 @@ semi-disentangled). :meth:`LearnedPerception.propose` turns them into the move t
 would make, with the same action tuples as ``knotgraph``'s moves: a Reidemeister move first,
 then a Cable Extraction when h says semi-disentangled, else a Node Deletion. It therefore does
 not implement the :class:`~knotgraph_sim.Perception` protocol (``observe -> Configuration``);
-:func:`knotgraph_sim.learned.run_learned_episode` is the closed loop for it.
+it is a policy instead: :func:`knotgraph_sim.learned.learned_policy` wraps it and
+:func:`knotgraph_sim.learned.run_policy_episode` runs it through the one closed loop.
+
+Pixel rules between the networks and the move: keypoints lie within :data:`SNAP_RADIUS` of cable
+in play and are projected onto it; the two keypoints of one move are kept apart
+(:func:`separated_peaks`, :data:`SAME_SPOT`); :meth:`LearnedPerception.drags_other_cable` is
+the extraction guard's test.
 """
 
 from __future__ import annotations
@@ -81,7 +87,6 @@ dragging it (see :meth:`LearnedPerception.drags_other_cable`). Chosen from 36 ex
 v3 policy (20 episodes, the model card's guard calibration): the 23 of semi-disentangled cables
 reached at most 0.37; 6 of the 10 that dropped an entangled cable (failure D) passed 0.5 before
 the drop."""
-"""Pixels: the mean-shift window that centres a refined grasp point on the cable mask."""
 
 
 @dataclass(frozen=True)
