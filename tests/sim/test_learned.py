@@ -479,3 +479,16 @@ def test_a_reidemeister_on_one_spot_pulls_with_the_right_arm_alone(
     )
     proposal = perception.propose(np.zeros((480, 640, 3), np.uint8), reidemeister_done=False)
     assert proposal.kind == "reidemeister" and set(proposal.idle) == idle
+
+
+def test_the_default_backbone_is_a_resnet34_and_both_nets_run_on_it() -> None:
+    import torch
+
+    from knotgraph_sim.learned._models import GraspNet, KeypointNet
+
+    net = KeypointNet()  # the default: ResNet-34, random initialisation
+    assert [len(layer) for layer in net.layers] == [3, 4, 6, 3]  # ResNet-34's stages
+    heat, logit = net.eval()(torch.zeros(2, 3, 48, 64))
+    assert heat.shape == (2, 4, 48, 64) and logit.shape == (2,)
+    crops = GraspNet("resnet34", 32).eval()(torch.zeros(3, 3, 32, 32))
+    assert crops.shape == (3, 4)
