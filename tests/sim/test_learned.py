@@ -313,15 +313,24 @@ NO_SCENE: Any = None
 class _FakePerception:
     """h always says semi-disentangled; the pull guard says what `drag` says."""
 
-    def __init__(self, drag: bool) -> None:
+    def __init__(self, drag: bool, same: bool = False) -> None:
         self.drag = drag
+        self.same = same  # every image shows the scene unchanged
         self.allowed: list[bool] = []
+        self.insets: list[int] = []
 
-    def propose(self, image: np.ndarray, **kw: object) -> object:
+    def in_play(self, image: np.ndarray) -> np.ndarray:
+        return np.asarray(image[..., 0] > 0)
+
+    def unchanged(self, before: np.ndarray, after: np.ndarray) -> bool:
+        return self.same
+
+    def propose(self, image: np.ndarray, **kw: Any) -> object:
         from knotgraph import ArmAction
         from knotgraph_sim.learned._infer import Keypoint, Prediction, Proposal
 
         self.allowed.append(bool(kw.get("allow_extraction", True)))
+        self.insets.append(int(kw.get("inset_depth", 0)))
         point = Keypoint((10.0, 10.0), (10.0, 10.0), (11.0, 10.0), 0.0, 0.9)
         pred = Prediction(dict.fromkeys(KEYPOINTS, point), 0.99, 1000, {"total": 0.05})
         arm = ArmAction(0.0, 0.0, 0.0, 0.05, 0.0, True)
@@ -492,3 +501,53 @@ def test_the_default_backbone_is_a_resnet34_and_both_nets_run_on_it() -> None:
     assert heat.shape == (2, 4, 48, 64) and logit.shape == (2,)
     crops = GraspNet("resnet34", 32).eval()(torch.zeros(3, 3, 32, 32))
     assert crops.shape == (3, 4)
+
+
+def test_an_extraction_that_touched_nothing_is_retried_further_in_from_the_tip() -> None:
+    from knotgraph import PlannerState
+    from knotgraph_sim.learned import learned_policy
+
+    image = np.zeros((480, 640, 3), dtype=np.uint8)
+    state = PlannerState(reidemeister_done=True)
+    fake = _FakePerception(drag=False, same=True)
+    policy = learned_policy(fake)
+    steps = [policy(NO_SCENE, image, state) for _ in range(3)]
+    assert fake.insets == [0, 1, 2]  # each unchanged scene: one END_INSET deeper
+    assert [s.info.get("retry") for s in steps] == [None, 1, 2]
+    moving = _FakePerception(drag=False, same=False)
+    policy = learned_policy(moving)
+    for _ in range(3):
+        policy(NO_SCENE, image, state)
+    assert moving.insets == [0, 0, 0]  # the scene changed: no retry
+
+
+def _tiny_perception() -> LearnedPerception:
+    from knotgraph_sim.learned._models import GraspNet, KeypointNet
+
+    config = {"resolution": [64, 48], "crop": 32, "roi": [8, 96, 408, 384]}
+    return LearnedPerception(nets=(KeypointNet("resnet18", 16), GraspNet("resnet18", 32), config))
+
+
+def test_inset_moves_a_tip_grasp_along_the_cable_and_leaves_a_middle_one() -> None:
+    from knotgraph_sim.learned._infer import END_INSET
+
+    perception = _tiny_perception()
+    mask = np.zeros((480, 640), dtype=bool)
+    mask[238:243, 200:320] = True  # a straight cable, tip at u = 200
+    step = END_INSET * perception._pixels_per_metre()
+    u, v = perception.inset((200.0, 240.0), mask)
+    assert abs(v - 240.0) < 0.5 and abs((u - 200.0) - step) < 1.5  # one END_INSET in
+    u2, _ = perception.inset((200.0, 240.0), mask, depth=2)
+    assert abs((u2 - 200.0) - 2 * step) < 1.5
+    assert perception.inset((260.0, 240.0), mask) == (260.0, 240.0)  # mid-cable: stays
+    assert perception.inset((500.0, 100.0), mask) == (500.0, 100.0)  # no cable near: stays
+
+
+def test_unchanged_tells_a_touched_scene_from_an_untouched_one() -> None:
+    perception = _tiny_perception()
+    mask = np.zeros((480, 640), dtype=bool)
+    mask[238:243, 200:320] = True
+    nudged = np.roll(mask, 1, axis=1)  # 1 px: rendering noise
+    assert perception.unchanged(mask, mask) and perception.unchanged(mask, nudged)
+    moved = np.roll(mask, 30, axis=0)
+    assert not perception.unchanged(mask, moved)

@@ -65,6 +65,11 @@ SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
 MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
+END_INSET = 0.005
+"""Metres: how far along the cable from its visible tip a retried endpoint grasp moves, per
+retry (:meth:`LearnedPerception.inset`; LOKI keeps the ground-truth grasps as far in)."""
+UNCHANGED_PIXELS = 40
+"""In-play pixels that may differ (beyond 2 px) between two images of a scene nothing moved in."""
 SAME_SPOT = 0.005
 """Metres: a Reidemeister move's two grasps closer than this are on one spot, and only the
 right arm pulls. Set between the closest pair of Tier-0 opening grasps that executed without a
@@ -414,6 +419,34 @@ class LearnedPerception:
         }
         return Prediction(keypoints, semi, int(mask.sum()), timings)
 
+    def in_play(self, image: AnyArray) -> AnyArray:
+        """The in-play cable mask of a 640 x 480 image (bool (H, W); see ``in_play_mask``)."""
+        return self._workspace_mask(image)
+
+    def unchanged(self, before: AnyArray, after: AnyArray) -> bool:
+        """Whether two in-play masks show the same scene: fewer than :data:`UNCHANGED_PIXELS`
+        pixels of either lie over 2 px from the other (a move that touched nothing)."""
+        moved = (after & ~_dilate(before, 2)).sum() + (before & ~_dilate(after, 2)).sum()
+        return bool(moved < UNCHANGED_PIXELS)
+
+    def inset(
+        self, point: tuple[float, float], mask: AnyArray, depth: int = 1
+    ) -> tuple[float, float]:
+        """`point` moved along the cable away from a visible tip, `depth` x :data:`END_INSET`.
+
+        The in-play pixels on a ring of that radius around `point` lie on one side of it
+        when `point` is at a tip; their mean is the inset point. Away from a tip the ring
+        crosses the cable on both sides and `point` stays.
+        """
+        radius = depth * END_INSET * self._pixels_per_metre()
+        coords = np.argwhere(mask).astype(float)
+        d = np.hypot(coords[:, 1] - point[0], coords[:, 0] - point[1])
+        ring = coords[np.abs(d - radius) <= 1.5]
+        if not len(ring):
+            return point
+        v, u = ring.mean(axis=0)
+        return (float(u), float(v)) if math.dist((u, v), point) > radius / 2 else point
+
     def drags_other_cable(
         self, before: AnyArray, now: AnyArray, grasp: tuple[float, float]
     ) -> bool:
@@ -440,6 +473,7 @@ class LearnedPerception:
         termination_point: tuple[float, float] | None = None,
         min_cable_pixels: int = 300,
         allow_extraction: bool = True,
+        inset_depth: int = 0,
     ) -> Proposal:
         """The IRON-MAN move from the image's keypoints (see the module notes).
 
@@ -456,6 +490,9 @@ class LearnedPerception:
         allow_extraction : bool
             False: a Node Deletion even where h says semi-disentangled (after an extraction
             that :meth:`drags_other_cable` stopped).
+        inset_depth : int
+            Move a Cable Extraction's grasp this many :data:`END_INSET` in from the cable's
+            tip (:meth:`inset`): a retry after an extraction that touched nothing.
         """
         pred = self.predict(image)
         if pred.cable_pixels < min_cable_pixels:
@@ -477,6 +514,9 @@ class LearnedPerception:
             return Proposal("reidemeister", BimanualAction(right, left), pred, idle)
         if pred.semi_disentangled and allow_extraction:
             term = termination_point or self.workspace.p_term
+            if inset_depth > 0:
+                grip = self.inset(kp["right"].refined, self.in_play(image), inset_depth)
+                r_xy = self._xy(grip)
             grasp = ArmAction(
                 r_xy[0], r_xy[1], kp["right"].theta, term[0] - r_xy[0], term[1] - r_xy[1], True
             )

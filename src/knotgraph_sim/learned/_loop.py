@@ -69,16 +69,24 @@ def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
     that stop: use a new policy for every episode.
     """
     stopped = [False]  # the last extraction was stopped by the guard
+    touched: dict[str, Any] = {"mask": None, "retries": 0}  # the last extraction's scene
 
     def policy(scene: Scene, image: FloatArray, state: PlannerState) -> Step:
         del scene
+        mask = perception.in_play(image)
+        same = touched["mask"] is not None and perception.unchanged(touched["mask"], mask)
+        touched["retries"] = touched["retries"] + 1 if same else 0
         proposal = perception.propose(
             image,
             reidemeister_done=state.reidemeister_done,
             termination_point=state.termination_point,
             allow_extraction=not stopped[0],
+            inset_depth=touched["retries"],
         )
+        touched["mask"] = mask if proposal.kind == "cable_extraction" else None
         info: dict[str, Any] = {"after_guard_stop": True} if stopped[0] else {}
+        if touched["retries"]:
+            info["retry"] = touched["retries"]
         stopped[0] = False
         pred = proposal.prediction
         pull_guard = None
