@@ -529,7 +529,7 @@ def _tiny_perception() -> LearnedPerception:
 
 
 def test_inset_moves_a_tip_grasp_along_the_cable_and_leaves_a_middle_one() -> None:
-    from knotgraph_sim.learned._infer import END_INSET
+    from knotgraph_sim._primitives import END_INSET
 
     perception = _tiny_perception()
     mask = np.zeros((480, 640), dtype=bool)

@@ -16,7 +16,8 @@ it is a policy instead: :func:`knotgraph_sim.learned.learned_policy` wraps it an
 Pixel rules between the networks and the move: keypoints lie within :data:`SNAP_RADIUS` of cable
 in play and are projected onto it; the two keypoints of one move are kept apart
 (:func:`separated_peaks`, :data:`SAME_SPOT`); :meth:`LearnedPerception.drags_other_cable` is
-the extraction guard's test.
+the extraction guard's test; :meth:`LearnedPerception.unchanged` and
+:meth:`LearnedPerception.inset` serve the retry of an extraction that touched nothing.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ import torch
 
 from knotgraph import ArmAction, BimanualAction
 from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
+from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._dataset import KEYPOINTS, crop
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
@@ -65,9 +67,6 @@ SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
 MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
-END_INSET = 0.005
-"""Metres: how far along the cable from its visible tip a retried endpoint grasp moves, per
-retry (:meth:`LearnedPerception.inset`; LOKI keeps the ground-truth grasps as far in)."""
 UNCHANGED_PIXELS = 40
 """In-play pixels that may differ (beyond 2 px) between two images of a scene nothing moved in."""
 SAME_SPOT = 0.005
@@ -432,7 +431,8 @@ class LearnedPerception:
     def inset(
         self, point: tuple[float, float], mask: AnyArray, depth: int = 1
     ) -> tuple[float, float]:
-        """`point` moved along the cable away from a visible tip, `depth` x :data:`END_INSET`.
+        """`point` moved along the cable away from a visible tip by `depth` x ``END_INSET``
+        (5 mm: as far in as LOKI keeps the ground truth's endpoint grasps).
 
         The in-play pixels on a ring of that radius around `point` lie on one side of it
         when `point` is at a tip; their mean is the inset point. Away from a tip the ring
@@ -491,7 +491,7 @@ class LearnedPerception:
             False: a Node Deletion even where h says semi-disentangled (after an extraction
             that :meth:`drags_other_cable` stopped).
         inset_depth : int
-            Move a Cable Extraction's grasp this many :data:`END_INSET` in from the cable's
+            Move a Cable Extraction's grasp this many ``END_INSET`` (5 mm) in from the cable's
             tip (:meth:`inset`): a retry after an extraction that touched nothing.
         """
         pred = self.predict(image)

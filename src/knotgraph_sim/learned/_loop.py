@@ -65,8 +65,15 @@ def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
     (:meth:`~knotgraph_sim.learned.LearnedPerception.drags_other_cable`), the pull stops and the
     next move is a Node Deletion whatever h says. h takes an entangled cable for a
     semi-disentangled one mostly on knot types it was not trained on; dropping such a cable in
-    the termination area is failure D. Each call of :func:`learned_policy` has its own memory of
-    that stop: use a new policy for every episode.
+    the termination area is failure D.
+
+    An extraction after which the in-play mask is unchanged (it touched nothing: the grasp
+    landed just past the cable's tip) is retried 5 mm further in from the tip per retry
+    (:meth:`~knotgraph_sim.learned.LearnedPerception.inset`); the same image would otherwise
+    give the same grasp until the budget ran out.
+
+    Each call of :func:`learned_policy` has its own memory of the stop and the retries: use a
+    new policy for every episode.
     """
     stopped = [False]  # the last extraction was stopped by the guard
     touched: dict[str, Any] = {"mask": None, "retries": 0}  # the last extraction's scene
