@@ -319,20 +319,24 @@ class _FakePerception:
         self.allowed: list[bool] = []
         self.insets: list[int] = []
 
-    def in_play(self, image: np.ndarray) -> np.ndarray:
-        return np.asarray(image[..., 0] > 0)
+    def predict(self, image: np.ndarray) -> object:
+        from knotgraph_sim.learned._infer import Keypoint, Prediction
+
+        point = Keypoint((10.0, 10.0), (10.0, 10.0), (11.0, 10.0), 0.0, 0.9)
+        mask = np.asarray(image[..., 0] > 0)
+        return Prediction(dict.fromkeys(KEYPOINTS, point), 0.99, 1000, {"total": 0.05}, mask)
 
     def unchanged(self, before: np.ndarray, after: np.ndarray) -> bool:
         return self.same
 
     def propose(self, image: np.ndarray, **kw: Any) -> object:
         from knotgraph import ArmAction
-        from knotgraph_sim.learned._infer import Keypoint, Prediction, Proposal
+        from knotgraph_sim.learned._infer import Proposal
 
         self.allowed.append(bool(kw.get("allow_extraction", True)))
         self.insets.append(int(kw.get("inset_depth", 0)))
-        point = Keypoint((10.0, 10.0), (10.0, 10.0), (11.0, 10.0), 0.0, 0.9)
-        pred = Prediction(dict.fromkeys(KEYPOINTS, point), 0.99, 1000, {"total": 0.05})
+        pred = kw["prediction"]  # the policy predicts once and hands the prediction on
+        assert pred is not None
         arm = ArmAction(0.0, 0.0, 0.0, 0.05, 0.0, True)
         kind = "cable_extraction" if self.allowed[-1] else "node_deletion"
         return Proposal(kind, BimanualAction(arm, arm), pred)

@@ -128,6 +128,8 @@ class Prediction:
     cable_pixels: int
     """Cable-mask pixels inside the workspace (0 means nothing left to do)."""
     timings: dict[str, float] = field(default_factory=dict)
+    mask: AnyArray | None = None
+    """The in-play cable mask the keypoints were projected onto (bool (H, W))."""
 
     @property
     def semi_disentangled(self) -> bool:
@@ -416,11 +418,7 @@ class LearnedPerception:
             "grasp_net": t3 - t2,
             "total": t3 - t0,
         }
-        return Prediction(keypoints, semi, int(mask.sum()), timings)
-
-    def in_play(self, image: AnyArray) -> AnyArray:
-        """The in-play cable mask of a 640 x 480 image (bool (H, W); see ``in_play_mask``)."""
-        return self._workspace_mask(image)
+        return Prediction(keypoints, semi, int(mask.sum()), timings, mask)
 
     def unchanged(self, before: AnyArray, after: AnyArray) -> bool:
         """Whether two in-play masks show the same scene: fewer than :data:`UNCHANGED_PIXELS`
@@ -474,6 +472,7 @@ class LearnedPerception:
         min_cable_pixels: int = 300,
         allow_extraction: bool = True,
         inset_depth: int = 0,
+        prediction: Prediction | None = None,
     ) -> Proposal:
         """The IRON-MAN move from the image's keypoints (see the module notes).
 
@@ -493,8 +492,10 @@ class LearnedPerception:
         inset_depth : int
             Move a Cable Extraction's grasp this many ``END_INSET`` (5 mm) in from the cable's
             tip (:meth:`inset`): a retry after an extraction that touched nothing.
+        prediction : Prediction, optional
+            :meth:`predict` of `image`, when the caller already has it (not run again).
         """
-        pred = self.predict(image)
+        pred = prediction if prediction is not None else self.predict(image)
         if pred.cable_pixels < min_cable_pixels:
             return Proposal("done", None, pred)
         kp = pred.keypoints
@@ -515,7 +516,8 @@ class LearnedPerception:
         if pred.semi_disentangled and allow_extraction:
             term = termination_point or self.workspace.p_term
             if inset_depth > 0:
-                grip = self.inset(kp["right"].refined, self.in_play(image), inset_depth)
+                mask = pred.mask if pred.mask is not None else self._workspace_mask(image)
+                grip = self.inset(kp["right"].refined, mask, inset_depth)
                 r_xy = self._xy(grip)
             grasp = ArmAction(
                 r_xy[0], r_xy[1], kp["right"].theta, term[0] - r_xy[0], term[1] - r_xy[1], True

@@ -80,8 +80,8 @@ def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
 
     def policy(scene: Scene, image: FloatArray, state: PlannerState) -> Step:
         del scene
-        mask = perception.in_play(image)
-        same = touched["mask"] is not None and perception.unchanged(touched["mask"], mask)
+        pred = perception.predict(image)  # once: its mask also tells whether a move did nothing
+        same = touched["mask"] is not None and perception.unchanged(touched["mask"], pred.mask)
         touched["retries"] = touched["retries"] + 1 if same else 0
         proposal = perception.propose(
             image,
@@ -89,13 +89,13 @@ def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
             termination_point=state.termination_point,
             allow_extraction=not stopped[0],
             inset_depth=touched["retries"],
+            prediction=pred,
         )
-        touched["mask"] = mask if proposal.kind == "cable_extraction" else None
+        touched["mask"] = pred.mask if proposal.kind == "cable_extraction" else None
         info: dict[str, Any] = {"after_guard_stop": True} if stopped[0] else {}
         if touched["retries"]:
             info["retry"] = touched["retries"]
         stopped[0] = False
-        pred = proposal.prediction
         pull_guard = None
         if guard and proposal.kind == "cable_extraction":
             grasp = pred.keypoints["right"].refined
