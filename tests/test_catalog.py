@@ -14,16 +14,21 @@ What is verified per knot (closures are the overpass closures of :func:`knotgrap
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import knotgraph
+from _golden import SEEDS, VARIANTS, compute, encode, load
+from _margins import margins
 from knotgraph import alexander_polynomial, closure_pd, from_polylines, jones_polynomial
 from knotgraph.catalog import get, list_knots
-from knotgraph.catalog._layout import pairwise_crossings
+from knotgraph.catalog._layout import Design, centrelines, pairwise_crossings
 
 spherogram = pytest.importorskip("spherogram")
 
@@ -126,6 +131,10 @@ def _bend_radius(curve: np.ndarray) -> float:
     return float(np.min(ab * bc * ca / np.maximum(4 * area, 1e-18)))
 
 
+#: Smallest bend radius (m) a dense cable may have, and the room every variant keeps above it.
+BEND_BOUND, BEND_ROOM = 0.0015, 0.0001
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_dense_variant_is_a_plausible_cable_layout(name: str) -> None:
     curves = get(name).curves("dense")
@@ -133,9 +142,99 @@ def test_dense_variant_is_a_plausible_cable_layout(name: str) -> None:
         length = float(np.linalg.norm(np.diff(c[:, :2], axis=0), axis=1).sum())
         assert abs(length - 0.15) < 0.002
         assert c[:, 2].min() >= 0.0025 - 1e-9
-        assert _bend_radius(c) > 0.0015  # no kink: bends of a few millimetres at the tightest
     for (_, _, zi), (_, _, zj), _ in pairwise_crossings(curves):
         assert abs(zi - zj) >= 0.005 - 1e-6  # also inside a stack: one thickness per level
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("name", NAMES)
+def test_dense_bend_radius_clears_its_bound_by_0_1_mm(name: str, seed: int | None) -> None:
+    """No kink: the tightest bend of every dense cable is 0.1 mm wider than 1.5 mm."""
+    for c in get(name).curves("dense", seed=seed):
+        assert _bend_radius(c) - BEND_BOUND >= BEND_ROOM
+
+
+#: Room (m) every merge decision keeps from its threshold: designed variants 0.1 mm; seeded
+#: ones, random draws for augmentation, 5 um (50 times the perturbation the property below
+#: applies, and ten orders of magnitude above any rounding).
+MARGIN_DESIGNED, MARGIN_SEEDED = 1e-4, 5e-6
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("name", NAMES)
+def test_merge_decisions_clear_merge_radius_and_disc_bounds(
+    name: str, variant: str, seed: int | None
+) -> None:
+    """Every decision ``from_polylines`` (and the catalogue's layering) takes on a variant clears
+    its threshold by the room above: crossing distances against the 5 mm merge radius, straight
+    runs against their arc-length bound, lay runs against twice the radius, and every strand
+    against the rim of each merged crossing's disc."""
+    m = margins(get(name).curves(variant, seed=seed))  # type: ignore[arg-type]
+    room = MARGIN_DESIGNED if seed is None else MARGIN_SEEDED
+    assert m.merge >= room, f"a crossing distance is {m.merge:.3g} m from the merge radius"
+    assert m.straight_run >= room, f"a straight-run gap is {m.straight_run:.3g} m from its bound"
+    assert m.lay_run >= room, f"a lay-run gap is {m.lay_run:.3g} m from its bound"
+    assert m.disc >= room, f"a strand is {m.disc:.3g} m from a merged crossing's rim"
+
+
+def test_catalogue_matches_the_golden_file() -> None:
+    """Every variant's canonical form (stacks and planar map included) is the stored one; after a
+    deliberate change, regenerate with ``python tests/_golden.py`` and read the diff."""
+    expected, actual = load(), compute()
+    assert sorted(actual) == sorted(expected)
+    changed = [k for k in sorted(actual) if actual[k] != expected[k]]
+    assert not changed, f"canonical forms changed: {changed}"
+
+
+def _nudged(design: Design, rng: np.random.Generator, size: float) -> Design:
+    """`design` with every free waypoint, crossing point and via point moved by up to `size`
+    (design units, cm) in x and y."""
+
+    def move(point: tuple[float, float]) -> tuple[float, float]:
+        dx, dy = rng.uniform(-size, size, 2)
+        return (point[0] + float(dx), point[1] + float(dy))
+
+    target = design.dense_target
+    return dataclasses.replace(
+        design,
+        points={k: move(v) for k, v in design.points.items()},
+        cables=[[t if isinstance(t, str) else move(t) for t in c] for c in design.cables],
+        dense_via=tuple(move(v) for v in design.dense_via),
+        dense_target=target if isinstance(target, str) else move(target),
+    )
+
+
+#: The perturbation of the property below, in metres.
+NUDGE = 1e-7
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    name=st.sampled_from(NAMES),
+    variant=st.sampled_from(VARIANTS),
+    seed=st.sampled_from(SEEDS),
+    nudge=st.integers(0, 2**32 - 1),
+)
+def test_rounding_sized_nudges_change_no_crossing_structure(
+    name: str, variant: str, seed: int | None, nudge: int
+) -> None:
+    """Moving every design waypoint, or every centreline point, by up to 1e-7 m changes no
+    variant's canonical form (stacks included), and moves the centrelines by at most 1e-5 m: no
+    decision of the layout (cut points, bisectors, merges) sits within rounding of its bound."""
+    rng = np.random.default_rng(nudge)
+    entry = get(name)
+    expected = encode(entry.configuration(variant, seed=seed))  # type: ignore[arg-type]
+    curves = entry.curves(variant, seed=seed)  # type: ignore[arg-type]
+    design = _nudged(entry._design, rng, NUDGE / 0.01)
+    moved = centrelines(design, dense=variant == "dense", seed=seed)
+    pairs = zip(curves, moved, strict=True)
+    shift = max(float(np.abs(a[:, :2] - b[:, :2]).max()) for a, b in pairs)
+    assert shift <= 100 * NUDGE
+    names = [chr(ord("a") + i) for i in range(entry.n_cables)]
+    assert encode(from_polylines(moved, names=names)) == expected
+    jiggled = [c + rng.uniform(-NUDGE, NUDGE, c.shape) for c in curves]
+    assert encode(from_polylines(jiggled, names=names)) == expected
 
 
 @pytest.mark.parametrize("name", NAMES)

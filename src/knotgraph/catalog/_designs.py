@@ -253,7 +253,11 @@ def _crown() -> Design:
             *fold(k + 2),
         ]
 
-    return Design(pts, [cable(0), cable(1)], "F0", scale=1.0, dense_scale=0.75)
+    # the dense end comes round through (1.25, 1): turning round on the spot left a bend of
+    # 1.49 mm, and the stacked crossing's neighbours 4.95-4.98 mm away, both on their bounds
+    return Design(
+        pts, [cable(0), cable(1)], "F0", scale=1.0, dense_scale=0.75, dense_via=((1.25, 1.0),)
+    )
 
 
 #: Sheet bend: a's bight (legs left, turn right); b up through its eye (under the turn), over

@@ -67,6 +67,8 @@ _TOP = 3.0
 #: crossings lie within about 0.2 mm, so the merged crossing's disc (5 mm beyond them) stays
 #: clear of a strand 6 mm away, such as a doubled cable's twin.
 _SIDE = 0.01
+#: Half-length (cm) of the chord that estimates a tangent.
+_CHORD = 0.1
 
 
 @dataclass(frozen=True)
@@ -140,8 +142,12 @@ def _spline(points: FloatArray, per_span: int = 24) -> FloatArray:
     reflection so the curve starts and ends at the first and last point.
     """
     p = np.vstack([2 * points[0] - points[1], points, 2 * points[-1] - points[-2]])
-    out = []
-    u = np.linspace(0.0, 1.0, per_span, endpoint=False)
+    out = [p[1][None, :]]
+    # samples at the middles of equal parameter steps: the waypoints themselves are no vertices
+    # (but the two ends), so two curves through one crossing point cross inside segments, not
+    # exactly at a vertex of both, where rounding decides whether the crossing is found 0, 1 or
+    # 2 times
+    u = (np.arange(per_span) + 0.5) / per_span
     for i in range(1, len(p) - 2):
         p0, p1, p2, p3 = p[i - 1], p[i], p[i + 1], p[i + 2]
         d = [max(float(np.linalg.norm((b - a)[:2])) ** 0.5, 1e-9) for a, b in
@@ -310,10 +316,19 @@ def _weave(curves: Sequence[FloatArray], signs: Sequence[int]) -> FloatArray:
     return curve
 
 
-def _tangent(curve: FloatArray, s: float) -> FloatArray:
+def _point_at(curve: FloatArray, s: float) -> FloatArray:
+    """The point of `curve` at projected arc length `s` (clamped to the curve), interpolated, so
+    that it moves continuously with `s` and with the curve."""
     arc = _arclength(curve)
-    i = min(int(np.searchsorted(arc, s)), len(curve) - 1)
-    d = curve[min(i + 2, len(curve) - 1), :2] - curve[max(i - 2, 0), :2]
+    t = min(max(s, 0.0), float(arc[-1]))
+    return np.array([np.interp(t, arc, curve[:, k]) for k in range(curve.shape[1])])
+
+
+def _tangent(curve: FloatArray, s: float) -> FloatArray:
+    """Unit planar direction of `curve` at arc length `s`: the chord over 1 mm either side
+    (interpolated, never snapped to a vertex, so a rounding-sized change of `s` or of the curve
+    turns it by a rounding-sized angle)."""
+    d = _point_at(curve, s + _CHORD)[:2] - _point_at(curve, s - _CHORD)[:2]
     result: FloatArray = d / np.linalg.norm(d)
     return result
 
@@ -330,10 +345,12 @@ def _across(
     (ca, sa, _), (cb, sb, _), aim = found[best]
     curve = curves[last]
     arc = _arclength(curve)
-    cut = int(np.searchsorted(arc, max(p[1] for p in mine) + 0.45))
-    start = curve[cut, :2]
-    heading = curve[cut, :2] - curve[cut - 1, :2]
-    heading /= np.linalg.norm(heading)
+    # cut at an interpolated point, not the nearest vertex: snapping moved the start (and the
+    # whole re-routed end) by a sample spacing whenever rounding moved the cut across a vertex
+    cut = max(p[1] for p in mine) + 0.45
+    cut_point = _point_at(curve, cut)
+    start = cut_point[:2]
+    heading = _tangent(curve, cut)
     # cross the two strands along a bisector of their angle: with `via`, the one closest to
     # the heading from the last waypoint; without, whichever of ta + tb, ta - tb is longer
     ta, tb = _tangent(curves[ca], sa), _tangent(curves[cb], sb)
@@ -352,7 +369,7 @@ def _across(
     left = np.array([-heading[1], heading[0]])
     entry = aim - 0.7 * direction
     towards = 1.0 if float(np.dot(entry - start, left)) > 0 else -1.0
-    waypoints = [(*start, curve[cut, 2]), (*(start + 0.4 * heading), curve[cut, 2])]
+    waypoints = [(*start, cut_point[2]), (*(start + 0.4 * heading), cut_point[2])]
     if via:
         waypoints += [(*v, _TOP) for v in via]
     elif float(np.dot(entry - start, heading)) < 0.8:  # the crossing is behind: turn round first
@@ -367,7 +384,7 @@ def _across(
         (*(aim + _SIDE * side), _TOP),
         (*(aim + _SIDE * side + reach * direction), _TOP),
     ]
-    head = curve[:cut]
+    head = curve[arc < cut - 1e-6]
     length = float(_arclength(np.vstack([head, _spline(np.asarray(waypoints))]))[-1])
     spare = CABLE_LENGTH / _UNIT - length  # run on past the crossing as far as the cable goes
     if spare < 0:
