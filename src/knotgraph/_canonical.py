@@ -16,19 +16,42 @@ half-edge ``HalfEdge(0, 0)``, crossings in number order) and, with ``keep_geomet
 geometry. In the result the cables are named ``"0"``, ``"1"``, ... in that order, the crossings
 ``"x0"``, ``"x1"``, ... by number, and every rotation starts at ``HalfEdge(0, 0)``.
 
-The least order over all ``n!`` cable orders is found exactly, for every ``n``, by a prefix
-search: a prefix whose last cable encodes larger than another surviving prefix's cannot win, and
-two prefixes that used the same cables and named the same crossings alike have the same futures,
-so only the better of them is kept.
+The least order over all ``n!`` cable orders is found exactly by a prefix search: a prefix
+whose last cable encodes larger than another surviving prefix's cannot win, and two prefixes
+whose remaining cables match (crossings, numbers and rotations included, interchangeable
+single cables swapped) have the same futures, so only the better of them is kept. The search
+is held to a documented number of steps (:func:`search_limit`, quadratic in the number of
+cables); past it :func:`canonical_form` raises
+:class:`~knotgraph.exceptions.SizeLimitError` rather than run for hours.
+
+What is guaranteed under symmetry
+---------------------------------
+:func:`canonical_form` and :func:`canonical_key` are exact whenever they return: equal for two
+configurations if and only if one is a relabelling of the other. The reduction's cable order
+(:func:`~knotgraph.reduce`) is the canonical order when that search fits in its limit; when
+several orders tie (truly interchangeable cables) it takes the first in input order, and the
+tied orders give reductions equal up to relabelling. Past the limit the reduction orders its
+cables by colour refinement (:func:`refined_cable_order`), which is invariant under renaming,
+and under reordering wherever refinement tells the cables apart; among cables it leaves with
+one colour the input order decides. Either way the order is a deterministic function of the
+input, the same on every machine and for every ``PYTHONHASHSEED``, and polynomial to compute.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 from knotgraph._model import Cable, Configuration, Geometry, HalfEdge, Pass, Point, Polyline
+from knotgraph.exceptions import SizeLimitError
 
-__all__ = ["canonical_form", "canonical_key", "canonical_rotation"]
+__all__ = [
+    "canonical_form",
+    "canonical_key",
+    "canonical_rotation",
+    "refined_cable_order",
+    "search_limit",
+]
 
 _CableCode = tuple[tuple[int, int], ...]
 _GeomCode = tuple[object, ...]
@@ -77,6 +100,37 @@ class _Branch:
         self.geometry = geometry
 
 
+class _SearchLimitError(Exception):
+    """Internal: the prefix search needed more than its budget of steps."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__(steps)
+        self.steps = steps
+
+
+@dataclass(frozen=True)
+class _Search:
+    """The outcome of the prefix search: the surviving full orders and the work it took."""
+
+    branches: list[_Branch]
+    steps: int  # cable encodings examined (one per branch and remaining cable, at every level)
+
+
+def search_limit(cables: int) -> int:
+    """The most steps the canonical-order search may take for `cables` cables.
+
+    A step encodes one remaining cable after one surviving prefix. When the search would take
+    more, :func:`canonical_form` raises :class:`~knotgraph.exceptions.SizeLimitError` and the
+    reduction seeds its worklist by colour refinement instead (see :func:`refined_cable_order`).
+
+    Examples
+    --------
+    >>> search_limit(17)
+    12312
+    """
+    return 10_000 + 8 * cables * cables
+
+
 def _tie_code(config: Configuration, branch: _Branch, keep_geometry: bool) -> tuple[object, ...]:
     """The tie-break code of a (partial) order: rotations, then geometry, by crossing number."""
     by_number = sorted(branch.names, key=branch.names.__getitem__)
@@ -90,26 +144,120 @@ def _tie_code(config: Configuration, branch: _Branch, keep_geometry: bool) -> tu
     return (planar, geometry)
 
 
-def _canonical_orders(config: Configuration, keep_geometry: bool) -> list[_Branch]:
+class _Structure:
+    """What the search needs of `config`, computed once: which cables meet which crossings."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        self.n = len(config.cables)
+        meeting: dict[str, list[int]] = {}
+        for position, cable in enumerate(config.cables):
+            for crossing, _ in cable.passes:
+                cables = meeting.setdefault(crossing, [])
+                if not cables or cables[-1] != position:
+                    cables.append(position)
+        self.meeting = meeting  # crossing -> the cables through it, in cable order
+
+    def state_key(self, order: tuple[int, ...], names: Mapping[str, int]) -> tuple[object, ...]:
+        """A key equal for two prefixes (of one code) whose futures are isomorphic.
+
+        The cables left split into components joined by crossings not yet numbered (a numbered
+        crossing is a fixed label, so it joins nothing). A component of one cable is keyed by
+        its structure alone: its passes with numbered crossings by number and the others by
+        local first appearance, and the rotations of those others; so interchangeable cables
+        give equal keys. A component of several cables is keyed by identity (its cables and the
+        numbers of the numbered crossings they meet), so the key is exact: equal keys mean the
+        cables left can be matched, crossings and rotations included, keeping every number.
+        """
+        config = self.config
+        used = set(order)
+        parent = {p: p for p in range(self.n) if p not in used}
+
+        def find(p: int) -> int:
+            while parent[p] != p:
+                parent[p] = parent[parent[p]]
+                p = parent[p]
+            return p
+
+        for crossing, cables in self.meeting.items():
+            if crossing in names or len(cables) < 2:
+                continue
+            root = find(cables[0])
+            for other in cables[1:]:
+                parent[find(other)] = root
+        groups: dict[int, list[int]] = {}
+        for p in sorted(parent):
+            groups.setdefault(find(p), []).append(p)
+        keys: list[tuple[object, ...]] = []
+        for members in groups.values():
+            if len(members) == 1:
+                keys.append((0, *self._single_key(members[0], names)))
+                continue
+            met = sorted(
+                {
+                    (names[crossing], crossing)
+                    for p in members
+                    for crossing, _ in config.cables[p].passes
+                    if crossing in names
+                }
+            )
+            keys.append((1, tuple(members), tuple(met)))
+        keys.sort()
+        return tuple(keys)
+
+    def _single_key(
+        self, position: int, names: Mapping[str, int]
+    ) -> tuple[tuple[tuple[int, int], ...], tuple[object, ...]]:
+        local: dict[str, int] = {}
+        code = []
+        for crossing, depth in self.config.cables[position].passes:
+            number = names.get(crossing)
+            if number is None:
+                number = -1 - local.setdefault(crossing, len(local))
+            code.append((number, depth))
+        rotations: tuple[object, ...] = ()
+        planar_map = self.config.planar_map
+        if planar_map is not None:
+            rotations = tuple(canonical_rotation(planar_map[c]) for c in local)
+        return tuple(code), rotations
+
+
+def _canonical_orders(
+    config: Configuration, keep_geometry: bool, *, budget: int | None = None
+) -> _Search:
     """Return the surviving full cable orders of the prefix search (all with the least code).
 
-    Two prefixes with the same encoding, the same set of cables used and the same numbers for
-    the crossings that the *remaining* cables meet have identical futures; of those only the one
-    with the least tie-break code so far is kept. The tie-break codes (rotations, then cable and
-    crossing geometry, each listed by crossing number) of such prefixes differ only in entries
-    already fixed, so comparing them now decides the final comparison.
+    Prefixes of the least code so far whose futures are isomorphic (equal
+    :meth:`_Structure.state_key`) can complete in the same ways, so only the better of them is
+    kept. When the two used the same cables their futures are identical and the tie-break codes
+    (rotations, then cable and crossing geometry, each listed by crossing number) differ only in
+    entries already fixed: comparing them now decides the final comparison. When they used
+    different cables, the futures are equal up to the matching but may differ in geometry: the
+    comparison is decided now only if the rotations so far, or the cable geometry so far,
+    differ; otherwise both are kept. Without geometry (``keep_geometry=False``) equal codes so
+    far mean equal final forms, and one of the two is kept.
+
+    Raises
+    ------
+    _SearchLimitError
+        If `budget` is given and the search would take more steps.
     """
-    n = len(config.cables)
-    meets = [frozenset(p.crossing for p in cable.passes) for cable in config.cables]
+    structure = _Structure(config)
+    n = structure.n
+    with_geometry = keep_geometry and config.geometry is not None
     branches: list[_Branch] = [_Branch((), {}, ())]
+    steps = 0
     for _ in range(n):
         best: _CableCode | None = None
-        found: dict[tuple[frozenset[int], frozenset[tuple[str, int]]], _Branch] = {}
+        found: dict[tuple[object, ...], list[tuple[_Branch, tuple[object, ...]]]] = {}
         for branch in branches:
             used = set(branch.order)
             for position in range(n):
                 if position in used:
                     continue
+                steps += 1
+                if budget is not None and steps > budget:
+                    raise _SearchLimitError(steps)
                 code, names = _encode_cable(config.cables[position], branch.names)
                 if best is not None and code > best:
                     continue
@@ -118,22 +266,122 @@ def _canonical_orders(config: Configuration, keep_geometry: bool) -> list[_Branc
                     found = {}
                 order = (*branch.order, position)
                 geometry = (
-                    (*branch.geometry, _geometry_code(config, position)) if keep_geometry else ()
-                )
-                ahead = frozenset().union(*(meets[p] for p in range(n) if p not in order))
-                state = (
-                    frozenset(order),
-                    frozenset((c, i) for c, i in names.items() if c in ahead),
+                    (*branch.geometry, _geometry_code(config, position)) if with_geometry else ()
                 )
                 candidate = _Branch(order, names, geometry)
-                old = found.get(state)
-                if old is None or _less(
-                    _tie_code(config, candidate, keep_geometry),
-                    _tie_code(config, old, keep_geometry),
-                ):
-                    found[state] = candidate
-        branches = list(found.values())
-    return branches
+                kept = found.setdefault(structure.state_key(order, names), [])
+                _keep(kept, candidate, _tie_code(config, candidate, keep_geometry), with_geometry)
+        branches = [branch for kept in found.values() for branch, _ in kept]
+    return _Search(branches, steps)
+
+
+def _keep(
+    kept: list[tuple[_Branch, tuple[object, ...]]],
+    candidate: _Branch,
+    tie: tuple[object, ...],
+    with_geometry: bool,
+) -> None:
+    """Add `candidate` to the prefixes `kept` for one state key, dropping whichever loses."""
+    survivors = []
+    for old, old_tie in kept:
+        if with_geometry and set(old.order) != set(candidate.order):
+            # tie = (rotations, (cable geometry, crossing positions)); see _tie_code
+            geometry, old_geometry = tie[1], old_tie[1]
+            assert isinstance(geometry, tuple) and isinstance(old_geometry, tuple)
+            decided = tie[0] != old_tie[0] or geometry[0] != old_geometry[0]
+        else:
+            decided = True
+        if not decided:
+            survivors.append((old, old_tie))
+        elif _less(tie, old_tie):
+            continue  # the candidate beats `old`
+        else:
+            return  # `old` is at least as good: the candidate goes
+    survivors.append((candidate, tie))
+    kept[:] = survivors
+
+
+def refined_cable_order(config: Configuration) -> list[int]:
+    """Order the cables by colour refinement; ties keep the input order. Polynomial time.
+
+    Colour refinement (1-dimensional Weisfeiler-Leman) on cables and crossings: a cable starts
+    coloured by its number of passes, a crossing by its stack size and (with a planar map) its
+    rotation written from ``HalfEdge(0, 0)``. Each round recolours a cable by its colour and the
+    sequence of (crossing colour, depth) along it from end 0, and a crossing by its colour and,
+    top to bottom, the (cable colour, index along the cable) of its passes; colours are numbered
+    by sorting these label-free signatures. When no class splits any more the cables are
+    sorted by colour, and cables of equal colour keep their relative input order.
+
+    Returns
+    -------
+    list of int
+        Cable positions. The order is a deterministic function of the input (no hashing of
+        names is involved, so it does not depend on ``PYTHONHASHSEED``). Renaming the cables
+        and crossings never changes it; reordering the cables permutes it accordingly, except
+        among cables that refinement leaves with one colour, which keep their input order.
+
+    Notes
+    -----
+    At most ``n + m`` rounds for ``n`` cables and ``m`` crossings, each ``O(P log P)`` for
+    ``P`` passes.
+
+    Examples
+    --------
+    >>> from knotgraph import from_pass_sequences
+    >>> config = from_pass_sequences({"a": [("x", 0), ("x", 1)], "b": [], "c": []})
+    >>> refined_cable_order(config)
+    [1, 2, 0]
+    """
+    cables = config.cables
+    crossings = config.crossing_names
+    number = {name: i for i, name in enumerate(crossings)}
+    stacks = [
+        tuple((config.cable_position(ref.cable), ref.index) for ref in config.stack(name))
+        for name in crossings
+    ]
+    passes = [tuple((number[c], d) for c, d in cable.passes) for cable in cables]
+
+    def ranks(signatures: list[tuple[object, ...]]) -> list[int]:
+        order = {s: i for i, s in enumerate(sorted(set(signatures)))}
+        return [order[s] for s in signatures]
+
+    rotations: list[tuple[object, ...]] = [() for _ in crossings]
+    if config.planar_map is not None:
+        rotations = [canonical_rotation(config.planar_map[name]) for name in crossings]
+    cable_colour = ranks([(len(p),) for p in passes])
+    crossing_colour = ranks([(len(s), r) for s, r in zip(stacks, rotations, strict=True)])
+    classes = (len(set(cable_colour)), len(set(crossing_colour)))
+    for _ in range(len(cables) + len(crossings) + 1):
+        cable_colour, crossing_colour = (
+            ranks(
+                [
+                    (cable_colour[i], tuple((crossing_colour[x], d) for x, d in p))
+                    for i, p in enumerate(passes)
+                ]
+            ),
+            ranks(
+                [
+                    (crossing_colour[x], tuple((cable_colour[c], i) for c, i in s))
+                    for x, s in enumerate(stacks)
+                ]
+            ),
+        )
+        now = (len(set(cable_colour)), len(set(crossing_colour)))
+        if now == classes:
+            break
+        classes = now
+    return sorted(range(len(cables)), key=lambda i: (cable_colour[i], i))
+
+
+def _least_branch(config: Configuration, search: _Search, keep_geometry: bool) -> _Branch:
+    """The surviving order with the least tie-break code (the first of equal ones)."""
+    best = search.branches[0]
+    best_tie = _tie_code(config, best, keep_geometry)
+    for branch in search.branches[1:]:
+        tie = _tie_code(config, branch, keep_geometry)
+        if _less(tie, best_tie):
+            best, best_tie = branch, tie
+    return best
 
 
 def _less(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
@@ -142,10 +390,8 @@ def _less(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
     return result
 
 
-def _renamed(
-    config: Configuration, branch: _Branch, keep_geometry: bool
-) -> tuple[Configuration, tuple[object, ...]]:
-    """Build the configuration for `branch` and its tie-break code (planar map, geometry)."""
+def _renamed(config: Configuration, branch: _Branch, keep_geometry: bool) -> Configuration:
+    """Build the configuration for the cable order of `branch`."""
     rename = {old: f"x{number}" for old, number in branch.names.items()}
     cables = tuple(
         Cable(
@@ -173,8 +419,7 @@ def _renamed(
             edges=edges,
             bounds=source.bounds,
         )
-    result = Configuration(cables=cables, planar_map=planar_map, geometry=geometry)
-    return result, _tie_code(config, branch, keep_geometry)
+    return Configuration(cables=cables, planar_map=planar_map, geometry=geometry)
 
 
 def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Configuration:
@@ -196,13 +441,25 @@ def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Con
         in order of first appearance, rotations starting at ``HalfEdge(0, 0)``. See the module
         documentation for the exact definition.
 
+    Raises
+    ------
+    SizeLimitError
+        If the cable-order search needs more than ``search_limit(n)`` (``10_000 + 8 n**2``)
+        steps for ``n`` cables. It then stops there, before building anything.
+
     Notes
     -----
-    Exact for every number of cables. Each level of the prefix search costs ``O(B * n * P)``
-    for ``B`` surviving prefixes, ``n`` cables and ``P`` passes. ``B`` is at most the number of
-    sets of cables that tie on the encoding (``2**n`` for ``n`` interchangeable cables that
-    share no crossing) times the ways the crossings still ahead could have been numbered; it
-    stays small for real scenes but is exponential for large, highly symmetric ones.
+    Exact whenever it returns. Each level of the prefix search costs ``O(B * n * P)`` for ``B``
+    surviving prefixes, ``n`` cables and ``P`` passes. Prefixes are merged when the cables left
+    are the same up to swapping interchangeable *single-cable* parts (cables that share no
+    crossing still unnumbered with any other cable left, matched with their rotations), so
+    ``n`` interchangeable cables (empty, straight, one kink each, or any equal private knot)
+    keep ``B = 1``: ``O(n**2)`` steps. ``B`` can still grow exponentially for many
+    interchangeable parts of several cables each (say 20 separate, equal two-cable clasps),
+    and with ``keep_geometry`` for cables equal in structure *and* geometry; the step limit
+    turns that into a :class:`~knotgraph.exceptions.SizeLimitError` instead of hours. The
+    reduction (:func:`~knotgraph.reduce`) never raises it: past the limit it orders its
+    worklist by colour refinement.
 
     Examples
     --------
@@ -217,13 +474,18 @@ def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Con
     >>> canonical_form(a) == canonical_form(reversed_b)  # a cable's direction is intrinsic
     False
     """
-    best: tuple[tuple[object, ...], Configuration] | None = None
-    for branch in _canonical_orders(config, keep_geometry):
-        candidate, code = _renamed(config, branch, keep_geometry)
-        if best is None or _less(code, best[0]):
-            best = (code, candidate)
-    assert best is not None  # at least one cable order always exists (possibly the empty one)
-    return best[1]
+    limit = search_limit(len(config.cables))
+    try:
+        search = _canonical_orders(config, keep_geometry, budget=limit)
+    except _SearchLimitError as err:
+        raise SizeLimitError(
+            f"the canonical form of these {len(config.cables)} cables needs more than {limit} "
+            f"steps of the cable-order search (search_limit({len(config.cables)})): its cables "
+            "tie in too many ways that are not interchangeable one cable at a time",
+            limit=limit,
+            size=err.steps,
+        ) from None
+    return _renamed(config, _least_branch(config, search, keep_geometry), keep_geometry)
 
 
 def canonical_key(config: Configuration, *, keep_geometry: bool = False) -> str:

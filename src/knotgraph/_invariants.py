@@ -21,6 +21,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from fractions import Fraction
 
+from knotgraph.exceptions import SizeLimitError
+
 __all__ = ["alexander_polynomial", "jones_polynomial", "writhe"]
 
 PD = Sequence[Sequence[int]]
@@ -163,13 +165,14 @@ def jones_polynomial(pd: PD, *, max_crossings: int = 16) -> dict[Fraction, int]:
     ----------
     pd : sequence of (int, int, int, int)
         The PD code.
-    max_crossings : int
-        Refuse larger diagrams (the state sum has ``2**n`` terms).
+    max_crossings : int, default 16
+        Refuse larger diagrams, before any work: the state sum has ``2**n`` terms for ``n``
+        crossings (16 crossings take about a second; each one more doubles it).
 
     Raises
     ------
-    ValueError
-        If the diagram has more than `max_crossings` crossings.
+    SizeLimitError
+        If the diagram has more than `max_crossings` crossings (also a ``ValueError``).
 
     Examples
     --------
@@ -179,9 +182,12 @@ def jones_polynomial(pd: PD, *, max_crossings: int = 16) -> dict[Fraction, int]:
     """
     n = len(pd)
     if n > max_crossings:
-        raise ValueError(
-            f"the state sum of a diagram with {n} crossings is too large (max_crossings="
-            f"{max_crossings}); simplify the diagram first"
+        raise SizeLimitError(
+            f"the Jones state sum of a diagram with {n} crossings has 2**{n} terms, over the "
+            f"limit max_crossings={max_crossings}; simplify the diagram first (for instance "
+            "with knotgraph.reduce) or raise max_crossings",
+            limit=max_crossings,
+            size=n,
         )
     edges = sorted({e for crossing in pd for e in crossing})
     index = {e: i for i, e in enumerate(edges)}

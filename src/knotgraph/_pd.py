@@ -39,6 +39,8 @@ True
 
 from __future__ import annotations
 
+import bisect
+
 from pydantic import BaseModel, ConfigDict
 
 from knotgraph._model import Cable, Configuration, HalfEdge, Pass
@@ -162,7 +164,10 @@ def from_pd(pd: OpenPD) -> Configuration:
 
     Notes
     -----
-    ``O(n + P)`` for ``n`` cables and ``P`` passes.
+    ``O(n + P log n)`` time and ``O(n + P)`` memory for ``n`` cables and ``P`` passes listed in
+    the crossings, whatever sizes the edge ranges declare: nothing is allocated per declared
+    edge, and a range longer than its listed passes fails (``pd-edge-use``) at its first edge
+    that ends at no crossing, so a short code cannot declare a huge cable.
 
     Examples
     --------
@@ -176,7 +181,6 @@ def from_pd(pd: OpenPD) -> Configuration:
     names = pd.cable_names
     if names is not None and len(names) != len(pd.cables):
         raise _bad(f"{len(names)} cable names for {len(pd.cables)} cables", rule="pd-cable-names")
-    owner: dict[int, int] = {}
     expected_first = 0
     for index, (first, last) in enumerate(pd.cables):
         if first != expected_first or last < first:
@@ -186,9 +190,16 @@ def from_pd(pd: OpenPD) -> Configuration:
                 f"{expected_first})",
                 rule="pd-edge-ranges",
             )
-        for edge in range(first, last + 1):
-            owner[edge] = index
         expected_first = last + 1
+    # Which cable owns an edge, by bisection over the ranges' starts: nothing is allocated per
+    # declared edge, so a short code declaring a cable of 10**8 edges costs no memory.
+    firsts = [first for first, _ in pd.cables]
+
+    def owner(edge: int) -> int | None:
+        if not 0 <= edge < expected_first:
+            return None
+        return bisect.bisect_right(firsts, edge) - 1
+
     if pd.depths and len(pd.depths) != len(pd.crossings):
         raise _bad(
             f"depths has {len(pd.depths)} entries for {len(pd.crossings)} crossings",
@@ -220,10 +231,10 @@ def from_pd(pd: OpenPD) -> Configuration:
         for position in range(k):
             a, b = labels[position], labels[position + k]
             for edge in (a, b):
-                if edge not in owner:
+                if owner(edge) is None:
                     raise _bad(f"{where}: no edge {edge} in any cable's range", rule="pd-edge-use")
             low, high = min(a, b), max(a, b)
-            if high != low + 1 or owner[low] != owner[high]:
+            if high != low + 1 or owner(low) != owner(high):
                 raise _bad(
                     f"{where}: the edges {a} and {b} at opposite positions {position} and "
                     f"{position + k} must be consecutive edges e, e + 1 of one cable",

@@ -81,3 +81,38 @@ class MissingDependencyError(KnotGraphError, ImportError):
             f"install it with: pip install 'knotgraph[{extra}]'"
         )
         self.extra = extra
+
+
+class SizeLimitError(KnotGraphError, ValueError):
+    """An input larger than the documented limit of a computation that grows too fast with it.
+
+    Raised before the work starts (or, for a search, after at most its documented budget of
+    steps), never after running out of time or memory.
+
+    Parameters
+    ----------
+    message : str
+        What was too large, its size and the limit.
+    limit : int
+        The limit that was exceeded.
+    size : int
+        The size found (crossings, steps, ...), as counted by that limit.
+
+    Examples
+    --------
+    >>> from knotgraph import jones_polynomial
+    >>> from knotgraph.exceptions import SizeLimitError
+    >>> try:
+    ...     jones_polynomial([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)], max_crossings=2)
+    ... except SizeLimitError as err:
+    ...     print(err.size, err.limit)
+    3 2
+    """
+
+    def __init__(self, message: str, *, limit: int, size: int) -> None:
+        super().__init__(message)
+        self.limit = limit
+        self.size = size
+
+
+__all__ += ["SizeLimitError"]
