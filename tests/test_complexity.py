@@ -1,0 +1,260 @@
+"""Issue #19: no exponential work from small symmetric inputs; size limits before work starts.
+
+Work is counted (cable encodings of the canonical-order search), never timed.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from _gen import relabel
+from knotgraph import (
+    CableExtraction,
+    Configuration,
+    OpenPD,
+    PlannerState,
+    _canonical,
+    canonical_form,
+    classify,
+    from_pass_sequences,
+    from_pd,
+    from_polylines,
+    jones_polynomial,
+    plan_next_move,
+    reduce,
+)
+from knotgraph._canonical import refined_cable_order, search_limit
+from knotgraph.exceptions import KnotGraphError, NotPlanarError, SizeLimitError
+from knotgraph.strategies import pass_sequence_configurations
+
+N = 17
+
+
+def kinked(n: int) -> Configuration:
+    return from_pass_sequences({f"c{i}": [(f"k{i}", 0), (f"k{i}", 1)] for i in range(n)})
+
+
+def empty(n: int) -> Configuration:
+    return from_pass_sequences({f"c{i}": [] for i in range(n)})
+
+
+def straight(n: int, *, reverse: bool = False) -> Configuration:
+    lines = [[(0.0, 0.01 * i, 0.002), (0.1, 0.01 * i, 0.002)] for i in range(n)]
+    if reverse:
+        lines.reverse()
+    return from_polylines(lines, bounds=(-0.05, -0.05, 0.15, 0.01 * n + 0.05))
+
+
+def clasps(pairs: int) -> Configuration:
+    """`pairs` separate, equal two-cable tangles: interchangeable parts of two cables each."""
+    sequences: dict[str, list[tuple[str, int]]] = {}
+    for i in range(pairs):
+        sequences[f"a{i}"] = [(f"p{i}", 0), (f"q{i}", 1)]
+        sequences[f"b{i}"] = [(f"p{i}", 1), (f"q{i}", 0)]
+    return from_pass_sequences(sequences)
+
+
+FAMILIES: dict[str, Callable[[int], Configuration]] = {
+    "kinked": kinked,
+    "empty": empty,
+    "straight": straight,
+}
+
+
+class _BudgetError(Exception):
+    pass
+
+
+@pytest.fixture
+def encodings(monkeypatch: pytest.MonkeyPatch) -> Iterator[Callable[[int], list[int]]]:
+    """Count the search's cable encodings; past `cap` fail at once (the old search made 2**n)."""
+    original = _canonical._encode_cable
+
+    def install(cap: int) -> list[int]:
+        count = [0]
+
+        def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
+            count[0] += 1
+            if count[0] > cap:
+                raise _BudgetError(f"more than {cap} cable encodings")
+            return original(*args, **kwargs)
+
+        monkeypatch.setattr(_canonical, "_encode_cable", counted)
+        return count
+
+    yield install
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_seventeen_interchangeable_cables_classify_and_plan_in_quadratic_work(
+    family: str, encodings: Callable[[int], list[int]]
+) -> None:
+    config = FAMILIES[family](N)
+    count = encodings(N * N)
+    result = classify(config)
+    assert result.nontrivial_crossings == ()
+    assert result.reduced.crossing_count == 0
+    assert [len(c.passes) for c in result.reduced.cables] == [0] * N
+    move = plan_next_move(config, state=PlannerState(reidemeister_done=True))
+    assert isinstance(move, CableExtraction)
+    # One search, one encoding per (level, cable left): n (n + 1) / 2.
+    assert count[0] <= N * (N + 1) // 2
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_seventeen_interchangeable_cables_have_an_exact_canonical_form_in_quadratic_work(
+    family: str, encodings: Callable[[int], list[int]]
+) -> None:
+    config = FAMILIES[family](N)
+    count = encodings(3 * N * N)
+    canon = canonical_form(config)
+    assert canon.cable_names == tuple(str(i) for i in range(N))
+    if family == "straight":
+        reversed_config = straight(N, reverse=True)
+    else:
+        reversed_config = Configuration(cables=tuple(reversed(config.cables)))
+    assert canonical_form(reversed_config) == canon
+    if config.geometry is not None:
+        kept = canonical_form(config, keep_geometry=True)
+        assert canonical_form(reversed_config, keep_geometry=True) == kept
+        assert kept.geometry is not None
+        assert [e[0][1] for e in kept.geometry.ends] == sorted(e[0][1] for e in kept.geometry.ends)
+    assert count[0] <= 5 * N * (N + 1) // 2
+
+
+def test_interchangeable_two_cable_parts_hit_the_documented_limit_not_hours(
+    encodings: Callable[[int], list[int]],
+) -> None:
+    config = clasps(20)
+    limit = search_limit(40)
+    count = encodings(2 * limit)
+    with pytest.raises(SizeLimitError) as info:
+        canonical_form(config)
+    assert isinstance(info.value, KnotGraphError) and isinstance(info.value, ValueError)
+    assert info.value.limit == limit and info.value.size == limit + 1
+    assert "40 cables" in str(info.value)
+    # The reduction never raises: past the limit it seeds its worklist by colour refinement.
+    count[0] = 0
+    result = classify(config)
+    assert count[0] <= limit
+    assert result.reduced.crossing_count == 0  # every tangle here lifts off
+
+
+def test_refined_order_past_the_limit_is_invariant_under_renaming() -> None:
+    config = clasps(20)
+    assert refined_cable_order(relabel_names(config)) == refined_cable_order(config)
+    before = reduce(config)
+    after = reduce(relabel_names(config))
+    assert canonical_form_small(after) == canonical_form_small(before)
+
+
+def relabel_names(config: Configuration) -> Configuration:
+    """The same cables in the same order, every cable and crossing renamed."""
+    sequences = {f"z{c.name}": [(f"w{x}", d) for x, d in c.passes] for c in config.cables}
+    return from_pass_sequences(sequences)
+
+
+def canonical_form_small(config: Configuration) -> tuple[tuple[tuple[int, int], ...], ...]:
+    """Per cable, its pass count and stack sizes: enough to compare reduced tangles here."""
+    return tuple(
+        tuple((len(c.passes), len(config.stack(x))) for x, _ in c.passes) for c in config.cables
+    )
+
+
+SEED_SCRIPT = """
+import hashlib, random
+from knotgraph import from_pass_sequences, reduce
+rng = random.Random(7)
+seqs = {}
+for i in range(20):
+    seqs[f"a{i}"] = [(f"p{i}", 0), (f"q{i}", 1), (f"r{i}", 1)]
+    seqs[f"b{i}"] = [(f"p{i}", 1), (f"r{i}", 0), (f"q{i}", 0)]
+names = list(seqs)
+rng.shuffle(names)
+print(hashlib.sha256(reduce(from_pass_sequences({n: seqs[n] for n in names})).model_dump_json()
+      .encode()).hexdigest())
+"""
+
+
+def test_refined_order_does_not_depend_on_the_hash_seed() -> None:
+    outputs = set()
+    for seed in ("1", "99"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        done = subprocess.run(
+            [sys.executable, "-c", SEED_SCRIPT],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        outputs.add(done.stdout.strip())
+    assert len(outputs) == 1
+
+
+@st.composite
+def replicated(draw: st.DrawFn) -> Configuration:
+    """Copies of one small random part (renamed), plus a random other part: deep symmetry."""
+    part = draw(pass_sequence_configurations(cables=(1, 2), crossings=(0, 3), max_stack=3))
+    copies = draw(st.integers(1, 6 // len(part.cables)))
+    room = 6 - copies * len(part.cables)
+    other = None
+    if room >= 1 and draw(st.booleans()):
+        other = draw(pass_sequence_configurations(cables=(1, room), crossings=(0, 2)))
+    sequences: dict[str, list[tuple[str, int]]] = {}
+    for k in range(copies):
+        for c in part.cables:
+            sequences[f"r{k}{c.name}"] = [(f"r{k}{x}", d) for x, d in c.passes]
+    if other is not None:
+        for c in other.cables:
+            sequences[f"o{c.name}"] = [(f"o{x}", d) for x, d in c.passes]
+    names = draw(st.permutations(list(sequences)))
+    return from_pass_sequences({n: sequences[n] for n in names})
+
+
+@settings(max_examples=60, deadline=None)
+@given(replicated(), st.integers(0, 2**32))
+def test_merged_search_stays_exact_on_symmetric_configurations(
+    config: Configuration, seed: int
+) -> None:
+    """The least encoding over all orders (brute force), and invariance under relabelling."""
+
+    def encode(order: tuple[int, ...]) -> tuple[object, ...]:
+        names: dict[str, int] = {}
+        return tuple(
+            tuple((names.setdefault(c, len(names)), d) for c, d in config.cables[p].passes)
+            for p in order
+        )
+
+    best = min(encode(o) for o in itertools.permutations(range(len(config.cables))))
+    canon = canonical_form(config)
+    assert tuple(tuple((int(c[1:]), d) for c, d in cable.passes) for cable in canon.cables) == best
+    assert canonical_form(relabel(config, seed)) == canon
+    assert reduce(relabel(config, seed)).pass_count == reduce(config).pass_count
+
+
+# -- size limits before work starts -----------------------------------------------------------
+
+
+def test_jones_polynomial_refuses_large_diagrams_with_the_library_error() -> None:
+    big = [(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)] * 6  # 18 crossings: over the default 16
+    with pytest.raises(SizeLimitError) as info:
+        jones_polynomial(big)
+    assert (info.value.size, info.value.limit) == (18, 16)
+    assert "18 crossings" in str(info.value) and "max_crossings=16" in str(info.value)
+
+
+def test_from_pd_checks_a_huge_declared_cable_before_allocating() -> None:
+    # 40 bytes of code declaring one cable of 10**8 passes (and a trillion, for good measure).
+    for size in (10**8, 10**12):
+        with pytest.raises(NotPlanarError) as info:
+            from_pd(OpenPD(cables=((0, size),), crossings=((0, 1, 1, 2),)))
+        assert info.value.rule in {"pd-edge-use", "pd-opposite-edges"}
+        assert f"({size})" in str(info.value) or "edge" in str(info.value)
