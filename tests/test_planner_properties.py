@@ -224,3 +224,28 @@ def test_reidemeister_comes_first_and_only_once() -> None:
     trace = disentangle(overhand)
     assert isinstance(trace.moves[0], Reidemeister)
     assert sum(isinstance(m, Reidemeister) for m in trace.moves) == 1
+
+
+@given(STACKED)
+def test_move_count_is_at_most_one_plus_pairwise_crossings_plus_cables(
+    config: Configuration,
+) -> None:
+    """The true bound with stacked crossings: a Node Deletion removes at least one *pass*.
+
+    A stack of k passes counts k (k - 1) / 2 pairwise crossings; the bound counting it once,
+    ``1 + crossings + cables``, is false (see the example below).
+    """
+    trace = disentangle(config)
+    assert trace.move_count <= 1 + config.pairwise_crossing_count + len(config.cables)
+
+
+def test_one_plus_crossings_plus_cables_is_not_a_bound_with_stacked_crossings() -> None:
+    config = from_pass_sequences(
+        {
+            "c0": [("x0", 1), ("x1", 0), ("x2", 0), ("x0", 0), ("x2", 1)],
+            "c1": [("x0", 2), ("x0", 3), ("x1", 1)],
+        }
+    )
+    trace = disentangle(config)
+    assert trace.move_count > 1 + config.crossing_count + len(config.cables)
+    assert trace.move_count <= 1 + config.pairwise_crossing_count + len(config.cables)
