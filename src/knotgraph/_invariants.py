@@ -94,6 +94,14 @@ def alexander_polynomial(pd: PD) -> tuple[int, ...]:
     positive and non-zero. A split link gives ``()`` (the zero polynomial), an empty code (the
     unknot) ``(1,)``.
 
+    Notes
+    -----
+    Polynomial, so it has no size limit: one fraction-free (Bareiss) determinant of an
+    ``(n - 1) x (n - 1)`` integer matrix, ``O(n**3)`` exact operations on integers of
+    ``O(n**2)`` bits, about ``O(n**5)`` bit operations with Python's multiplication. In
+    practice the time grows about 50x per doubling of the crossings (0.2 s at 60 crossings,
+    10 s at 120 on a loaded 2-core machine): simplify a large diagram first.
+
     Examples
     --------
     >>> alexander_polynomial([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)])  # 3_1
