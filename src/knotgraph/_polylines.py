@@ -612,6 +612,65 @@ def _disc_is_clean(
     return rim == 2 * k
 
 
+def _genuine_kinks(
+    seg: _Segments,
+    events: _Events,
+    order: IntArray,
+    inc_s: FloatArray,
+    inc_arc: FloatArray,
+    reach: float,
+) -> BoolArray:
+    """Which pairwise crossings are genuine isolated kinks, removable by a Reidemeister I move.
+
+    A self-crossing of a cable is a genuine kink when the loop between its two incidences is no
+    longer than `reach` (arc length), meets no other incidence (nothing crosses the loop, and
+    the loop crosses nothing: its two incidences are consecutive along the cable) and encloses
+    no cable end (so no strand lies inside it: anything inside would have to cross it or lie
+    there whole, ends included). `order` sorts the incidences (events' side i, then side j)
+    along the cables; `inc_s` and `inc_arc` are their cable parameters and arc lengths in that
+    order.
+    """
+    n = len(events.i)
+    genuine = np.zeros(n, dtype=bool)
+    if n == 0:
+        return genuine
+    position = np.empty(2 * n, dtype=np.int64)
+    position[order] = np.arange(2 * n, dtype=np.int64)
+    pi, pj = position[:n], position[n:]
+    lo, hi = np.minimum(pi, pj), np.maximum(pi, pj)
+    candidate = np.flatnonzero(
+        (seg.cable[events.i] == seg.cable[events.j])
+        & (hi - lo == 1)
+        & (inc_arc[hi] - inc_arc[lo] <= reach)
+    )
+    if not candidate.size:
+        return genuine
+    ends = np.concatenate([np.stack([line[0], line[-1]]) for line in seg.xy])
+    by_x = np.argsort(ends[:, 0], kind="stable")
+    ex, ey = ends[by_x, 0], ends[by_x, 1]
+    for e in candidate.tolist():
+        cable = int(seg.cable[events.i[e]])
+        xy = seg.xy[cable]
+        s0, s1 = float(inc_s[lo[e]]), float(inc_s[hi[e]])
+        point = events.point[e]
+        loop = np.concatenate([point[None], xy[math.floor(s0) + 1 : math.ceil(s1)], point[None]])
+        x0, y0 = loop.min(axis=0)
+        x1, y1 = loop.max(axis=0)
+        a, b = int(np.searchsorted(ex, x0, "left")), int(np.searchsorted(ex, x1, "right"))
+        inside = (ey[a:b] >= y0) & (ey[a:b] <= y1)
+        genuine[e] = not any(_inside(loop, q) for q in np.column_stack([ex[a:b], ey[a:b]])[inside])
+    return genuine
+
+
+def _inside(polygon: FloatArray, q: FloatArray) -> bool:
+    """Whether `q` lies inside the closed `polygon` (crossing number; its first point = last)."""
+    p0, p1 = polygon[:-1], polygon[1:]
+    straddle = (p0[:, 1] > q[1]) != (p1[:, 1] > q[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = p0[:, 0] + (q[1] - p0[:, 1]) * (p1[:, 0] - p0[:, 0]) / (p1[:, 1] - p0[:, 1])
+    return bool(np.count_nonzero(straddle & (x > q[0])) % 2)
+
+
 def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     events = _find_events(seg)
     n_events = len(events.i)
@@ -633,6 +692,12 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         # (the tolerance keeps incidences at one point together whatever their rounding)
         slack = merge_radius + TOUCH_TOLERANCE
         straight = (inc_cable[1:] == inc_cable[:-1]) & (gap <= slack + dist)
+    # A run crossing itself is dropped (an R1 move) only for a genuine isolated kink; the two
+    # incidences of any other self-crossing never form one run.
+    genuine = _genuine_kinks(seg, events, order, inc_s, inc_arc, merge_radius + TOUCH_TOLERANCE)
+    if len(inc_s):
+        twice = inc_event[1:] == inc_event[:-1]
+        straight &= ~twice | genuine[inc_event[:-1]]
     # A cluster is *exact* when it only joins pairwise crossings at one point (within
     # TOUCH_TOLERANCE): strands through one point, whose order along each cable is below the
     # float precision, so they can only be one stacked crossing. Every cluster is exact without
@@ -650,6 +715,11 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         run_i, run_j = run_of[:n_events], run_of[n_events:]
         kept = np.flatnonzero(run_i != run_j)
         improper = _improper_clusters(cluster, run_i, run_j, kept)
+        # a run that crosses itself other than in a genuine kink (its loop holds other passes
+        # of the cluster): collapsing it would drop crossings that hold the knot
+        bad_kinks = np.flatnonzero((run_i == run_j) & ~genuine)
+        if bad_kinks.size:
+            improper = sorted(set(improper) | set(np.unique(cluster[bad_kinks]).tolist()))
         exact = [c for c in improper if all_exact or c >= n_events]
         if exact:
             _raise_concurrent(seg, events, np.flatnonzero(cluster == exact[0]))
@@ -993,8 +1063,12 @@ def from_polylines(
     consecutive pairwise crossings in the same cluster belong to the same *run* when the cable's arc
     length between them is at most ``merge_radius`` plus their straight-line distance (the cable
     goes straight through); a cable that leaves the cluster and comes back makes a new run. Each run
-    is one pass. A run crossing itself inside its cluster (a kink tighter than `merge_radius`) loses
-    that pairwise crossing: a Reidemeister I move, which does not change the knot. A cluster becomes
+    is one pass. A run crossing itself (a kink tighter than `merge_radius`) loses that pairwise
+    crossing only when the kink is a genuine isolated kink: nothing crosses its loop (the two
+    incidences are consecutive along the cable) and the loop encloses no cable end, so that
+    dropping it is a Reidemeister I move, which does not change the knot. Any other run crossing
+    itself -- a whole knot smaller than `merge_radius`, whose strands all run into one another --
+    leaves its cluster unmerged, so merging never changes the knot type. A cluster becomes
     one stacked crossing, at the mean position of its pairwise crossings, only when it is a true
     stack: every two of its runs cross there exactly once, and the cables leave a disc around it
     with each pass's two exits opposite; the planar map is then that exit order, so it is the
