@@ -26,6 +26,7 @@ from typing import Any, Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 
 from knotgraph._model import (
     Bounds,
@@ -244,11 +245,29 @@ def _box_pairs(
     return lo, hi
 
 
-def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
-    """Candidate pairs ``i < j`` of segments whose (slightly inflated) boxes overlap.
+def _overlapping_boxes(
+    x0: FloatArray, y0: FloatArray, x1: FloatArray, y1: FloatArray
+) -> tuple[IntArray, IntArray]:
+    """Each pair ``i < j`` of overlapping (closed) boxes once, from a shapely ``STRtree``.
 
-    Segments longer than the grid cell are cut into pieces no longer than a cell, so that a long
-    segment costs a number of grid entries proportional to its length, not to its box's area.
+    An R-tree query costs about ``log N`` per box plus its overlaps, however the boxes crowd:
+    unlike a uniform grid it does not degrade when many boxes share one small spot.
+    """
+    empty = np.zeros(0, dtype=np.int64)
+    if len(x0) < 2:
+        return empty, empty
+    boxes = shapely.box(x0, y0, x1, y1)
+    found = shapely.STRtree(boxes).query(boxes)
+    a, b = found[0].astype(np.int64), found[1].astype(np.int64)
+    keep = a < b
+    return a[keep], b[keep]
+
+
+def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
+    """Candidate pairs ``i < j`` of segments whose (slightly inflated) boxes overlap, sorted.
+
+    Segments longer than the mean segment extent are cut into pieces no longer than that, so
+    that a long diagonal segment's box does not cover a whole crowded spot it passes by.
     """
     s, e = seg.start, seg.end
     extent = np.maximum(np.abs(e[:, 0] - s[:, 0]), np.abs(e[:, 1] - s[:, 1]))
@@ -271,22 +290,21 @@ def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
         p0 = s[parent] + d * (k / m)[:, None]
         p1 = s[parent] + d * ((k + 1) / m)[:, None]
     tol = 2 * TOUCH_TOLERANCE
-    a, b = _box_pairs(
+    a, b = _overlapping_boxes(
         np.minimum(p0[:, 0], p1[:, 0]) - tol,
         np.minimum(p0[:, 1], p1[:, 1]) - tol,
         np.maximum(p0[:, 0], p1[:, 0]) + tol,
         np.maximum(p0[:, 1], p1[:, 1]) + tol,
-        cell,
     )
     a, b = parent[a], parent[b]
     # drop a segment against itself and against its neighbours along the same cable (they share
     # a vertex; folding back is checked separately)
     keep = (b - a > 1) | (seg.cable[a] != seg.cable[b])
     a, b = a[keep], b[keep]
-    if len(parent) > len(extent) and len(a):
-        key = np.unique(a * len(extent) + b)
-        a, b = key // len(extent), key % len(extent)
-    return a, b
+    # one pair per two segments (pieces of one segment give repeats), in a fixed order whatever
+    # order the tree reports them in
+    key = np.unique(a * len(extent) + b)
+    return key // len(extent), key % len(extent)
 
 
 # -- exact tests -------------------------------------------------------------------------------
@@ -427,19 +445,30 @@ def _clusters(points: FloatArray, radius: float) -> IntArray:
     close = (distance < radius) | (distance <= TOUCH_TOLERANCE)
     if not close.any():
         return labels
-    parent = list(range(n))
+    return _components(n, a[close], b[close])
 
-    def root(v: int) -> int:
-        while parent[v] != v:
-            parent[v] = parent[parent[v]]
-            v = parent[v]
-        return v
 
-    for u, v in zip(a[close].tolist(), b[close].tolist(), strict=True):
-        ru, rv = root(u), root(v)
-        if ru != rv:
-            parent[max(ru, rv)] = min(ru, rv)
-    return np.array([root(v) for v in range(n)], dtype=np.int64)
+def _components(n: int, a: IntArray, b: IntArray) -> IntArray:
+    """Connected components of the graph on ``0 .. n-1`` with edges ``(a[k], b[k])``.
+
+    Vectorised hooking and pointer jumping (Shiloach-Vishkin style): each round hooks, for every
+    edge whose ends lie in different trees, the larger root onto the smaller, then flattens the
+    trees; a component's label is its lowest vertex (the only vertex never hooked).
+    """
+    labels = np.arange(n, dtype=np.int64)
+    while len(a):
+        la, lb = labels[a], labels[b]
+        differ = la != lb
+        if not differ.any():
+            break
+        a, b, la, lb = a[differ], b[differ], la[differ], lb[differ]
+        np.minimum.at(labels, np.maximum(la, lb), np.minimum(la, lb))
+        while True:  # pointer jumping until every vertex points at its root
+            jumped = labels[labels]
+            if np.array_equal(jumped, labels):
+                break
+            labels = jumped
+    return labels
 
 
 @dataclass
