@@ -137,6 +137,56 @@ def torus_curves(total: int, cables: int = 3) -> list[np.ndarray]:
     return result
 
 
+def dense_random(total: int, seed: int = 1, cables: int = 10) -> list[np.ndarray]:
+    """Dense smooth random walks in a 1 m box: about 1.75 crossings per point.
+
+    Each cable rises steadily (cable ``k`` from height ``k`` to ``k + 1``), so no two passes of
+    a crossing have equal heights. Seed 1 has no near-touch at 1e5 points (seed 0 has one).
+    """
+    rng = np.random.default_rng(seed)
+    n = total // cables
+    # N segments of length s in the unit box cross about (N s)^2 / pi times: aim at 1.75 N
+    step = float(np.sqrt(3.5 * total * np.pi / 2) / total)
+    result = []
+    for k in range(cables):
+        turn = np.cumsum(rng.normal(0, 0.3, n)) + rng.uniform(0, 2 * np.pi)
+        xy = np.cumsum(np.c_[np.cos(turn), np.sin(turn)] * step, axis=0) + rng.uniform(0.2, 0.8, 2)
+        xy = np.abs(((xy + 1.0) % 2.0) - 1.0)
+        result.append(np.c_[xy, k + np.linspace(0.0, 1.0, n)])
+    return result
+
+
+def spread_walks(total: int, seed: int = 0, cables: int = 4) -> list[np.ndarray]:
+    """Smooth random walks over a 1 m box, 3 m per cable; few crossings (about 60)."""
+    rng = np.random.default_rng(seed)
+    n = total // cables
+    knots = np.linspace(0, 1, 200)
+    result = []
+    for k in range(cables):
+        turning = np.cumsum(rng.normal(0, 0.5, len(knots))) + rng.uniform(0, 2 * np.pi)
+        u = np.linspace(0, 1, n)
+        angle = np.interp(u, knots, turning)
+        xy = np.cumsum(np.c_[np.cos(angle), np.sin(angle)] * (3.0 / (n - 1)), axis=0)
+        xy += rng.uniform(0.2, 0.8, 2)
+        xy = np.abs(((xy + 1.0) % 2.0) - 1.0)
+        result.append(np.c_[xy, 0.01 * k + 0.001 * np.sin(7 * u)])
+    return result
+
+
+def crowded_walks(total: int, disc: float = 0.01, lines: int = 20) -> list[np.ndarray]:
+    """:func:`spread_walks` squeezed into one `disc` (m) wide spot, beside `lines` long straight
+    cables across the table (which keep the mean segment extent far above the spot's)."""
+    result = []
+    for c in spread_walks(total - 2 * lines):
+        c = c.copy()
+        c[:, :2] = 0.5 + (c[:, :2] - 0.5) * disc
+        result.append(c)
+    for k in range(lines):
+        y = 0.1 + 0.3 * k / lines
+        result.append(np.array([(0.0, y, 0.1 + k), (1.0, y + 0.05, 0.1 + k)]))
+    return result
+
+
 # -- competitors -------------------------------------------------------------------------------
 
 
@@ -227,6 +277,39 @@ def best_of(repeat: int, run: Callable[[], Any]) -> tuple[float, Any]:
     return best, value
 
 
+def detection_only(cables: list[np.ndarray]) -> int:
+    """The crossing search and merge of from_polylines alone (no stacks, no Configuration)."""
+    from knotgraph._polylines import _detect, _segments
+
+    names = [str(k) for k in range(len(cables))]
+    det = _detect(_segments(names, [np.ascontiguousarray(c[:, :2]) for c in cables]), 0.0)
+    return len(det.events.i)
+
+
+def crowding(repeat: int, sizes: list[int]) -> None:
+    """Dense input against a bare STRtree, and crowded against spread input (issue #19)."""
+    print("| input | points | crossings | shapely STRtree s | knotgraph detection s (x) "
+          "| from_polylines s (x) |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|")
+    rows: list[tuple[str, Callable[[int], list[np.ndarray]], int]] = [
+        ("dense random", dense_random, max(sizes))
+    ]
+    for size in sizes:
+        rows += [("spread", spread_walks, size), ("crowded in 1 cm", crowded_walks, size)]
+    for family, make, size in rows:
+        cables = make(size)
+        points = sum(len(c) for c in cables)
+        sh_s, sh_count = best_of(repeat, lambda c=cables: shapely_count(c))
+        det_s, det_count = best_of(repeat, lambda c=cables: detection_only(c))
+        kg_s, config = best_of(repeat, lambda c=cables: from_polylines(c, merge_radius=0))
+        assert config.pairwise_crossing_count == det_count == sh_count, family
+        print(
+            f"| {family} | {points:,} | {det_count:,} | {sh_s:.3f} | {det_s:.3f} "
+            f"({det_s / sh_s:.1f}x) | {kg_s:.3f} ({kg_s / sh_s:.1f}x) |",
+            flush=True,
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -235,7 +318,17 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="*", default=[1_000, 10_000, 100_000])
     parser.add_argument("--brute-force-max", type=int, default=10_000)
+    parser.add_argument(
+        "--suite",
+        choices=["tools", "crowding"],
+        default="tools",
+        help="tools: against shapely, pyknotid and brute force (default); crowding: dense "
+        "random input against a bare STRtree, and crowded beside spread input",
+    )
     args = parser.parse_args()
+    if args.suite == "crowding":
+        crowding(args.repeat, args.sizes)
+        return
 
     rows = []
     for family, make in (("random walk", random_walks), ("torus (3,7) x3", torus_curves)):
