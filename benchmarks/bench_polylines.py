@@ -173,9 +173,11 @@ def spread_walks(total: int, seed: int = 0, cables: int = 4) -> list[np.ndarray]
     return result
 
 
-def crowded_walks(total: int, disc: float = 0.01, lines: int = 20) -> list[np.ndarray]:
+def crowded_walks(total: int, disc: float = 0.02, lines: int = 20) -> list[np.ndarray]:
     """:func:`spread_walks` squeezed into one `disc` (m) wide spot, beside `lines` long straight
-    cables across the table (which keep the mean segment extent far above the spot's)."""
+    cables across the table (which keep the mean segment extent far above the spot's). At
+    1e5 points a 1 cm spot has a vertex within 1e-9 m of a segment (``vertex-on-segment``).
+    """
     result = []
     for c in spread_walks(total - 2 * lines):
         c = c.copy()
@@ -295,7 +297,7 @@ def crowding(repeat: int, sizes: list[int]) -> None:
         ("dense random", dense_random, max(sizes))
     ]
     for size in sizes:
-        rows += [("spread", spread_walks, size), ("crowded in 1 cm", crowded_walks, size)]
+        rows += [("spread", spread_walks, size), ("crowded in 2 cm", crowded_walks, size)]
     for family, make, size in rows:
         cables = make(size)
         points = sum(len(c) for c in cables)

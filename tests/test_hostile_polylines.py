@@ -3,9 +3,13 @@
 * Merging never changes the knot: catalogue knots scaled down until the whole knot lies inside
   one merge radius keep the invariants of their overpass closure (checked with the library's
   Alexander polynomial and linking numbers, and independently with spherogram).
+* Crowded input: many segments in one small spot cost memory linear in the points plus the
+  crossings (the uniform grid went quadratic); the vectorised union-find agrees with a plain one.
 """
 
 from __future__ import annotations
+
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -14,6 +18,7 @@ from hypothesis import strategies as st
 
 import knotgraph
 from knotgraph import Configuration, from_polylines
+from knotgraph._polylines import _components
 from knotgraph.catalog import get, list_knots
 
 spherogram = pytest.importorskip("spherogram")
@@ -105,3 +110,99 @@ def test_kink_around_a_cable_end_is_kept() -> None:
     assert config.crossing_count == 1
     assert from_polylines([kink]).crossing_count == 0  # alone it is a genuine kink
     assert np.isfinite(config.geometry.crossings["x0"]).all()  # type: ignore[union-attr]
+
+
+# -- crowded input -----------------------------------------------------------------------------
+
+
+def _crowded(points: int, disc: float = 0.001, lines: int = 20) -> list[np.ndarray]:
+    """A smooth closed-ish curve squeezed into a `disc` wide spot, beside long straight cables.
+
+    The long cables keep the mean segment extent (the old grid's cell) above the spot's size,
+    so the old grid put every segment of the spot in one cell.
+    """
+    u = np.linspace(0.0, 0.97, points)
+    r = 0.5 * disc * (0.6 + 0.3 * np.cos(14 * np.pi * u))
+    spot = np.c_[0.5 + r * np.cos(6 * np.pi * u), 0.5 + r * np.sin(6 * np.pi * u), u]
+    cables = [spot]
+    for k in range(lines):
+        y = 0.1 + 0.3 * k / lines
+        cables.append(np.array([(0.0, y, 2.0 + k), (1.0, y + 0.05, 2.0 + k)]))
+    return cables
+
+
+def test_crowded_spot_costs_memory_linear_in_points_and_crossings() -> None:
+    """Issue #19 item 8: 6000 points in one grid cell took 2.7 s and 1.1 GB (quadratic pairs)."""
+    cables = _crowded(6000)
+    tracemalloc.start()
+    try:
+        config = from_polylines(cables, merge_radius=0)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    # pairs of candidate segments in one cell: 6000^2 / 2 int64 pairs are > 100 MB alone
+    assert peak < 60e6, peak
+    assert config.pairwise_crossing_count == _brute_force_count(cables) > 0
+
+
+def _brute_force_count(cables: list[np.ndarray]) -> int:
+    """Proper crossings of non-adjacent segments, every pair tested (numpy, in chunks)."""
+    a = np.concatenate([c[:-1, :2] for c in cables])
+    b = np.concatenate([c[1:, :2] for c in cables])
+    cable = np.concatenate([np.full(len(c) - 1, k) for k, c in enumerate(cables)])
+    d = b - a
+    total = 0
+    for lo in range(0, len(a), 512):
+        i = np.arange(lo, min(lo + 512, len(a)))[:, None]
+        j = np.arange(len(a))[None, :]
+        o1 = d[i, 0] * (a[j, 1] - a[i, 1]) - d[i, 1] * (a[j, 0] - a[i, 0])
+        o2 = d[i, 0] * (b[j, 1] - a[i, 1]) - d[i, 1] * (b[j, 0] - a[i, 0])
+        o3 = d[j, 0] * (a[i, 1] - a[j, 1]) - d[j, 1] * (a[i, 0] - a[j, 0])
+        o4 = d[j, 0] * (b[i, 1] - a[j, 1]) - d[j, 1] * (b[i, 0] - a[j, 0])
+        hit = (o1 * o2 < 0) & (o3 * o4 < 0) & (j > i + 1) | (o1 * o2 < 0) & (o3 * o4 < 0) & (
+            j == i + 1
+        ) & (cable[i] != cable[j])
+        total += int(hit.sum())
+    return total
+
+
+def _plain_components(n: int, edges: list[tuple[int, int]]) -> list[int]:
+    parent = list(range(n))
+
+    def root(v: int) -> int:
+        while parent[v] != v:
+            v = parent[v]
+        return v
+
+    for u, v in edges:
+        ru, rv = root(u), root(v)
+        if ru != rv:
+            parent[max(ru, rv)] = min(ru, rv)
+    return [root(v) for v in range(n)]
+
+
+@settings(max_examples=200, deadline=None)
+@st.composite
+def _graphs(draw: st.DrawFn) -> tuple[int, list[tuple[int, int]]]:
+    n = draw(st.integers(1, 40))
+    vertex = st.integers(0, n - 1)
+    return n, draw(st.lists(st.tuples(vertex, vertex), max_size=80))
+
+
+@settings(max_examples=200, deadline=None)
+@given(_graphs())
+def test_vectorised_components_agree_with_union_find(
+    graph: tuple[int, list[tuple[int, int]]],
+) -> None:
+    n, edges = graph
+    a = np.array([u for u, _ in edges], dtype=np.int64)
+    b = np.array([v for _, v in edges], dtype=np.int64)
+    assert _components(n, a, b).tolist() == _plain_components(n, edges)
+
+
+def test_components_of_a_long_path_in_scrambled_order() -> None:
+    rng = np.random.default_rng(0)
+    n = 20_000
+    label = rng.permutation(n)  # a path through the vertices in random order
+    a, b = label[:-1].astype(np.int64), label[1:].astype(np.int64)
+    assert (_components(n, a, b) == 0).all()

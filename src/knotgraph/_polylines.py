@@ -5,10 +5,11 @@ from the heights; :func:`from_stacked_polylines` reads 2D centrelines plus an ex
 each crossing, which is what a perception system outputs. Both share one implementation:
 
 1. validate the polylines (shape, finite coordinates, no zero-length segment);
-2. find every proper crossing of two segments of the projection with a uniform grid over the
-   segments' bounding boxes (vectorised numpy, no quadratic loop), rejecting touching and
-   overlapping segments;
-3. merge crossings closer than `merge_radius` into stacked crossings (union–find), cut each
+2. find every proper crossing of two segments of the projection: candidate pairs from a
+   shapely ``STRtree`` over the segments' bounding boxes, exact tests in vectorised numpy,
+   rejecting touching and overlapping segments;
+3. merge crossings closer than `merge_radius` into stacked crossings (connected components,
+   vectorised), cut each
    cable into *runs* through each merged crossing (one run = one pass);
 4. order each crossing's passes (by height, or from the given stack) and assemble the
    :class:`~knotgraph.Configuration` with its geometry and planar map.
@@ -175,74 +176,6 @@ def _segments(names: list[str], xy: list[FloatArray]) -> _Segments:
 
 
 # -- candidate pairs ---------------------------------------------------------------------------
-
-
-def _box_pairs(
-    x0: FloatArray, y0: FloatArray, x1: FloatArray, y1: FloatArray, cell: float
-) -> tuple[IntArray, IntArray]:
-    """Return each pair ``i < j`` of overlapping boxes once, via a uniform grid of `cell`.
-
-    Every box is entered in every grid cell it meets; two overlapping boxes both meet the cell of
-    the lower-left corner of their intersection, and the pair is kept only there, so it comes
-    out once without a sort of the pairs.
-    """
-    empty = np.zeros(0, dtype=np.int64)
-    n = len(x0)
-    if n < 2:
-        return empty, empty
-    ox, oy = float(x0.min()), float(y0.min())
-
-    def index(v: FloatArray, o: float) -> IntArray:
-        return np.floor((v - o) / cell).astype(np.int64)
-
-    ix0, iy0, ix1, iy1 = index(x0, ox), index(y0, oy), index(x1, ox), index(y1, oy)
-    nx = ix1 - ix0 + 1
-    ny = iy1 - iy0 + 1
-    width = int(iy1.max()) + 1
-    if int(nx.max()) <= 2 and int(ny.max()) <= 2:  # the usual case: at most 2 x 2 cells a box
-        ids = np.arange(n, dtype=np.int64)
-        right, up = nx == 2, ny == 2
-        corner = right & up
-        box = np.concatenate([ids, ids[right], ids[up], ids[corner]])
-        key = np.concatenate(
-            [
-                ix0 * width + iy0,
-                (ix0[right] + 1) * width + iy0[right],
-                ix0[up] * width + iy0[up] + 1,
-                (ix0[corner] + 1) * width + iy0[corner] + 1,
-            ]
-        )
-    else:
-        counts = nx * ny
-        box = np.repeat(np.arange(n, dtype=np.int64), counts)
-        k = np.arange(len(box), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
-        key = (ix0[box] + k % nx[box]) * width + iy0[box] + k // nx[box]
-    order = np.argsort(key, kind="stable")
-    key = key[order]
-    box = box[order]
-    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-    sizes = np.diff(np.r_[starts, len(key)])
-    partners = np.repeat(starts + sizes, sizes) - np.arange(len(key), dtype=np.int64) - 1
-    if int(partners.sum()) == 0:
-        return empty, empty
-    first = np.repeat(np.arange(len(key), dtype=np.int64), partners)
-    second = (
-        first
-        + 1
-        + (
-            np.arange(len(first), dtype=np.int64)
-            - np.repeat(np.cumsum(partners) - partners, partners)
-        )
-    )
-    a, b = box[first], box[second]
-    cell_key = key[first]
-    keep = (x0[a] <= x1[b]) & (x0[b] <= x1[a]) & (y0[a] <= y1[b]) & (y0[b] <= y1[a])
-    a, b, cell_key = a[keep], b[keep], cell_key[keep]
-    ref = index(np.maximum(x0[a], x0[b]), ox) * width + index(np.maximum(y0[a], y0[b]), oy)
-    keep = ref == cell_key
-    a, b = a[keep], b[keep]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    return lo, hi
 
 
 def _overlapping_boxes(
@@ -439,8 +372,7 @@ def _clusters(points: FloatArray, radius: float) -> IntArray:
         return labels
     x, y = points[:, 0], points[:, 1]
     reach = max(radius, TOUCH_TOLERANCE)
-    span = max(float(np.ptp(x)), float(np.ptp(y)))
-    a, b = _box_pairs(x, y, x + reach, y + reach, max(reach, span / 2.0**20))
+    a, b = _overlapping_boxes(x, y, x + reach, y + reach)
     distance = np.hypot(x[a] - x[b], y[a] - y[b])
     close = (distance < radius) | (distance <= TOUCH_TOLERANCE)
     if not close.any():
@@ -1118,12 +1050,15 @@ def from_polylines(
     vertices, with the crossing point inserted where the cable is cut (the merged point for a
     merged crossing; input points inside a merged pass, such as a dropped kink, are left out).
 
-    Complexity: the crossing search buckets the segments' bounding boxes in a uniform grid whose
-    cell is the mean segment extent (long segments are split into cell-sized pieces), so for
-    cables of roughly uniform sampling it costs ``O(N log N + K)`` vectorised numpy work for
-    ``N`` points and ``K`` candidate pairs (about linear in ``N`` plus the crossings); the
-    assembly is ``O(N + P)`` Python work for ``P`` passes. Only segments crowding one grid cell
-    (many cables through one spot) approach the quadratic worst case.
+    Complexity: candidate pairs of segments come from a shapely ``STRtree`` over their
+    bounding boxes (segments longer than the mean are cut into pieces first), so the crossing
+    search costs ``O(N log N + K)`` for ``N`` points and ``K`` pairs of overlapping boxes
+    (about the crossings plus each segment's neighbours), however the segments crowd: many
+    strands through one small spot cost what their crossings cost, not the square of their
+    count. Merging finds the pairs of crossings closer than `merge_radius` the same way and
+    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` Python
+    work for ``P`` passes, and validating the :class:`~knotgraph.Configuration` is the larger
+    part of the cost when there are many crossings.
 
     Examples
     --------
