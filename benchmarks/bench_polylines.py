@@ -47,6 +47,7 @@ The table says which pyknotid helper ran (``cython`` or ``python``).
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import subprocess
 import sys
@@ -301,9 +302,9 @@ def crowding(repeat: int, sizes: list[int]) -> None:
     for family, make, size in rows:
         cables = make(size)
         points = sum(len(c) for c in cables)
-        sh_s, sh_count = best_of(repeat, lambda c=cables: shapely_count(c))
-        det_s, det_count = best_of(repeat, lambda c=cables: detection_only(c))
-        kg_s, config = best_of(repeat, lambda c=cables: from_polylines(c, merge_radius=0))
+        sh_s, sh_count = best_of(repeat, functools.partial(shapely_count, cables))
+        det_s, det_count = best_of(repeat, functools.partial(detection_only, cables))
+        kg_s, config = best_of(repeat, functools.partial(from_polylines, cables, merge_radius=0))
         assert config.pairwise_crossing_count == det_count == sh_count, family
         print(
             f"| {family} | {points:,} | {det_count:,} | {sh_s:.3f} | {det_s:.3f} "
