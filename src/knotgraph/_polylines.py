@@ -5,10 +5,11 @@ from the heights; :func:`from_stacked_polylines` reads 2D centrelines plus an ex
 each crossing, which is what a perception system outputs. Both share one implementation:
 
 1. validate the polylines (shape, finite coordinates, no zero-length segment);
-2. find every proper crossing of two segments of the projection with a uniform grid over the
-   segments' bounding boxes (vectorised numpy, no quadratic loop), rejecting touching and
-   overlapping segments;
-3. merge crossings closer than `merge_radius` into stacked crossings (union–find), cut each
+2. find every proper crossing of two segments of the projection: candidate pairs from a
+   shapely ``STRtree`` over the segments' bounding boxes, exact tests in vectorised numpy,
+   rejecting touching and overlapping segments;
+3. merge crossings closer than `merge_radius` into stacked crossings (connected components,
+   vectorised), cut each
    cable into *runs* through each merged crossing (one run = one pass);
 4. order each crossing's passes (by height, or from the given stack) and assemble the
    :class:`~knotgraph.Configuration` with its geometry and planar map.
@@ -26,6 +27,7 @@ from typing import Any, Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 
 from knotgraph._model import (
     Bounds,
@@ -176,79 +178,29 @@ def _segments(names: list[str], xy: list[FloatArray]) -> _Segments:
 # -- candidate pairs ---------------------------------------------------------------------------
 
 
-def _box_pairs(
-    x0: FloatArray, y0: FloatArray, x1: FloatArray, y1: FloatArray, cell: float
+def _overlapping_boxes(
+    x0: FloatArray, y0: FloatArray, x1: FloatArray, y1: FloatArray
 ) -> tuple[IntArray, IntArray]:
-    """Return each pair ``i < j`` of overlapping boxes once, via a uniform grid of `cell`.
+    """Each pair ``i < j`` of overlapping (closed) boxes once, from a shapely ``STRtree``.
 
-    Every box is entered in every grid cell it meets; two overlapping boxes both meet the cell of
-    the lower-left corner of their intersection, and the pair is kept only there, so it comes
-    out once without a sort of the pairs.
+    An R-tree query costs about ``log N`` per box plus its overlaps, however the boxes crowd:
+    unlike a uniform grid it does not degrade when many boxes share one small spot.
     """
     empty = np.zeros(0, dtype=np.int64)
-    n = len(x0)
-    if n < 2:
+    if len(x0) < 2:
         return empty, empty
-    ox, oy = float(x0.min()), float(y0.min())
-
-    def index(v: FloatArray, o: float) -> IntArray:
-        return np.floor((v - o) / cell).astype(np.int64)
-
-    ix0, iy0, ix1, iy1 = index(x0, ox), index(y0, oy), index(x1, ox), index(y1, oy)
-    nx = ix1 - ix0 + 1
-    ny = iy1 - iy0 + 1
-    width = int(iy1.max()) + 1
-    if int(nx.max()) <= 2 and int(ny.max()) <= 2:  # the usual case: at most 2 x 2 cells a box
-        ids = np.arange(n, dtype=np.int64)
-        right, up = nx == 2, ny == 2
-        corner = right & up
-        box = np.concatenate([ids, ids[right], ids[up], ids[corner]])
-        key = np.concatenate(
-            [
-                ix0 * width + iy0,
-                (ix0[right] + 1) * width + iy0[right],
-                ix0[up] * width + iy0[up] + 1,
-                (ix0[corner] + 1) * width + iy0[corner] + 1,
-            ]
-        )
-    else:
-        counts = nx * ny
-        box = np.repeat(np.arange(n, dtype=np.int64), counts)
-        k = np.arange(len(box), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
-        key = (ix0[box] + k % nx[box]) * width + iy0[box] + k // nx[box]
-    order = np.argsort(key, kind="stable")
-    key = key[order]
-    box = box[order]
-    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-    sizes = np.diff(np.r_[starts, len(key)])
-    partners = np.repeat(starts + sizes, sizes) - np.arange(len(key), dtype=np.int64) - 1
-    if int(partners.sum()) == 0:
-        return empty, empty
-    first = np.repeat(np.arange(len(key), dtype=np.int64), partners)
-    second = (
-        first
-        + 1
-        + (
-            np.arange(len(first), dtype=np.int64)
-            - np.repeat(np.cumsum(partners) - partners, partners)
-        )
-    )
-    a, b = box[first], box[second]
-    cell_key = key[first]
-    keep = (x0[a] <= x1[b]) & (x0[b] <= x1[a]) & (y0[a] <= y1[b]) & (y0[b] <= y1[a])
-    a, b, cell_key = a[keep], b[keep], cell_key[keep]
-    ref = index(np.maximum(x0[a], x0[b]), ox) * width + index(np.maximum(y0[a], y0[b]), oy)
-    keep = ref == cell_key
-    a, b = a[keep], b[keep]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    return lo, hi
+    boxes = shapely.box(x0, y0, x1, y1)
+    found = shapely.STRtree(boxes).query(boxes)
+    a, b = found[0].astype(np.int64), found[1].astype(np.int64)
+    keep = a < b
+    return a[keep], b[keep]
 
 
 def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
-    """Candidate pairs ``i < j`` of segments whose (slightly inflated) boxes overlap.
+    """Candidate pairs ``i < j`` of segments whose (slightly inflated) boxes overlap, sorted.
 
-    Segments longer than the grid cell are cut into pieces no longer than a cell, so that a long
-    segment costs a number of grid entries proportional to its length, not to its box's area.
+    Segments longer than the mean segment extent are cut into pieces no longer than that, so
+    that a long diagonal segment's box does not cover a whole crowded spot it passes by.
     """
     s, e = seg.start, seg.end
     extent = np.maximum(np.abs(e[:, 0] - s[:, 0]), np.abs(e[:, 1] - s[:, 1]))
@@ -271,22 +223,21 @@ def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
         p0 = s[parent] + d * (k / m)[:, None]
         p1 = s[parent] + d * ((k + 1) / m)[:, None]
     tol = 2 * TOUCH_TOLERANCE
-    a, b = _box_pairs(
+    a, b = _overlapping_boxes(
         np.minimum(p0[:, 0], p1[:, 0]) - tol,
         np.minimum(p0[:, 1], p1[:, 1]) - tol,
         np.maximum(p0[:, 0], p1[:, 0]) + tol,
         np.maximum(p0[:, 1], p1[:, 1]) + tol,
-        cell,
     )
     a, b = parent[a], parent[b]
     # drop a segment against itself and against its neighbours along the same cable (they share
     # a vertex; folding back is checked separately)
     keep = (b - a > 1) | (seg.cable[a] != seg.cable[b])
     a, b = a[keep], b[keep]
-    if len(parent) > len(extent) and len(a):
-        key = np.unique(a * len(extent) + b)
-        a, b = key // len(extent), key % len(extent)
-    return a, b
+    # one pair per two segments (pieces of one segment give repeats), in a fixed order whatever
+    # order the tree reports them in
+    key = np.unique(a * len(extent) + b)
+    return key // len(extent), key % len(extent)
 
 
 # -- exact tests -------------------------------------------------------------------------------
@@ -421,25 +372,35 @@ def _clusters(points: FloatArray, radius: float) -> IntArray:
         return labels
     x, y = points[:, 0], points[:, 1]
     reach = max(radius, TOUCH_TOLERANCE)
-    span = max(float(np.ptp(x)), float(np.ptp(y)))
-    a, b = _box_pairs(x, y, x + reach, y + reach, max(reach, span / 2.0**20))
+    a, b = _overlapping_boxes(x, y, x + reach, y + reach)
     distance = np.hypot(x[a] - x[b], y[a] - y[b])
     close = (distance < radius) | (distance <= TOUCH_TOLERANCE)
     if not close.any():
         return labels
-    parent = list(range(n))
+    return _components(n, a[close], b[close])
 
-    def root(v: int) -> int:
-        while parent[v] != v:
-            parent[v] = parent[parent[v]]
-            v = parent[v]
-        return v
 
-    for u, v in zip(a[close].tolist(), b[close].tolist(), strict=True):
-        ru, rv = root(u), root(v)
-        if ru != rv:
-            parent[max(ru, rv)] = min(ru, rv)
-    return np.array([root(v) for v in range(n)], dtype=np.int64)
+def _components(n: int, a: IntArray, b: IntArray) -> IntArray:
+    """Connected components of the graph on ``0 .. n-1`` with edges ``(a[k], b[k])``.
+
+    Vectorised hooking and pointer jumping (Shiloach-Vishkin style): each round hooks, for every
+    edge whose ends lie in different trees, the larger root onto the smaller, then flattens the
+    trees; a component's label is its lowest vertex (the only vertex never hooked).
+    """
+    labels = np.arange(n, dtype=np.int64)
+    while len(a):
+        la, lb = labels[a], labels[b]
+        differ = la != lb
+        if not differ.any():
+            break
+        a, b, la, lb = a[differ], b[differ], la[differ], lb[differ]
+        np.minimum.at(labels, np.maximum(la, lb), np.minimum(la, lb))
+        while True:  # pointer jumping until every vertex points at its root
+            jumped = labels[labels]
+            if np.array_equal(jumped, labels):
+                break
+            labels = jumped
+    return labels
 
 
 @dataclass
@@ -612,6 +573,65 @@ def _disc_is_clean(
     return rim == 2 * k
 
 
+def _genuine_kinks(
+    seg: _Segments,
+    events: _Events,
+    order: IntArray,
+    inc_s: FloatArray,
+    inc_arc: FloatArray,
+    reach: float,
+) -> BoolArray:
+    """Which pairwise crossings are genuine isolated kinks, removable by a Reidemeister I move.
+
+    A self-crossing of a cable is a genuine kink when the loop between its two incidences is no
+    longer than `reach` (arc length), meets no other incidence (nothing crosses the loop, and
+    the loop crosses nothing: its two incidences are consecutive along the cable) and encloses
+    no cable end (so no strand lies inside it: anything inside would have to cross it or lie
+    there whole, ends included). `order` sorts the incidences (events' side i, then side j)
+    along the cables; `inc_s` and `inc_arc` are their cable parameters and arc lengths in that
+    order.
+    """
+    n = len(events.i)
+    genuine = np.zeros(n, dtype=bool)
+    if n == 0:
+        return genuine
+    position = np.empty(2 * n, dtype=np.int64)
+    position[order] = np.arange(2 * n, dtype=np.int64)
+    pi, pj = position[:n], position[n:]
+    lo, hi = np.minimum(pi, pj), np.maximum(pi, pj)
+    candidate = np.flatnonzero(
+        (seg.cable[events.i] == seg.cable[events.j])
+        & (hi - lo == 1)
+        & (inc_arc[hi] - inc_arc[lo] <= reach)
+    )
+    if not candidate.size:
+        return genuine
+    ends = np.concatenate([np.stack([line[0], line[-1]]) for line in seg.xy])
+    by_x = np.argsort(ends[:, 0], kind="stable")
+    ex, ey = ends[by_x, 0], ends[by_x, 1]
+    for e in candidate.tolist():
+        cable = int(seg.cable[events.i[e]])
+        xy = seg.xy[cable]
+        s0, s1 = float(inc_s[lo[e]]), float(inc_s[hi[e]])
+        point = events.point[e]
+        loop = np.concatenate([point[None], xy[math.floor(s0) + 1 : math.ceil(s1)], point[None]])
+        x0, y0 = loop.min(axis=0)
+        x1, y1 = loop.max(axis=0)
+        a, b = int(np.searchsorted(ex, x0, "left")), int(np.searchsorted(ex, x1, "right"))
+        inside = (ey[a:b] >= y0) & (ey[a:b] <= y1)
+        genuine[e] = not any(_inside(loop, q) for q in np.column_stack([ex[a:b], ey[a:b]])[inside])
+    return genuine
+
+
+def _inside(polygon: FloatArray, q: FloatArray) -> bool:
+    """Whether `q` lies inside the closed `polygon` (crossing number; its first point = last)."""
+    p0, p1 = polygon[:-1], polygon[1:]
+    straddle = (p0[:, 1] > q[1]) != (p1[:, 1] > q[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = p0[:, 0] + (q[1] - p0[:, 1]) * (p1[:, 0] - p0[:, 0]) / (p1[:, 1] - p0[:, 1])
+    return bool(np.count_nonzero(straddle & (x > q[0])) % 2)
+
+
 def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     events = _find_events(seg)
     n_events = len(events.i)
@@ -633,6 +653,12 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         # (the tolerance keeps incidences at one point together whatever their rounding)
         slack = merge_radius + TOUCH_TOLERANCE
         straight = (inc_cable[1:] == inc_cable[:-1]) & (gap <= slack + dist)
+    # A run crossing itself is dropped (an R1 move) only for a genuine isolated kink; the two
+    # incidences of any other self-crossing never form one run.
+    genuine = _genuine_kinks(seg, events, order, inc_s, inc_arc, merge_radius + TOUCH_TOLERANCE)
+    if len(inc_s):
+        twice = inc_event[1:] == inc_event[:-1]
+        straight &= ~twice | genuine[inc_event[:-1]]
     # A cluster is *exact* when it only joins pairwise crossings at one point (within
     # TOUCH_TOLERANCE): strands through one point, whose order along each cable is below the
     # float precision, so they can only be one stacked crossing. Every cluster is exact without
@@ -650,6 +676,11 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         run_i, run_j = run_of[:n_events], run_of[n_events:]
         kept = np.flatnonzero(run_i != run_j)
         improper = _improper_clusters(cluster, run_i, run_j, kept)
+        # a run that crosses itself other than in a genuine kink (its loop holds other passes
+        # of the cluster): collapsing it would drop crossings that hold the knot
+        bad_kinks = np.flatnonzero((run_i == run_j) & ~genuine)
+        if bad_kinks.size:
+            improper = sorted(set(improper) | set(np.unique(cluster[bad_kinks]).tolist()))
         exact = [c for c in improper if all_exact or c >= n_events]
         if exact:
             _raise_concurrent(seg, events, np.flatnonzero(cluster == exact[0]))
@@ -993,8 +1024,12 @@ def from_polylines(
     consecutive pairwise crossings in the same cluster belong to the same *run* when the cable's arc
     length between them is at most ``merge_radius`` plus their straight-line distance (the cable
     goes straight through); a cable that leaves the cluster and comes back makes a new run. Each run
-    is one pass. A run crossing itself inside its cluster (a kink tighter than `merge_radius`) loses
-    that pairwise crossing: a Reidemeister I move, which does not change the knot. A cluster becomes
+    is one pass. A run crossing itself (a kink tighter than `merge_radius`) loses that pairwise
+    crossing only when the kink is a genuine isolated kink: nothing crosses its loop (the two
+    incidences are consecutive along the cable) and the loop encloses no cable end, so that
+    dropping it is a Reidemeister I move, which does not change the knot. Any other run crossing
+    itself -- a whole knot smaller than `merge_radius`, whose strands all run into one another --
+    leaves its cluster unmerged, so merging never changes the knot type. A cluster becomes
     one stacked crossing, at the mean position of its pairwise crossings, only when it is a true
     stack: every two of its runs cross there exactly once, and the cables leave a disc around it
     with each pass's two exits opposite; the planar map is then that exit order, so it is the
@@ -1015,12 +1050,15 @@ def from_polylines(
     vertices, with the crossing point inserted where the cable is cut (the merged point for a
     merged crossing; input points inside a merged pass, such as a dropped kink, are left out).
 
-    Complexity: the crossing search buckets the segments' bounding boxes in a uniform grid whose
-    cell is the mean segment extent (long segments are split into cell-sized pieces), so for
-    cables of roughly uniform sampling it costs ``O(N log N + K)`` vectorised numpy work for
-    ``N`` points and ``K`` candidate pairs (about linear in ``N`` plus the crossings); the
-    assembly is ``O(N + P)`` Python work for ``P`` passes. Only segments crowding one grid cell
-    (many cables through one spot) approach the quadratic worst case.
+    Complexity: candidate pairs of segments come from a shapely ``STRtree`` over their
+    bounding boxes (segments longer than the mean are cut into pieces first), so the crossing
+    search costs ``O(N log N + K)`` for ``N`` points and ``K`` pairs of overlapping boxes
+    (about the crossings plus each segment's neighbours), however the segments crowd: many
+    strands through one small spot cost what their crossings cost, not the square of their
+    count. Merging finds the pairs of crossings closer than `merge_radius` the same way and
+    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` Python
+    work for ``P`` passes, and validating the :class:`~knotgraph.Configuration` is the larger
+    part of the cost when there are many crossings.
 
     Examples
     --------
