@@ -11,9 +11,19 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from functools import cached_property
-from typing import Any, Literal, NamedTuple, Self
+from typing import Annotated, Any, Literal, NamedTuple, NoReturn, Self, TypeVar
 
-from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    StrictFloat,
+    StrictInt,
+    StrictStr,
+    ValidationError,
+    WrapSerializer,
+    model_validator,
+)
 
 from knotgraph.exceptions import (
     GeometryError,
@@ -23,32 +33,122 @@ from knotgraph.exceptions import (
 )
 
 __all__ = [
+    "COORDINATE_LIMIT",
     "Bounds",
     "Cable",
     "Configuration",
+    "FrozenDict",
     "Geometry",
     "HalfEdge",
     "Pass",
     "PassRef",
     "Point",
     "Polyline",
+    "check_coordinates",
 ]
 
-Point = tuple[float, float]
+_T = TypeVar("_T")
+_K = TypeVar("_K")
+_V = TypeVar("_V")
+
+
+def _reject_unordered(value: Any) -> Any:
+    """Refuse a set (or a mapping) where an ordered sequence is expected: its order is arbitrary."""
+    if isinstance(value, set | frozenset | Mapping):
+        raise ValueError(
+            f"expected an ordered sequence (list or tuple), got {type(value).__name__}"
+        )
+    return value
+
+
+def _strict_side(value: Any) -> Any:
+    """Refuse ``True`` / ``1.0`` / ``"1"`` for a half-edge side (pydantic's Literal takes them)."""
+    if type(value) is not int:
+        raise ValueError(f"a side is the int 0 or 1, got {type(value).__name__} {value!r:.40}")
+    return value
+
+
+Ordered = Annotated[tuple[_T, ...], BeforeValidator(_reject_unordered)]
+"""A tuple field that takes a list or tuple, never a set (whose order is arbitrary)."""
+
+
+class FrozenDict(dict[_K, _V]):
+    """A read-only ``dict``: the mappings a :class:`Configuration` exposes cannot be changed.
+
+    It is a ``dict`` subclass so that pydantic serialises it like any dict and ``==`` compares it
+    with plain dicts; every method that would change it raises ``TypeError``. Fields typed with it
+    are declared as :class:`~collections.abc.Mapping`, so ``mypy`` also rejects item assignment.
+
+    Examples
+    --------
+    >>> frozen = FrozenDict({"x": 1})
+    >>> frozen["x"], frozen == {"x": 1}
+    (1, True)
+    >>> frozen["y"] = 2
+    Traceback (most recent call last):
+    ...
+    TypeError: a configuration's mappings are read-only; build a new configuration instead
+    """
+
+    def _read_only(self, *args: Any, **kwargs: Any) -> NoReturn:
+        raise TypeError(
+            "a configuration's mappings are read-only; build a new configuration instead"
+        )
+
+    __setitem__ = _read_only
+    __delitem__ = _read_only
+    __ior__ = _read_only
+    clear = _read_only
+    pop = _read_only
+    popitem = _read_only
+    setdefault = _read_only
+    update = _read_only
+
+    def __hash__(self) -> int:  # type: ignore[override]
+        return hash(tuple(self.items()))
+
+    def __reduce__(self) -> tuple[Any, ...]:  # pickle / deepcopy without __setitem__
+        return (type(self), (dict(self),))
+
+    def __repr__(self) -> str:
+        return dict.__repr__(self)
+
+
+def _freeze(value: Any) -> Any:
+    return value if value is None or isinstance(value, FrozenDict) else FrozenDict(value)
+
+
+def _serialise_mapping(value: Any, handler: Any) -> Any:
+    return handler(dict(value))
+
+
+ReadOnlyMapping = Annotated[Mapping[_K, _V], WrapSerializer(_serialise_mapping)]
+"""A mapping field stored as a :class:`FrozenDict` (frozen after validation)."""
+
+Coordinate = StrictFloat
+"""A coordinate in metres: an int or a float, never a bool or a string."""
+
+Point = tuple[Coordinate, Coordinate]
 """A workspace point (x, y) in metres."""
 
-Polyline = tuple[Point, ...]
+Polyline = Ordered[Point]
 """A polyline of workspace points, from one vertex of an edge to the other, both included."""
 
 #: How far (metres) a polyline's first and last points may lie from the vertices they join.
 VERTEX_TOLERANCE = 1e-6
 
+#: The largest absolute value (metres) of any workspace coordinate. Coordinates outside
+#: ``[-COORDINATE_LIMIT, COORDINATE_LIMIT]`` (a thousand kilometres) are rejected with the rule
+#: ``"coordinate-range"``: far beyond any robot's workspace, yet small enough that squared
+#: distances and cross products of coordinates can never overflow a float.
+COORDINATE_LIMIT = 1e6
+
 
 class Pass(NamedTuple):
     """One traversal of a crossing by a cable: the crossing's name and the depth (0 = top)."""
 
-    crossing: str
-    depth: int
+    crossing: StrictStr
+    depth: StrictInt
 
 
 class PassRef(NamedTuple):
@@ -61,17 +161,17 @@ class PassRef(NamedTuple):
 class HalfEdge(NamedTuple):
     """An edge end at a crossing: the pass (by depth) and the side (0 = towards end 0)."""
 
-    depth: int
-    side: Literal[0, 1]
+    depth: StrictInt
+    side: Annotated[Literal[0, 1], BeforeValidator(_strict_side)]
 
 
 class Bounds(NamedTuple):
     """Workspace bounds in metres."""
 
-    xmin: float
-    ymin: float
-    xmax: float
-    ymax: float
+    xmin: Coordinate
+    ymin: Coordinate
+    xmax: Coordinate
+    ymax: Coordinate
 
 
 _FROZEN = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
@@ -88,8 +188,8 @@ class Cable(BaseModel):
 
     model_config = _FROZEN
 
-    name: str
-    passes: tuple[Pass, ...] = ()
+    name: StrictStr
+    passes: Ordered[Pass] = ()
 
 
 class Geometry(BaseModel):
@@ -112,10 +212,20 @@ class Geometry(BaseModel):
     # ("finite-coordinates") can name the cable or crossing that holds them.
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=True)
 
-    ends: tuple[tuple[Point, Point], ...]
-    crossings: dict[str, Point] = {}
-    edges: tuple[tuple[Polyline | None, ...], ...] | None = None
+    ends: Ordered[tuple[Point, Point]]
+    crossings: ReadOnlyMapping[StrictStr, Point] = {}
+    edges: Ordered[Ordered[Polyline | None]] | None = None
     bounds: Bounds | None = None
+
+    def model_post_init(self, context: Any, /) -> None:
+        """Freeze the mapping (also after :meth:`model_construct`)."""
+        self.__dict__["crossings"] = _freeze(self.__dict__.get("crossings", FrozenDict()))
+
+    def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False) -> Self:
+        """Copy, keeping the mapping read-only (an `update` is not validated)."""
+        copied = super().model_copy(update=update, deep=deep)
+        copied.model_post_init(None)
+        return copied
 
 
 class Configuration(BaseModel):
@@ -130,7 +240,7 @@ class Configuration(BaseModel):
     ----------
     cables : tuple of Cable
         The cables, each with its passes from end 0 to end 1.
-    planar_map : dict or None
+    planar_map : Mapping or None
         Crossing name to the counter-clockwise cyclic order of its ``2k`` half-edges, or ``None``
         when the embedding is unknown. A pass's two half-edges are opposite (``k`` apart).
     geometry : Geometry or None
@@ -148,9 +258,13 @@ class Configuration(BaseModel):
 
     model_config = _FROZEN
 
-    cables: tuple[Cable, ...]
-    planar_map: dict[str, tuple[HalfEdge, ...]] | None = None
+    cables: Ordered[Cable]
+    planar_map: ReadOnlyMapping[StrictStr, Ordered[HalfEdge]] | None = None
     geometry: Geometry | None = None
+
+    def model_post_init(self, context: Any, /) -> None:
+        """Freeze the planar map (also after :meth:`model_construct`)."""
+        self.__dict__["planar_map"] = _freeze(self.__dict__.get("planar_map"))
 
     @model_validator(mode="after")
     def _check(self) -> Configuration:
@@ -287,6 +401,7 @@ class Configuration(BaseModel):
         copied = super().model_copy(update=update, deep=deep)
         for key in _DERIVED:
             copied.__dict__.pop(key, None)
+        copied.model_post_init(None)
         if update:
             _check_configuration(copied)
         return copied
@@ -329,6 +444,12 @@ def _check_names(config: Configuration) -> None:
     for position, cable in enumerate(config.cables):
         if not cable.name:
             _fail(f"cable at position {position} has an empty name", "cable-name-nonempty")
+        if not _is_text(cable.name):
+            _fail(
+                f"cable at position {position} has the name {cable.name!r}, which is not valid "
+                f"Unicode text (a lone surrogate cannot be written as JSON)",
+                "name-is-text",
+            )
         if cable.name in seen:
             _fail(f"cable name {cable.name!r} is used twice", "cable-name-unique")
         seen.add(cable.name)
@@ -338,12 +459,26 @@ def _check_names(config: Configuration) -> None:
                     f"cable {cable.name!r} pass {index} names an empty crossing",
                     "crossing-name-nonempty",
                 )
+            if not _is_text(crossing):
+                _fail(
+                    f"cable {cable.name!r} pass {index} names the crossing {crossing!r}, which is "
+                    f"not valid Unicode text (a lone surrogate cannot be written as JSON)",
+                    "name-is-text",
+                )
             if depth < 0:
                 _fail(
                     f"cable {cable.name!r} pass {index} at crossing {crossing!r} has negative "
                     f"depth {depth}",
                     "depth-nonnegative",
                 )
+
+
+def _is_text(name: str) -> bool:
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def _check_stacks(config: Configuration) -> dict[str, list[str]]:
@@ -418,9 +553,38 @@ def _check_planar_map(
                 )
 
 
+def check_coordinates(values: tuple[float, ...], where: str) -> None:
+    """Check that every coordinate is finite and within :data:`COORDINATE_LIMIT`.
+
+    Shared by every builder of geometry, so that they all reject the same coordinates.
+
+    Raises
+    ------
+    GeometryError
+        With rule ``"finite-coordinates"`` (NaN or an infinity) or ``"coordinate-range"``
+        (an absolute value above :data:`COORDINATE_LIMIT`); the message starts with `where`.
+
+    Examples
+    --------
+    >>> check_coordinates((0.0, 1e7), "cable 'a' end 0")
+    Traceback (most recent call last):
+    ...
+    knotgraph.exceptions.GeometryError: cable 'a' end 0 has the coordinate 10000000.0, ...
+    """
+    if not all(math.isfinite(v) for v in values):
+        _fail(f"{where} has a non-finite coordinate {values}", "finite-coordinates", GeometryError)
+    for v in values:
+        if abs(v) > COORDINATE_LIMIT:
+            _fail(
+                f"{where} has the coordinate {v!r}, outside the supported range "
+                f"[-{COORDINATE_LIMIT:g}, {COORDINATE_LIMIT:g}] metres",
+                "coordinate-range",
+                GeometryError,
+            )
+
+
 def _check_point(point: Point, where: str) -> None:
-    if not all(math.isfinite(v) for v in point):
-        _fail(f"{where} has a non-finite coordinate {point}", "finite-coordinates", GeometryError)
+    check_coordinates(tuple(point), where)
 
 
 def _check_geometry(config: Configuration, geometry: Geometry) -> None:
@@ -445,6 +609,7 @@ def _check_geometry(config: Configuration, geometry: Geometry) -> None:
             _check_point(point, f"cable {cable.name!r} end {end}")
     if geometry.bounds is not None:
         b = geometry.bounds
+        check_coordinates(tuple(b), "the bounds rectangle")
         if not (b.xmin < b.xmax and b.ymin < b.ymax):
             _fail(
                 f"workspace bounds {tuple(b)} are empty or inverted", "bounds-order", GeometryError

@@ -20,6 +20,7 @@ __all__ = [
     "AmbiguousHalfEdgeError",
     "GeometryError",
     "IllegalMoveError",
+    "InputTypeError",
     "InvalidConfigurationError",
     "KnotGraphError",
     "MissingDependencyError",
@@ -47,6 +48,16 @@ class InvalidConfigurationError(KnotGraphError, ValueError):
     def __init__(self, message: str, *, rule: str) -> None:
         super().__init__(f"{message} [rule: {rule}]")
         self.rule = rule
+
+
+class InputTypeError(InvalidConfigurationError, TypeError):
+    """An argument of the wrong type or shape, such as a number where a list of passes belongs.
+
+    It is an :class:`InvalidConfigurationError` (rule ``"input-type"``) and a ``TypeError``.
+    """
+
+    def __init__(self, message: str, *, rule: str = "input-type") -> None:
+        super().__init__(message, rule=rule)
 
 
 class GeometryError(InvalidConfigurationError):
