@@ -19,7 +19,7 @@ from knotgraph._planner import PlannerState, plan_next_move, plan_next_move_hulk
 from knotgraph._reduce import classify
 from knotgraph.exceptions import KnotGraphError
 
-__all__ = ["build_app"]
+__all__ = ["MAX_DPI", "MAX_INPUT_BYTES", "MAX_PIXELS", "build_app", "run"]
 
 AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
 
@@ -29,21 +29,50 @@ OVERHAND = {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3
 DEMO_KNOT = "square_knot"
 
 
+#: The largest configuration file (or standard input) the commands read, in bytes (16 MiB).
+MAX_INPUT_BYTES = 16 * 1024 * 1024
+#: The largest ``--dpi`` that ``draw`` accepts.
+MAX_DPI = 600
+#: The largest image (width times height, in pixels) that ``draw`` writes: 40 megapixels.
+MAX_PIXELS = 40_000_000
+
+#: Exit status: an error in the input (a bad file, an invalid configuration, an I/O failure).
+EXIT_INPUT = 1
+#: Exit status: a usage error (an unknown command or option, a bad option value).
+EXIT_USAGE = 2
+#: Exit status: an internal error, a bug in knotgraph; the line names the exception.
+EXIT_INTERNAL = 3
+
+
 class _UserError(Exception):
     """An error already worded for the user."""
 
 
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
 @contextlib.contextmanager
 def _errors() -> Iterator[None]:
-    """Turn the errors a user can cause into one line on stderr and exit status 1."""
+    """Turn every error into one line on stderr: status 1 for the input, 3 for a bug."""
     try:
         yield
     except (KnotGraphError, ValidationError, OSError, _UserError) as err:
-        text = " ".join(str(err).split()) if not isinstance(err, ValidationError) else _pyd(err)
+        text = _one_line(str(err)) if not isinstance(err, ValidationError) else _pyd(err)
         if isinstance(err, OSError) and err.filename is not None and err.strerror:
             text = f"{err.filename}: {err.strerror}"
         typer.echo(f"knotgraph: error: {text}", err=True)
-        raise typer.Exit(1) from None
+        raise typer.Exit(EXIT_INPUT) from None
+    except MemoryError:
+        typer.echo("knotgraph: error: out of memory", err=True)
+        raise typer.Exit(EXIT_INPUT) from None
+    except typer.Exit:
+        raise
+    except Exception as err:  # a bug: still one line, and a status of its own
+        typer.echo(
+            f"knotgraph: internal error: {type(err).__name__}: {_one_line(str(err))}", err=True
+        )
+        raise typer.Exit(EXIT_INTERNAL) from None
 
 
 def _pyd(err: ValidationError) -> str:
@@ -54,8 +83,31 @@ def _pyd(err: ValidationError) -> str:
 
 
 def _load(path: Path) -> Configuration:
-    text = sys.stdin.read() if str(path) == "-" else path.read_text(encoding="utf-8")
-    return from_json(text)
+    """Read at most :data:`MAX_INPUT_BYTES` of UTF-8 JSON from `path` ('-': stdin) and parse it."""
+    data: str | bytes
+    if str(path) == "-":
+        name = "<stdin>"
+        stream = getattr(sys.stdin, "buffer", None)
+        data = (
+            stream.read(MAX_INPUT_BYTES + 1)
+            if stream is not None
+            else sys.stdin.read(MAX_INPUT_BYTES + 1)
+        )
+    else:
+        name = str(path)
+        with path.open("rb") as file:
+            data = file.read(MAX_INPUT_BYTES + 1)
+    if len(data) > MAX_INPUT_BYTES:
+        raise _UserError(f"{name}: larger than the limit of {MAX_INPUT_BYTES} bytes")
+    if isinstance(data, bytes):
+        try:
+            data = data.decode("utf-8")
+        except UnicodeDecodeError as err:
+            raise _UserError(
+                f"{name}: not UTF-8 text (byte {data[err.start]:#04x} at offset {err.start}); "
+                f"configuration files are UTF-8 JSON"
+            ) from None
+    return from_json(data)
 
 
 def _describe(move: AnyMove) -> str:
@@ -202,9 +254,14 @@ def build_app() -> typer.Typer:
         reidemeister_done: Annotated[
             bool, typer.Option(help="With --move: the Reidemeister move was made.")
         ] = False,
-        dpi: Annotated[int, typer.Option(help="Resolution.")] = 120,
+        dpi: Annotated[
+            int, typer.Option(help=f"Resolution, 1 to {MAX_DPI}.", min=1, max=MAX_DPI)
+        ] = 120,
     ) -> None:
-        """Draw FILE's diagram to an image (PNG, SVG or PDF, by OUTPUT's suffix)."""
+        """Draw FILE's diagram to an image (PNG, SVG or PDF, by OUTPUT's suffix; PNG without).
+
+        The image is written to OUTPUT exactly; it may have at most 40 megapixels.
+        """
         with _errors():
             config = _load(file)
             from knotgraph import draw as kd
@@ -216,13 +273,11 @@ def build_app() -> typer.Typer:
             else:
                 fig = kd.draw_configuration(config, labels=labels).ax.get_figure(root=True)
             assert fig is not None
-            try:
-                fig.savefig(output, dpi=dpi, bbox_inches="tight")
-            except ValueError as err:  # an unknown image format
-                raise _UserError(f"cannot write {output}: {err}") from None
-            finally:
-                import matplotlib.pyplot as plt
+            import matplotlib.pyplot as plt
 
+            try:
+                _save(fig, output, dpi)
+            finally:
                 plt.close("all")
             typer.echo(f"wrote {output}")
 
@@ -282,6 +337,57 @@ def build_app() -> typer.Typer:
             _demo(output, knot, sim)
 
     return app
+
+
+def _save(fig: Any, output: Path, dpi: int) -> None:
+    """Write `fig` to exactly `output`, in the format its suffix names (PNG without one)."""
+    fmt = output.suffix[1:].lower() or "png"
+    supported = fig.canvas.get_supported_filetypes()
+    if fmt not in supported:
+        raise _UserError(
+            f"cannot write {output}: unknown image format {fmt!r}; use one of "
+            f"{', '.join(sorted(supported))}"
+        )
+    box = fig.get_tightbbox(fig.canvas.get_renderer())
+    pixels = box.width * dpi * box.height * dpi
+    if not pixels <= MAX_PIXELS:
+        raise _UserError(
+            f"cannot write {output}: the image would have {pixels / 1e6:.0f} megapixels at "
+            f"{dpi} dpi, over the limit of {MAX_PIXELS / 1e6:.0f}; use a lower --dpi"
+        )
+    fig.savefig(output, format=fmt, dpi=dpi, bbox_inches="tight")
+
+
+def run(args: list[str]) -> int:
+    """Run the command line on `args`; every error is one line on stderr. Return the status."""
+    command = typer.main.get_command(build_app())
+    try:
+        result = command.main(args=args, prog_name="knotgraph", standalone_mode=False)
+    except Exception as err:
+        names = {cls.__name__ for cls in type(err).__mro__}
+        if "NoArgsIsHelpError" in names:  # no arguments: the help, as click prints it
+            ctx = getattr(err, "ctx", None)
+            typer.echo(ctx.get_help() if ctx is not None else "", err=True)
+            return EXIT_USAGE
+        if "UsageError" in names:
+            typer.echo(f"knotgraph: usage error: {_one_line(_message(err))}", err=True)
+            return EXIT_USAGE
+        if "Abort" in names:
+            typer.echo("knotgraph: aborted", err=True)
+            return EXIT_INPUT
+        if "ClickException" in names:
+            typer.echo(f"knotgraph: error: {_one_line(_message(err))}", err=True)
+            return int(getattr(err, "exit_code", EXIT_INPUT))
+        typer.echo(
+            f"knotgraph: internal error: {type(err).__name__}: {_one_line(str(err))}", err=True
+        )
+        return EXIT_INTERNAL
+    return result if isinstance(result, int) else 0
+
+
+def _message(err: Exception) -> str:
+    format_message = getattr(err, "format_message", None)
+    return str(format_message()) if callable(format_message) else str(err)
 
 
 def _require_catalog() -> Any:

@@ -52,7 +52,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from knotgraph._model import Configuration
-from knotgraph.exceptions import InvalidConfigurationError, KnotGraphError
+from knotgraph.exceptions import InputTypeError, InvalidConfigurationError, KnotGraphError
 
 __all__ = [
     "SCHEMA_PATH",
@@ -79,8 +79,23 @@ def to_json(config: Configuration, *, indent: int | None = None) -> str:
     >>> from knotgraph import from_pass_sequences
     >>> to_json(from_pass_sequences({"a": []}))
     '{"cables":[{"name":"a","passes":[]}],"planar_map":null,"geometry":null}'
+
+    Raises
+    ------
+    InputTypeError
+        If `config` is not a :class:`~knotgraph.Configuration` or `indent` is not ``None`` or
+        an int from 0 to 64.
     """
+    if not isinstance(config, Configuration):
+        raise InputTypeError(f"to_json needs a Configuration, got {type(config).__name__}")
+    if indent is not None and (type(indent) is not int or not 0 <= indent <= _MAX_INDENT):
+        raise InputTypeError(
+            f"indent must be None or an int from 0 to {_MAX_INDENT}, got {indent!r:.40}"
+        )
     return config.model_dump_json(indent=indent)
+
+
+_MAX_INDENT = 64
 
 
 def _reject_constant(token: str) -> Any:
@@ -194,6 +209,8 @@ def from_json(text: str | bytes | bytearray) -> Configuration:
 
     Raises
     ------
+    InputTypeError
+        If `text` is not a ``str``, ``bytes`` or ``bytearray``.
     InvalidConfigurationError
         With ``rule`` ``"json-syntax"`` (not JSON, or not decodable), ``"json-nan"`` (``NaN`` or
         ``Infinity``), ``"json-duplicate-key"``, ``"json-schema"`` (a value of the wrong JSON
@@ -217,6 +234,8 @@ def from_json(text: str | bytes | bytearray) -> Configuration:
     ...
     knotgraph.exceptions.InvalidConfigurationError: not a JSON document: ... [rule: json-syntax]
     """
+    if not isinstance(text, str | bytes | bytearray):
+        raise InputTypeError(f"from_json reads str, bytes or bytearray, got {type(text).__name__}")
     try:
         if not isinstance(text, str):
             text = bytes(text).decode("utf-8")
