@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import ast
+import copy
 import math
+import pickle
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import pytest
+from pydantic import ValidationError
 
 import knotgraph._model as model_module
 from knotgraph import (
@@ -19,9 +23,11 @@ from knotgraph import (
     HalfEdge,
     Pass,
     PassRef,
+    classify,
     depth_label,
     edge_labels,
     from_pass_sequences,
+    to_json,
     to_multigraph,
     walk_cable,
 )
@@ -349,3 +355,140 @@ def test_model_is_frozen_and_hashable() -> None:
     with pytest.raises(Exception):  # noqa: B017 - pydantic's frozen-instance error
         twist.cables = ()  # type: ignore[misc]
     assert HalfEdge(0, 1).side == 1
+
+
+@rule_test("coordinate-range")
+def test_rule_coordinate_range() -> None:
+    build = lambda: from_pass_sequences(  # noqa: E731
+        {"a": []}, end_positions=[((0.0, 0.0), (2e6, 1.0))]
+    )
+    _raises(build, GeometryError, "coordinate-range", "cable 'a' end 1", "2000000.0")
+
+
+@rule_test("name-is-text")
+def test_rule_name_is_text() -> None:
+    build = lambda: from_pass_sequences({"a\ud800": []})  # noqa: E731
+    _raises(build, InvalidConfigurationError, "name-is-text", "position 0")
+
+
+# -- immutability (issue #19 item 5) -----------------------------------------------------------
+
+PLACED = {"a": ((0.0, 0.0), (0.2, 0.0)), "b": ((0.0, 0.1), (0.2, 0.1))}
+TWIST_MAP = {"x": [(0, 0), (1, 0), (0, 1), (1, 1)], "y": [(0, 0), (1, 0), (0, 1), (1, 1)]}
+
+
+def _mapped_and_placed() -> Configuration:
+    plain = from_pass_sequences(TWIST, planar_map=TWIST_MAP, end_positions=PLACED)
+    assert plain.geometry is not None
+    geometry = plain.geometry.model_copy(update={"crossings": {"x": (0.1, 0.05)}})
+    return Configuration(cables=plain.cables, planar_map=plain.planar_map, geometry=geometry)
+
+
+def _mutations(config: Configuration) -> list[tuple[str, Any]]:
+    assert config.planar_map is not None and config.geometry is not None
+    planar_map: Any = config.planar_map
+    crossings: Any = config.geometry.crossings
+    return [
+        ("planar_map[k] = v", lambda: planar_map.__setitem__("x", ())),
+        ("del planar_map[k]", lambda: planar_map.__delitem__("x")),
+        ("planar_map.update", lambda: planar_map.update({"x": ()})),
+        ("planar_map.pop", lambda: planar_map.pop("x")),
+        ("planar_map.popitem", lambda: planar_map.popitem()),
+        ("planar_map.clear", lambda: planar_map.clear()),
+        ("planar_map.setdefault", lambda: planar_map.setdefault("z", ())),
+        ("planar_map |= ...", lambda: planar_map.__ior__({"z": ()})),
+        ("crossings[k] = v", lambda: crossings.__setitem__("x", (9.0, 9.0))),
+        ("crossings[new] = v", lambda: crossings.__setitem__("y", (9.0, 9.0))),
+        ("del crossings[k]", lambda: crossings.__delitem__("x")),
+        ("crossings.update", lambda: crossings.update(y=(1.0, 1.0))),
+        ("crossings.clear", lambda: crossings.clear()),
+    ]
+
+
+def test_mappings_of_a_configuration_are_read_only() -> None:
+    config = _mapped_and_placed()
+    before = to_json(config)
+    classified = classify(config)
+    for what, mutate in _mutations(config):
+        with pytest.raises(TypeError, match="read-only"):
+            mutate()
+        assert to_json(config) == before, what
+    assert classify(config) == classified
+    assert isinstance(config.planar_map, Mapping) and config.planar_map == TWIST_MAP_AS_MODEL
+
+
+TWIST_MAP_AS_MODEL = {c: tuple(HalfEdge(d, s) for d, s in r) for c, r in TWIST_MAP.items()}  # type: ignore[arg-type]
+
+
+def test_sequences_of_a_configuration_are_tuples() -> None:
+    config = _mapped_and_placed()
+    assert config.geometry is not None and config.planar_map is not None
+    containers: list[Any] = [
+        config.cables,
+        config.cables[0].passes,
+        config.cables[0].passes[0],
+        config.planar_map["x"],
+        config.planar_map["x"][0],
+        config.geometry.ends,
+        config.geometry.ends[0],
+        config.geometry.ends[0][0],
+        config.geometry.crossings["x"],
+    ]
+    for container in containers:
+        assert isinstance(container, tuple), type(container)
+        with pytest.raises((TypeError, AttributeError)):
+            container.append(1)
+        with pytest.raises(TypeError):
+            container[0] = container[0]
+
+
+def test_nested_models_refuse_attribute_assignment() -> None:
+    config = _mapped_and_placed()
+    assert config.geometry is not None
+    targets: list[tuple[Any, str, Any]] = [
+        (config, "cables", ()),
+        (config, "planar_map", None),
+        (config, "geometry", None),
+        (config.cables[0], "name", "zz"),
+        (config.cables[0], "passes", ()),
+        (config.geometry, "crossings", {}),
+        (config.geometry, "ends", ()),
+        (config.geometry, "bounds", None),
+    ]
+    for model, attribute, value in targets:
+        with pytest.raises(ValidationError, match="frozen"):
+            setattr(model, attribute, value)
+    with pytest.raises(AttributeError):
+        config.cables[0].passes[0].depth = 5  # type: ignore[misc]
+
+
+def test_every_way_of_making_a_configuration_freezes_its_mappings() -> None:
+    config = _mapped_and_placed()
+    assert config.geometry is not None
+    made = [
+        config,
+        config.model_copy(),
+        config.model_copy(deep=True),
+        config.model_copy(update={"planar_map": dict(TWIST_MAP_AS_MODEL)}),
+        Configuration.model_validate(config.model_dump()),
+        Configuration.model_validate_json(config.model_dump_json()),
+        Configuration.model_construct(
+            cables=config.cables, planar_map=dict(TWIST_MAP_AS_MODEL), geometry=config.geometry
+        ),
+        pickle.loads(pickle.dumps(config)),
+        copy.deepcopy(config),
+    ]
+    for other in made:
+        assert other == config
+        assert other.geometry is not None
+        for mapping in (other.planar_map, other.geometry.crossings):
+            with pytest.raises(TypeError, match="read-only"):
+                mapping["x"] = ()  # type: ignore[index]
+    geometries = [
+        config.geometry.model_copy(update={"crossings": {"x": (0.0, 0.0)}}),
+        Geometry.model_construct(ends=config.geometry.ends, crossings={"x": (0.0, 0.0)}),
+        Geometry(ends=config.geometry.ends, crossings={"x": (0.0, 0.0)}),
+    ]
+    for geometry in geometries:
+        with pytest.raises(TypeError, match="read-only"):
+            geometry.crossings["x"] = (1.0, 1.0)  # type: ignore[index]
