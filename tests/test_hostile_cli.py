@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import itertools
 import json
 import math
 import os
@@ -335,7 +336,7 @@ def _check_invocation(args: list[str], output: str | None, content: bytes) -> No
             assert len(lines) == 1 and lines[0].startswith("knotgraph: "), (args, err)
         created = _listing(root) - before
         # the output path given is whatever follows -o / --output (even "--json")
-        allowed = {b for a, b in zip(args, args[1:], strict=False) if a in ("-o", "--output")}
+        allowed = {b for a, b in itertools.pairwise(args) if a in ("-o", "--output")}
         assert created <= allowed, (args, created)
         if output is not None and code == 0 and "--help" not in args and output in created:
             assert out.strip().endswith(f"wrote {output}"), out

@@ -199,13 +199,17 @@ class Geometry(BaseModel):
     ----------
     ends : tuple of ((x, y), (x, y))
         Per cable (in cable order) the positions of end 0 and end 1.
-    crossings : dict
-        Crossing name to its (x, y) position; may be empty.
+    crossings : Mapping
+        Crossing name to its (x, y) position; may be empty. Read-only (a :class:`FrozenDict`).
     edges : tuple or None
         Per cable, one polyline (or ``None`` where unknown) for each of its ``len(passes) + 1``
         segments, from the vertex nearer end 0 to the vertex nearer end 1, both vertices included.
     bounds : Bounds or None
         The workspace rectangle.
+
+    Every coordinate (bounds included) must be finite and at most :data:`COORDINATE_LIMIT`
+    (10^6 m) in absolute value, an ``int`` or a ``float`` but never a ``bool`` or a string;
+    the configuration checks this (rules ``"finite-coordinates"`` and ``"coordinate-range"``).
     """
 
     # NaN and infinities pass pydantic here so that the configuration's own rule
@@ -245,6 +249,11 @@ class Configuration(BaseModel):
         when the embedding is unknown. A pass's two half-edges are opposite (``k`` apart).
     geometry : Geometry or None
         Workspace positions and polylines, when known.
+
+    A configuration is immutable all the way down: its models are frozen, its sequences tuples
+    and its mappings read-only (:class:`FrozenDict`, typed :class:`~collections.abc.Mapping`),
+    so the derived views and the cached classification cannot go stale. Values are never
+    converted: depths and sides are ``int`` (not ``bool``, ``float`` or ``str``), names ``str``.
 
     Examples
     --------
