@@ -522,6 +522,18 @@ def test_bad_merge_radius() -> None:
     _raises("merge-radius", "merge_radius", A, merge_radius=math.nan)
 
 
+def test_bad_height_tolerance() -> None:
+    """A negative tolerance let two equal heights through and picked an order silently."""
+    level = [(0.5, -1.0, 0.0), (0.5, 1.0, 0.0)]
+    for bad in (-1.0, math.nan, math.inf, True, "0"):
+        _raises("height-tolerance", "height_tolerance", A, level, height_tolerance=bad)
+
+
+def test_huge_coordinates_are_out_of_range() -> None:
+    """1e154 overflowed inside the assembly (a numpy ValueError); now the model's range."""
+    _raises("coordinate-range", "cable 'a' point 1", [(0.0, 0.0, 0.0), (1e154, 0.0, 0.0)])
+
+
 def test_touching_within_tolerance_is_refused() -> None:
     _raises("vertex-on-segment", "cable 'b' point 0", A, [(0.5, 1e-10, 1), (0.5, 1, 1)])
     assert from_polylines([A, [(0.5, 1e-8, 1), (0.5, 1, 1)]]).crossing_count == 0

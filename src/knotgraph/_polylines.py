@@ -30,6 +30,7 @@ import numpy.typing as npt
 import shapely
 
 from knotgraph._model import (
+    COORDINATE_LIMIT,
     Bounds,
     Cable,
     Configuration,
@@ -38,6 +39,7 @@ from knotgraph._model import (
     Pass,
     Point,
     Polyline,
+    check_coordinates,
 )
 from knotgraph.exceptions import GeometryError
 
@@ -131,6 +133,10 @@ def _read_polylines(
                 f"cable {label!r} point {bad} has a non-finite coordinate {_fmt(array[bad])}",
                 "finite-coordinates",
             )
+        far = np.abs(array).max(axis=1) > COORDINATE_LIMIT
+        if far.any():  # the model's range, checked before any arithmetic can overflow
+            bad = int(np.flatnonzero(far)[0])
+            check_coordinates(tuple(float(v) for v in array[bad]), f"cable {label!r} point {bad}")
         arrays.append(array)
     return labels, arrays
 
@@ -940,6 +946,21 @@ def _order_cluster(
     return order
 
 
+def _check_tolerance(height_tolerance: float) -> float:
+    """A negative tolerance would let equal heights through and pick an order silently."""
+    if isinstance(height_tolerance, bool) or not isinstance(height_tolerance, int | float):
+        raise _fail(
+            f"height_tolerance must be a number, not {height_tolerance!r}", "height-tolerance"
+        )
+    tolerance = float(height_tolerance)
+    if not math.isfinite(tolerance) or tolerance < 0:
+        raise _fail(
+            f"height_tolerance must be finite and >= 0, not {height_tolerance!r}",
+            "height-tolerance",
+        )
+    return tolerance
+
+
 def _check_radius(merge_radius: float) -> float:
     radius = float(merge_radius)
     if not math.isfinite(radius) or radius < 0:
@@ -1016,6 +1037,8 @@ def from_polylines(
       shorter than `merge_radius`, crosses itself exactly on another strand;
     * ``[stack-*]`` (:func:`from_stacked_polylines`) a detected crossing without a stack, a stack
       without a detected crossing, or a stack that does not list the crossing's passes;
+    * ``[coordinate-range]`` a coordinate beyond :data:`~knotgraph._model.COORDINATE_LIMIT`;
+      ``[height-tolerance]`` a negative, non-finite or non-numeric `height_tolerance`;
     * ``[merge-radius]`` a negative or non-finite `merge_radius`; ``[bounds-format]`` bounds that
       are not four numbers (inverted bounds fail the model's own ``[bounds-order]``).
 
@@ -1082,7 +1105,7 @@ def from_polylines(
     labels, arrays = _read_polylines(polylines, 3, names)
     seg = _segments(labels, [np.ascontiguousarray(a[:, :2]) for a in arrays])
     det = _detect(seg, radius)
-    stacks = _order_by_height(det, [a[:, 2] for a in arrays], float(height_tolerance))
+    stacks = _order_by_height(det, [a[:, 2] for a in arrays], _check_tolerance(height_tolerance))
     return _assemble(det, stacks, bounds)
 
 
