@@ -81,3 +81,22 @@ class MissingDependencyError(KnotGraphError, ImportError):
             f"install it with: pip install 'knotgraph[{extra}]'"
         )
         self.extra = extra
+
+
+class CheckpointError(KnotGraphError, ValueError):
+    """A model checkpoint that cannot be loaded safely.
+
+    Raised for a file that is not weights-only (its pickle would import or call something: run
+    code), that is corrupt or cut short, or that lacks what a knotgraph checkpoint holds.
+    """
+
+
+class InvalidActionError(KnotGraphError, ValueError):
+    """An action or episode argument the simulated robot cannot run.
+
+    A non-finite number, a target outside the arms' reach, an unknown cable or arm, or an
+    argument out of its documented range; the message names which and where.
+    """
+
+
+__all__ += ["CheckpointError", "InvalidActionError"]

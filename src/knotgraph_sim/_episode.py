@@ -2,12 +2,33 @@
 
 Failure modes (the paper's): ``"A"`` a cable left the workspace, ``"B"`` the jaws collided,
 ``"C"`` the action budget ran out, ``"D"`` an entangled cable was dropped in the termination
-area. ``"perception"`` marks an episode whose scene could not be read into a configuration.
+area. ``"perception"`` marks an episode whose scene could not be read into a configuration
+(the policy raised a :class:`~knotgraph.KnotGraphError`).
+
+Faults end an episode as a reported failure, never as an escaped exception, with the actions
+so far kept in the result and the fault (its type and message) in ``note``:
+
+``"policy"``
+    The policy (or the perception or planner inside it) raised an exception that is not a
+    :class:`~knotgraph.KnotGraphError`, or returned something that is not a valid
+    :class:`Decision`: not a Decision at all (``None``), an unknown kind, a non-finite number,
+    a target outside the arms' reach (the stage, see
+    :func:`~knotgraph_sim._primitives.check_action`; targets are refused, never clamped), an
+    unknown cable or arm, a pull speed out of range; or its pull guard raised.
+``"sim"``
+    The physics or the executor raised (``pybullet.error`` or any other exception) while laying
+    the cables, executing, recovering, rendering or refereeing.
+
+Arguments passed to :func:`run_episode` directly are checked before the episode starts: a
+negative or non-integer seed, budget or recovery limit, an unknown colour, or a malformed
+:class:`KnotSpec` raise :class:`~knotgraph.exceptions.InvalidActionError`; an unknown knot name
+raises :class:`~knotgraph.exceptions.UnknownReferenceError`.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -15,6 +36,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
+from pydantic import BaseModel
 
 import knotgraph
 from knotgraph import (
@@ -27,6 +49,7 @@ from knotgraph import (
     PlannerState,
     plan_next_move,
 )
+from knotgraph.exceptions import InvalidActionError, UnknownReferenceError
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
@@ -39,7 +62,7 @@ from knotgraph_sim._primitives import (
     loki_refine,
 )
 from knotgraph_sim._robot import Robot
-from knotgraph_sim._scene import CABLE_LENGTH, Scene
+from knotgraph_sim._scene import CABLE_COLOURS, CABLE_LENGTH, Scene
 
 __all__ = [
     "BUILTIN_KNOTS",
@@ -139,7 +162,7 @@ def builtin_knot(name: str) -> KnotSpec:
         out = _scaled(curve)
         out[:, 2] = (curve[:, 2] + 1.0) * 0.004
         return KnotSpec(name, (out,), 1)
-    raise KeyError(f"no built-in knot {name!r}; built-ins are {BUILTIN_KNOTS}")
+    raise UnknownReferenceError(f"no built-in knot {name!r}; built-ins are {BUILTIN_KNOTS}")
 
 
 BUILTIN_KNOTS = ("straight", "twist2", "overhand")
@@ -158,7 +181,9 @@ def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
     except ImportError as err:
         if knot in BUILTIN_KNOTS:
             return builtin_knot(knot)
-        raise KeyError(f"no built-in knot {knot!r} and knotgraph.catalog is not available") from err
+        raise UnknownReferenceError(
+            f"no built-in knot {knot!r} and knotgraph.catalog is not available"
+        ) from err
     if knot in BUILTIN_KNOTS and knot not in catalog.list_knots():
         return builtin_knot(knot)
     entry = catalog.get(knot)
@@ -311,10 +336,11 @@ def _action_record(
         out["cables_before"] = len(config.cables)
     if move is not None:
         out["move"] = move.model_dump(mode="json", exclude={"action"})
-        if move.action is not None:
+        planned = getattr(move, "action", None)
+        if planned is not None:
             out["action"] = {
                 side: [round(float(v), 4) for v in arm[:5]] + [bool(arm[5])]
-                for side, arm in zip(("right", "left"), move.action, strict=True)
+                for side, arm in zip(("right", "left"), planned, strict=True)
             }
     return out
 
@@ -456,6 +482,105 @@ def _advance(state: PlannerState, kind: str) -> PlannerState:
     )
 
 
+#: The kinds a :class:`Decision` may have.
+DECISION_KINDS = ("reidemeister", "node_deletion", "cable_extraction", "done")
+#: Most cables a scene holds (they are named ``"a"`` to ``"h"``).
+MAX_CABLES = 8
+
+
+class _PolicyFaultError(Exception):
+    """A fault of the policy met while executing (its pull guard raised); see `__cause__`."""
+
+
+def _fault(err: BaseException) -> str:
+    """An exception as one line for an episode's note: its type and message."""
+    text = " ".join(str(err).split())
+    return f"{type(err).__name__}: {text}"[:300]
+
+
+def _count(value: object, name: str, *, optional: bool = False) -> None:
+    """Check that an episode argument is a non-negative integer (or None, if `optional`)."""
+    if optional and value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < 0:
+        raise InvalidActionError(
+            f"run_episode: {name} must be a non-negative integer"
+            f"{' or None' if optional else ''}, not {value!r:.100}"
+        )
+
+
+def _check_colours(colours: object) -> None:
+    if isinstance(colours, str):
+        if colours not in ("red-white", "white-white", *CABLE_COLOURS):
+            raise InvalidActionError(
+                f"run_episode: unknown colour setting {colours!r:.100}; use 'red-white', "
+                f"'white-white' or one of {sorted(CABLE_COLOURS)}"
+            )
+        return
+    names = list(colours) if isinstance(colours, Sequence) else None
+    if not names or any(not isinstance(c, str) or c not in CABLE_COLOURS for c in names):
+        raise InvalidActionError(
+            f"run_episode: colours must be a setting or a non-empty sequence of colours from "
+            f"{sorted(CABLE_COLOURS)}, not {colours!r:.100}"
+        )
+
+
+def _check_spec(spec: KnotSpec) -> None:
+    """Check a knot's centrelines: 1 to :data:`MAX_CABLES` finite (N, 3) polylines, N >= 2."""
+    curves = spec.curves
+    if not isinstance(curves, tuple | list) or not 1 <= len(curves) <= MAX_CABLES:
+        raise InvalidActionError(
+            f"knot {spec.name!r}: curves must be 1 to {MAX_CABLES} polylines, not {curves!r:.100}"
+        )
+    for k, curve in enumerate(curves):
+        try:
+            arr = np.asarray(curve, dtype=float)
+        except (TypeError, ValueError) as err:
+            raise InvalidActionError(
+                f"knot {spec.name!r}: curve {k} is not an array of numbers ({err})"
+            ) from err
+        if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 2:
+            raise InvalidActionError(
+                f"knot {spec.name!r}: curve {k} has shape {arr.shape}, not (N >= 2, 3)"
+            )
+        if not np.isfinite(arr).all():
+            raise InvalidActionError(f"knot {spec.name!r}: curve {k} has a non-finite point")
+
+
+def _decision_problem(decision: object) -> str | None:
+    """What is wrong with a policy's return value, or None; the action's numbers, reach, arms
+    and cables are checked by the executor (:func:`~knotgraph_sim._primitives.check_action`)."""
+    if not isinstance(decision, Decision):
+        return f"the policy returned {decision!r:.200}, not a Decision"
+    if decision.kind not in DECISION_KINDS:
+        return f"the policy returned a decision of unknown kind {decision.kind!r:.100}"
+    if not isinstance(decision.refine, bool):
+        return f"the decision's refine is {decision.refine!r:.100}, not a bool"
+    if decision.pull_guard is not None and not callable(decision.pull_guard):
+        return f"the decision's pull_guard {decision.pull_guard!r:.100} is not callable"
+    if decision.config is not None and not isinstance(decision.config, Configuration):
+        return f"the decision's config is {type(decision.config).__name__}, not a Configuration"
+    if decision.move is not None and not isinstance(decision.move, BaseModel):
+        return f"the decision's move is {type(decision.move).__name__}, not a knotgraph move"
+    if not isinstance(decision.info, dict):
+        return f"the decision's info is {type(decision.info).__name__}, not a dict"
+    return None
+
+
+def _policy_guard(guard: Callable[[], bool] | None) -> Callable[[], bool] | None:
+    """`guard`, with an exception it raises marked as the policy's (:class:`_PolicyFaultError`)."""
+    if guard is None:
+        return None
+
+    def checked() -> bool:
+        try:
+            return bool(guard())
+        except Exception as err:
+            raise _PolicyFaultError("the decision's pull guard raised") from err
+
+    return checked
+
+
 def run_episode(
     knot: str | KnotSpec,
     *,
@@ -511,72 +636,144 @@ def run_episode(
     -------
     EpisodeResult
         Success means every cable reached the termination area disentangled and the policy then
-        said ``"done"``; a policy saying ``"done"`` earlier fails with ``"early-done"``.
+        said ``"done"``; a policy saying ``"done"`` earlier fails with ``"early-done"``. A fault
+        of the policy, its perception or the physics ends the episode with failure
+        ``"perception"``, ``"policy"`` or ``"sim"`` (see the module docs), the actions so far
+        kept.
+
+    Raises
+    ------
+    knotgraph.exceptions.InvalidActionError
+        Before the episode starts, for an argument out of range: a negative or non-integer
+        `seed`, `budget` or `max_recoveries`, an unknown colour, a malformed :class:`KnotSpec`
+        (no curve, over :data:`MAX_CABLES`, not finite (N, 3) polylines).
+    knotgraph.exceptions.UnknownReferenceError
+        Before the episode starts, for a knot name that is neither a catalogue knot nor a
+        built-in scene.
     """
     t_start = time.perf_counter()
+    _count(seed, "seed")
+    _count(budget, "budget", optional=True)
+    _count(max_recoveries, "max_recoveries")
+    _check_colours(colours)
+    if not isinstance(knot, str | KnotSpec):
+        raise InvalidActionError(
+            f"run_episode: knot must be a name or a KnotSpec, not {type(knot).__name__}"
+        )
     spec = resolve_knot(knot, seed)
+    _check_spec(spec)
     rng = np.random.default_rng(seed)
     cols = _colours_for(colours, len(spec.curves))
     limit = budget if budget is not None else BUDGETS.get(spec.tier, 30)
-    scene = Scene()
     decide = policy or planner_policy(perception, planner)
     name = policy_name if policy_name is not None else str(getattr(planner, "__name__", "planner"))
-    result = EpisodeResult(spec.name, seed, name, cols, False, None, budget=limit)
+    result = EpisodeResult(spec.name, int(seed), name, cols, False, None, budget=limit)
+    scene: Scene | None = None
     try:
-        scene.lay_curves(_jitter(spec.curves, rng), list(cols))
-        robot = Robot(scene)
-        rec = _Recorder(scene, record is not None)
-        executor = Executor(scene, robot, on_tick=rec.tick if rec.enabled else None)
+        rec: _Recorder | None = None
+        try:
+            scene = Scene()
+            rec = _Recorder(scene, record is not None)
+            _episode_loop(scene, spec, rng, cols, result, decide, refiner, rec, max_recoveries)
+        except Exception as err:  # the physics or the executor: a reported failure, record kept
+            result.success = False
+            result.failure_mode = "sim"
+            result.note = _fault(err)
+        result.total_actions = (
+            result.reidemeister_actions + result.disentangling_actions + result.recovery_actions
+        )
+        if scene is not None:
+            result.sim_time = scene.steps * scene.physics.time_step
+        if record is not None and rec is not None:
+            stem = f"{spec.name}-{name}-seed{seed}"
+            result.gif, result.strip = rec.save(record, stem)
+    finally:
+        if scene is not None:
+            scene.close()
+    result.wall_time = time.perf_counter() - t_start
+    return result
+
+
+def _episode_loop(
+    scene: Scene,
+    spec: KnotSpec,
+    rng: np.random.Generator,
+    cols: tuple[str, ...],
+    result: EpisodeResult,
+    decide: Policy,
+    refiner: GraspRefiner | None,
+    rec: _Recorder,
+    max_recoveries: int,
+) -> None:
+    """The body of :func:`run_episode`: lay the knot, then loop until the episode ends.
+
+    Faults of the policy end the loop with failure ``"policy"`` or ``"perception"``; an
+    exception from anything else (the physics) escapes to :func:`run_episode`.
+    """
+    limit = result.budget
+    scene.lay_curves(_jitter(spec.curves, rng), list(cols))
+    robot = Robot(scene)
+    executor = Executor(scene, robot, on_tick=rec.tick if rec.enabled else None)
+    rec.key()
+    state = PlannerState(termination_point=scene.workspace.p_term)
+    repose_streak = 0
+
+    def recovered(kind: str, rep: ActionReport) -> bool:
+        """Count and record a recovery action; True (failure B) if the jaws collided."""
+        result.recovery_actions += 1
+        result.actions.append(_action_record(kind, rep))
         rec.key()
-        state = PlannerState(termination_point=scene.workspace.p_term)
-        repose_streak = 0
+        if rep.jaw_collision:
+            result.failure_mode = "B"
+        return rep.jaw_collision
 
-        def recovered(kind: str, rep: ActionReport) -> bool:
-            """Count and record a recovery action; True (failure B) if the jaws collided."""
-            result.recovery_actions += 1
-            result.actions.append(_action_record(kind, rep))
-            rec.key()
-            if rep.jaw_collision:
-                result.failure_mode = "B"
-            return rep.jaw_collision
-
-        while True:
-            if _outside(scene, ESCAPE_MARGIN):
-                result.failure_mode = "A"
+    while True:
+        if _outside(scene, ESCAPE_MARGIN):
+            result.failure_mode = "A"
+            break
+        for side in executor.wedged_arms:
+            if recovered("wedge_recovery", executor.wedge_recovery(side)):
                 break
-            for side in executor.wedged_arms:
-                if recovered("wedge_recovery", executor.wedge_recovery(side)):
-                    break
-            if result.failure_mode is not None:
+        if result.failure_mode is not None:
+            break
+        if result.recovery_actions > max_recoveries:
+            result.failure_mode = "C"
+            result.note = "recovery limit"
+            break
+        if state.reidemeister_done and repose_streak == 0 and _needs_repose(scene):
+            repose_streak = 1
+            if recovered("repose", executor.repose()):
                 break
-            if result.recovery_actions > max_recoveries:
-                result.failure_mode = "C"
-                result.note = "recovery limit"
-                break
-            if state.reidemeister_done and repose_streak == 0 and _needs_repose(scene):
-                repose_streak = 1
-                if recovered("repose", executor.repose()):
-                    break
-                continue
-            try:
-                decision = decide(scene, state)
-            except KnotGraphError as err:
-                result.failure_mode = "perception"
-                result.note = str(err)[:300]
-                break
-            if decision.kind == "done":
-                result.success = not any(not cb.extracted for cb in scene.cables)
-                if not result.success:
-                    result.failure_mode = "early-done"
-                break
-            if result.reidemeister_actions + result.disentangling_actions >= limit:
-                result.failure_mode = "C"
-                break
-            action = decision.action
-            if action is None:
-                result.failure_mode = "perception"
-                result.note = f"{decision.kind} without an action tuple"
-                break
+            continue
+        try:
+            decision = decide(scene, state)
+        except KnotGraphError as err:
+            result.failure_mode = "perception"
+            result.note = str(err)[:300]
+            break
+        except Exception as err:  # any other fault of the policy: reported, not raised
+            result.failure_mode = "policy"
+            result.note = _fault(err)
+            break
+        problem = _decision_problem(decision)
+        if problem is not None:
+            result.failure_mode = "policy"
+            result.note = problem[:300]
+            break
+        if decision.kind == "done":
+            result.success = not any(not cb.extracted for cb in scene.cables)
+            if not result.success:
+                result.failure_mode = "early-done"
+            break
+        if result.reidemeister_actions + result.disentangling_actions >= limit:
+            result.failure_mode = "C"
+            break
+        action = decision.action
+        if action is None:
+            result.failure_mode = "perception"
+            result.note = f"{decision.kind} without an action tuple"
+            break
+        try:
             rep = executor.execute(
                 action,
                 refine=refiner if decision.refine and refiner is not None else False,
@@ -584,40 +781,37 @@ def run_episode(
                 cables=decision.cables,
                 pull_speed=decision.pull_speed,
                 idle=decision.idle,
-                pull_guard=camera_guard(scene, decision.pull_guard),
+                pull_guard=_policy_guard(camera_guard(scene, decision.pull_guard)),
             )
-            state = _advance(state, decision.kind)
-            repose_streak = 0
-            if decision.kind == "reidemeister":
-                result.reidemeister_actions += 1
-            else:
-                result.disentangling_actions += 1
-            record_ = _action_record(decision.kind, rep, decision.config, decision.move)
-            record_["executed"] = {
-                side: [round(float(v), 4) for v in arm[:5]]
-                for side, arm in zip(("right", "left"), action, strict=True)
-            }
-            if decision.info:
-                record_["info"] = decision.info
-            result.actions.append(record_)
-            rec.key()
-            if rep.jaw_collision:
-                result.failure_mode = "B"
-                break
-            if referee_extractions(scene):
-                result.failure_mode = "D"
-                break
-        result.total_actions = (
-            result.reidemeister_actions + result.disentangling_actions + result.recovery_actions
-        )
-        result.sim_time = scene.steps * scene.physics.time_step
-        if record is not None:
-            stem = f"{spec.name}-{name}-seed{seed}"
-            result.gif, result.strip = rec.save(record, stem)
-    finally:
-        scene.close()
-    result.wall_time = time.perf_counter() - t_start
-    return result
+        except InvalidActionError as err:  # refused before anything moved
+            result.failure_mode = "policy"
+            result.note = _fault(err)
+            break
+        except _PolicyFaultError as err:
+            result.failure_mode = "policy"
+            result.note = f"{err}: {_fault(err.__cause__ or err)}"[:300]
+            break
+        state = _advance(state, decision.kind)
+        repose_streak = 0
+        if decision.kind == "reidemeister":
+            result.reidemeister_actions += 1
+        else:
+            result.disentangling_actions += 1
+        record_ = _action_record(decision.kind, rep, decision.config, decision.move)
+        record_["executed"] = {
+            side: [round(float(v), 4) for v in arm[:5]]
+            for side, arm in zip(("right", "left"), action, strict=True)
+        }
+        if decision.info:
+            record_["info"] = decision.info
+        result.actions.append(record_)
+        rec.key()
+        if rep.jaw_collision:
+            result.failure_mode = "B"
+            break
+        if referee_extractions(scene):
+            result.failure_mode = "D"
+            break
 
 
 def referee_extractions(scene: Scene) -> bool:

@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
 import pybullet as p
 
-from knotgraph import ArmAction, BimanualAction
+from knotgraph import ArmAction, BimanualAction, Bounds
+from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import CABLE_RADIUS, Scene
@@ -30,6 +31,7 @@ __all__ = [
     "ArmReport",
     "Executor",
     "GraspRefiner",
+    "check_action",
     "loki_refine",
 ]
 
@@ -59,6 +61,107 @@ LOKI_RADIUS = 0.012
 END_INSET = 0.005
 GUARD_EVERY = 0.02
 """Metres of pull between two calls of an action's pull guard (see :meth:`Executor.execute`)."""
+MIN_PULL_SPEED = 0.01
+MAX_PULL_SPEED = 0.5
+"""The range (m/s) of an action's pull speed: slower would take minutes of simulation per
+action, faster tears the cable apart (see :func:`check_action`)."""
+SIDES = ("right", "left")
+
+
+def _bad(message: str) -> InvalidActionError:
+    return InvalidActionError(message)
+
+
+def check_action(
+    action: object,
+    reach: Bounds,
+    *,
+    idle: object = frozenset(),
+    cables: object = (None, None),
+    cable_names: Sequence[str] = (),
+    pull_speed: object = PULL_SPEED,
+    hold_top: object = (False, False),
+) -> None:
+    """Check that the robot can run `action` as asked, before anything moves.
+
+    Both arms need finite ``x, y, theta, dx, dy`` and a boolean ``grasp``; every arm that is not
+    idle needs its target ``(x, y)`` and its motion's end ``(x + dx, y + dy)`` inside `reach`
+    (the stage: the arms cannot work beyond it, and a target metres away would cost minutes of
+    simulated travel). Targets are never clamped: an action out of reach is refused.
+
+    Parameters
+    ----------
+    action : BimanualAction
+        The action to check.
+    reach : Bounds
+        The region the tool tips may work in (:attr:`Workspace.stage`).
+    idle : set of str
+        Arms that stay parked (their targets are not checked against `reach`).
+    cables : (str or None, str or None)
+        Per arm, the cable meant; each must be None or one of `cable_names`.
+    cable_names : sequence of str
+        The scene's cables.
+    pull_speed : float
+        Must lie in [:data:`MIN_PULL_SPEED`, :data:`MAX_PULL_SPEED`].
+    hold_top : (bool, bool)
+        Per arm, a boolean.
+
+    Raises
+    ------
+    knotgraph.exceptions.InvalidActionError
+        Naming the arm and the field that is wrong.
+    """
+    if not isinstance(action, tuple) or len(action) != 2:
+        raise _bad(f"an action must be a BimanualAction (right, left), not {action!r:.200}")
+    if not isinstance(idle, (set, frozenset)) or not set(idle) <= set(SIDES):
+        raise _bad(f"idle must be a set of arms from {SIDES}, not {idle!r:.200}")
+    pairs: dict[str, tuple[object, ...]] = {}
+    for name, pair in (("cables", cables), ("hold_top", hold_top)):
+        if not isinstance(pair, tuple) or len(pair) != 2:
+            raise _bad(f"{name} must be a pair (right, left), not {pair!r:.200}")
+        pairs[name] = pair
+    for side, flag in zip(SIDES, pairs["hold_top"], strict=True):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise _bad(f"hold_top of the {side} arm must be a bool, not {flag!r:.200}")
+    names = set(cable_names)
+    for side, cable in zip(SIDES, pairs["cables"], strict=True):
+        if cable is not None and (not isinstance(cable, str) or cable not in names):
+            raise _bad(
+                f"the {side} arm is meant for cable {cable!r:.200}, which is not in the scene "
+                f"(its cables: {sorted(names)})"
+            )
+    if (
+        not isinstance(pull_speed, (int, float, np.integer, np.floating))
+        or isinstance(pull_speed, (bool, np.bool_))
+        or not MIN_PULL_SPEED <= pull_speed <= MAX_PULL_SPEED
+    ):
+        raise _bad(
+            f"pull speed {pull_speed!r:.200} is outside [{MIN_PULL_SPEED}, {MAX_PULL_SPEED}] m/s"
+        )
+    for side, arm in zip(SIDES, action, strict=True):
+        if not isinstance(arm, tuple) or len(arm) != 6:
+            raise _bad(
+                f"the {side} arm's action must be an ArmAction (x, y, theta, dx, dy, grasp), "
+                f"not {arm!r:.200}"
+            )
+        for field_name, value in zip(("x", "y", "theta", "dx", "dy"), arm[:5], strict=True):
+            if (
+                not isinstance(value, (int, float, np.integer, np.floating))
+                or isinstance(value, (bool, np.bool_))
+                or not math.isfinite(float(value))
+            ):
+                raise _bad(f"the {side} arm's {field_name} is {value!r:.200}, not a finite number")
+        if not isinstance(arm[5], (bool, np.bool_)):
+            raise _bad(f"the {side} arm's grasp is {arm[5]!r:.200}, not a bool")
+        if side in idle:
+            continue
+        x, y, dx, dy = (float(v) for v in (arm[0], arm[1], arm[3], arm[4]))
+        for what, (px, py) in (("target", (x, y)), ("motion's end", (x + dx, y + dy))):
+            if not (reach.xmin <= px <= reach.xmax and reach.ymin <= py <= reach.ymax):
+                raise _bad(
+                    f"the {side} arm's {what} ({px:.6g}, {py:.6g}) m is outside the arms' reach "
+                    f"x in [{reach.xmin}, {reach.xmax}], y in [{reach.ymin}, {reach.ymax}]"
+                )
 
 
 @dataclass
@@ -366,8 +469,29 @@ class Executor:
             Called every :data:`GUARD_EVERY` metres of the (dx, dy) motion; when it returns True
             the motion stops there and the action ends as usual (lower, release, retreat), with
             ``guard_stop`` set in the report. A perception check that the pull is going wrong.
+
+        Raises
+        ------
+        knotgraph.exceptions.InvalidActionError
+            Before anything moves, where :func:`check_action` refuses the action (as given, or
+            as refined): a non-finite number, a target out of reach, an unknown cable or arm, a
+            pull speed out of range.
         """
         t0, c0 = time.perf_counter(), time.process_time()
+        names = [cb.name for cb in self.scene.cables]
+
+        def checked(act: object) -> None:
+            check_action(
+                act,
+                self.scene.workspace.stage,
+                idle=idle,
+                cables=cables,
+                cable_names=names,
+                pull_speed=pull_speed,
+                hold_top=hold_top,
+            )
+
+        checked(action)
         arms = {"right": action.right, "left": action.left}
         target_cable = dict(zip(("right", "left"), cables, strict=True))
         self._pin_cable = target_cable
@@ -377,6 +501,7 @@ class Executor:
                 side: refiner(self.scene, a, prefer_top=top, cable=name)
                 for (side, a), top, name in zip(arms.items(), hold_top, cables, strict=True)
             }
+            checked(BimanualAction(arms["right"], arms["left"]))
         arms = {side: a for side, a in arms.items() if side not in idle}
         report = ActionReport(
             arms={

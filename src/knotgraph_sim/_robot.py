@@ -157,7 +157,11 @@ def psm_urdf(name: str = "psm") -> str:
 
 
 def write_psm_urdf(directory: str | None = None) -> str:
-    """Write :func:`psm_urdf` to ``psm.urdf`` in `directory` (a temporary one by default)."""
+    """Write :func:`psm_urdf` to ``psm.urdf`` in `directory` (a temporary one by default).
+
+    Without `directory` the new ``knotgraph-sim-*`` temporary folder is the caller's to remove;
+    :class:`Robot` (without a ``urdf_path``) writes into a folder it removes itself.
+    """
     folder = directory or tempfile.mkdtemp(prefix="knotgraph-sim-")
     path = os.path.join(folder, "psm.urdf")
     with open(path, "w", encoding="utf-8") as fh:
@@ -530,14 +534,20 @@ class Robot:
     tips: dict[str, ToolTip] = field(init=False)
 
     def __post_init__(self) -> None:
-        path = self.urdf_path or write_psm_urdf()
-        ws = self.scene.workspace
-        cy = ws.w_c[1]
-        self.right = PsmArm(self.scene, "right", (0.07, cy, 0.10), (0.12, cy - 0.07, 0.05), path)
-        self.left = PsmArm(self.scene, "left", (-0.07, cy, 0.10), (-0.12, cy - 0.07, 0.05), path)
+        if self.urdf_path:
+            self._load_arms(self.urdf_path)
+        else:
+            # PyBullet reads the URDF once, on loading; the folder goes when the arms are in.
+            with tempfile.TemporaryDirectory(prefix="knotgraph-sim-") as folder:
+                self._load_arms(write_psm_urdf(folder))
         self.tips = {"right": ToolTip(self.scene), "left": ToolTip(self.scene)}
         for side in ("right", "left"):
             self.sync(side)
+
+    def _load_arms(self, path: str) -> None:
+        cy = self.scene.workspace.w_c[1]
+        self.right = PsmArm(self.scene, "right", (0.07, cy, 0.10), (0.12, cy - 0.07, 0.05), path)
+        self.left = PsmArm(self.scene, "left", (-0.07, cy, 0.10), (-0.12, cy - 0.07, 0.05), path)
 
     def arm(self, side: str) -> PsmArm:
         """The arm on `side` (``"right"`` or ``"left"``)."""

@@ -35,6 +35,7 @@ import torch
 
 from knotgraph import ArmAction, BimanualAction
 from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
+from knotgraph.exceptions import CheckpointError
 from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._dataset import KEYPOINTS, crop
@@ -53,6 +54,7 @@ __all__ = [
     "Prediction",
     "Proposal",
     "load_checkpoint",
+    "read_checkpoint",
     "separated_peaks",
 ]
 
@@ -176,12 +178,77 @@ def _to_batch(images: list[AnyArray]) -> torch.Tensor:
     return torch.from_numpy(arr).permute(0, 3, 1, 2).contiguous()
 
 
+#: What a checkpoint's ``config`` must hold (see :func:`load_checkpoint`).
+CONFIG_KEYS = ("backbone", "width", "crop", "resolution")
+
+
+def read_checkpoint(path: str | Path, device: str = "cpu") -> dict[str, Any]:
+    """The raw contents of a checkpoint file, read safely (``torch.load(weights_only=True)``).
+
+    Only tensors and plain containers and scalars are unpickled: a file whose pickle would
+    import or call anything (run code) is refused before any of it runs.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.pt`` file.
+    device : str
+        Where the tensors are mapped.
+
+    Returns
+    -------
+    dict
+        The checkpoint's top-level dict, with ``keypoint`` and ``grasp`` state dicts.
+
+    Raises
+    ------
+    knotgraph.exceptions.CheckpointError
+        The file is not weights-only, is corrupt or cut short, or is not a dict holding the
+        two state dicts.
+    OSError
+        The file cannot be opened.
+    """
+    import pickle
+
+    try:
+        blob = torch.load(str(path), map_location=device, weights_only=True)
+    except pickle.UnpicklingError as err:
+        first = str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is not a weights-only file and was not loaded "
+            f"(loading it would run code from the file): {first[:300]}"
+        ) from err
+    except OSError:
+        raise
+    except (RuntimeError, EOFError, ValueError, KeyError, AttributeError) as err:
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is corrupt or cut short: {type(err).__name__}: "
+            f"{str(err)[:300]}"
+        ) from err
+    if not isinstance(blob, dict):
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} holds a {type(blob).__name__}, not a checkpoint dict"
+        )
+    for key in ("config", "keypoint", "grasp"):
+        if not isinstance(blob.get(key), dict):
+            raise CheckpointError(f"checkpoint {str(path)!r} has no {key!r} dict")
+    missing = [k for k in CONFIG_KEYS if k not in blob["config"]]
+    if missing:
+        raise CheckpointError(f"checkpoint {str(path)!r}: its config lacks {missing}")
+    return blob
+
+
 def load_checkpoint(
     path: str | Path, device: str = "cpu"
 ) -> tuple[KeypointNet, GraspNet, dict[str, Any]]:
     """Load a checkpoint written by :func:`knotgraph_sim.learned.train`: both nets (eval mode)
-    and its config dict."""
-    blob = torch.load(str(path), map_location=device, weights_only=False)
+    and its config dict.
+
+    The file is read with :func:`read_checkpoint` (weights only: loading never runs code from
+    the file); a file that is not weights-only raises
+    :class:`~knotgraph.exceptions.CheckpointError`.
+    """
+    blob = read_checkpoint(path, device)
     cfg = blob["config"]
     net = KeypointNet(cfg["backbone"], cfg["width"])
     net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})

@@ -21,6 +21,7 @@ from knotgraph_sim.learned._infer import (
     FULL_ROI,
     LearnedPerception,
     _to_batch,
+    read_checkpoint,
     roi_input,
     to_input,
 )
@@ -251,7 +252,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     net = KeypointNet(cfg.backbone, cfg.width).to(device)
     gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
     if cfg.init is not None:
-        blob = torch.load(cfg.init, map_location=device, weights_only=False)
+        blob = read_checkpoint(cfg.init, device)
         net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
         gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
     params = list(net.parameters()) + list(gnet.parameters())
@@ -354,7 +355,9 @@ def _save(
     blob = {
         "format": 1,
         "config": _net_config(cfg),
-        "train_config": asdict(cfg),
+        # Plain JSON types only (a Path or other object would make the file need a full,
+        # code-running unpickle): every checkpoint loads with weights_only=True.
+        "train_config": json.loads(json.dumps(asdict(cfg), default=str)),
         "keypoint": sd(net),
         "grasp": sd(gnet),
         "record": record,
