@@ -99,4 +99,13 @@ class InvalidActionError(KnotGraphError, ValueError):
     """
 
 
-__all__ += ["CheckpointError", "InvalidActionError"]
+class ResultsFileError(KnotGraphError, ValueError):
+    """A simulator results file (``episodes.jsonl``) with a line that is not an episode record;
+    the message names the file and the line."""
+
+
+class SimulationError(KnotGraphError, RuntimeError):
+    """The simulator could not produce what was asked (a demo episode that recorded nothing)."""
+
+
+__all__ += ["CheckpointError", "InvalidActionError", "ResultsFileError", "SimulationError"]

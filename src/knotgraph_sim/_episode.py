@@ -49,7 +49,7 @@ from knotgraph import (
     PlannerState,
     plan_next_move,
 )
-from knotgraph.exceptions import InvalidActionError, UnknownReferenceError
+from knotgraph.exceptions import InvalidActionError, SimulationError, UnknownReferenceError
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
@@ -865,6 +865,9 @@ def _self_entangled(line: FloatArray) -> bool:
 def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> str:
     """Run one short recorded episode and return the path of its GIF.
 
+    Raises :class:`~knotgraph.exceptions.SimulationError` when the episode recorded no frame
+    (it failed before the robot was in place).
+
     Uses a Tier 1 catalogue knot when ``knotgraph.catalog`` is available, else the built-in
     two-cable twist. The PNG strip of key frames is written beside the GIF.
     """
@@ -880,5 +883,8 @@ def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> 
         except ImportError:
             pass
     result = run_episode(name, seed=seed, record=output_dir, budget=12)
-    assert result.gif is not None
+    if result.gif is None:
+        raise SimulationError(
+            f"the demo episode of {name!r} recorded nothing ({result.failure_mode}: {result.note})"
+        )
     return result.gif

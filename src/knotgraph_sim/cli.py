@@ -4,7 +4,11 @@
 perception and writes ``bench.json``, ``bench.md`` (a table in the paper's layout) and
 ``bench.png`` (success rates with Wilson 95% intervals); every finished episode is also appended
 to ``episodes.jsonl`` at once, and ``knotgraph-sim report DIR`` rebuilds the outputs from it (for
-a run cut short).
+a run cut short; a last line cut short mid-write is reported on stderr and left out). Running
+``bench`` again into the same folder resumes: the episodes already in ``episodes.jsonl`` are
+kept and only the missing ones run (a cut-short last line is dropped from the file and its
+episode runs again); records there that this run does not ask for stay in the file but not in
+its table. Every error is one line on stderr with a non-zero exit status (2 for a usage error).
 """
 
 from __future__ import annotations
@@ -14,18 +18,32 @@ import json
 import math
 import os
 import statistics
+import sys
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
-from typing import Any
+from typing import Any, NoReturn
 
 from knotgraph import plan_next_move, plan_next_move_hulk
+from knotgraph.exceptions import InvalidActionError, ResultsFileError
 
-__all__ = ["bench", "main", "summarise", "wilson_interval", "write_outputs"]
+__all__ = ["bench", "main", "read_episodes", "summarise", "wilson_interval", "write_outputs"]
 
 PLANNERS = {"iron-man": plan_next_move, "hulk": plan_next_move_hulk}
 COLOURS = ("red-white", "white-white")
 #: Seed offset between colour rows (row r, trial k runs seed k + r * SEED_STRIDE).
 SEED_STRIDE = 1000
+#: The fields that name an episode of a benchmark (a job): resuming skips jobs already there.
+JOB_KEYS = ("knot", "seed", "colour_setting", "planner_name", "tier")
+#: The fields every record of ``episodes.jsonl`` needs (the table is built from them).
+RECORD_KEYS = (
+    *JOB_KEYS,
+    "success",
+    "failure_mode",
+    "disentangling_actions",
+    "recovery_actions",
+    "total_actions",
+    "wall_time",
+)
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -118,6 +136,64 @@ def _jobs(
     return jobs
 
 
+def read_episodes(path: str) -> tuple[list[dict[str, Any]], tuple[int, int] | None]:
+    """The episode records of an ``episodes.jsonl``, and where a cut-short last line starts.
+
+    A last line without its newline that is not a whole JSON record is an episode still being
+    written when the run stopped: it is not returned, and its (line number, byte offset) is.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+
+    Returns
+    -------
+    (list of dict, (int, int) or None)
+        The records in file order; the cut-short line's 1-based number and byte offset.
+
+    Raises
+    ------
+    knotgraph.exceptions.ResultsFileError
+        A line (other than a cut-short last one) that is not JSON, not UTF-8, or not an episode
+        record (a JSON object with every field of :data:`RECORD_KEYS`).
+    OSError
+        The file cannot be read.
+    """
+    with open(path, "rb") as fh:
+        data = fh.read()
+    records: list[dict[str, Any]] = []
+    raw = data.split(b"\n")
+    offset = 0
+    for number, line in enumerate(raw, 1):
+        start, offset = offset, offset + len(line) + 1
+        if not line.strip():
+            continue
+        cut_short = number == len(raw)  # no newline after it
+        try:
+            record = json.loads(line.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as err:
+            if cut_short:
+                return records, (number, start)
+            raise ResultsFileError(
+                f"{path}: line {number} is not a JSON record ({err})"[:400]
+            ) from err
+        missing = [k for k in RECORD_KEYS if k not in record] if isinstance(record, dict) else None
+        if missing is None or missing:
+            what = f"lacks {missing}" if missing else f"is a JSON {type(record).__name__}"
+            raise ResultsFileError(f"{path}: line {number} is not an episode record (it {what})")
+        records.append(record)
+    return records, None
+
+
+def _job_key(record: dict[str, Any]) -> tuple[Any, ...]:
+    return tuple(record[k] for k in JOB_KEYS)
+
+
+def _warn(message: str) -> None:
+    print(f"knotgraph-sim: warning: {message}", file=sys.stderr)
+
+
 def bench(
     *,
     trials: int = 12,
@@ -127,20 +203,50 @@ def bench(
     output: str = "bench-output",
     progress: bool = True,
 ) -> list[dict[str, Any]]:
-    """Run the benchmark and write JSON, markdown and a plot into `output`; return the rows."""
+    """Run the benchmark and write JSON, markdown and a plot into `output`; return the rows.
+
+    Resumes into an existing `output`: episodes already in its ``episodes.jsonl`` (matched by
+    :data:`JOB_KEYS`) are kept and not run again; a cut-short last line is reported on stderr,
+    removed from the file and its episode run again. Raises
+    :class:`~knotgraph.exceptions.ResultsFileError` (before running anything) when another line
+    of the file is not an episode record.
+    """
+    if trials < 1 or workers < 1:
+        raise InvalidActionError(
+            f"bench: trials and workers must be at least 1, not {trials}, {workers}"
+        )
     jobs = _jobs(trials, tiers, planners)
-    results: list[dict[str, Any]] = []
+    os.makedirs(output, exist_ok=True)
+    path = os.path.join(output, "episodes.jsonl")
+    finished: dict[tuple[Any, ...], dict[str, Any]] = {}
+    if os.path.exists(path):
+        records, cut = read_episodes(path)
+        for record in records:
+            finished.setdefault(_job_key(record), record)
+        with open(path, "r+b") as fh:
+            if cut is not None:
+                _warn(f"{path} line {cut[0]} was cut short; removed, its episode runs again")
+                fh.truncate(cut[1])
+            fh.seek(0, os.SEEK_END)
+            if fh.tell() > 0:
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) != b"\n":
+                    fh.write(b"\n")
+    wanted = {_job_key(_job_record(job)) for job in jobs}
+    kept = sum(1 for key in finished if key in wanted)
+    todo = [job for job in jobs if _job_key(_job_record(job)) not in finished]
+    if kept and progress:
+        _warn(f"resuming into {output}: {kept} episodes kept, {len(todo)} to run")
     bar: Any = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(jobs), desc="episodes")
-    os.makedirs(output, exist_ok=True)
+        bar = tqdm(total=len(todo), desc="episodes")
     # Every finished episode is appended here at once, so a run cut short keeps what it did.
-    partial = open(os.path.join(output, "episodes.jsonl"), "w", encoding="utf-8")  # noqa: SIM115
+    partial = open(path, "a", encoding="utf-8")  # noqa: SIM115
 
     def done(res: dict[str, Any]) -> None:
-        results.append(res)
+        finished[_job_key(res)] = res
         partial.write(json.dumps(res) + "\n")
         partial.flush()
         if bar is not None:
@@ -149,14 +255,27 @@ def bench(
     with partial:
         if workers > 1:
             with ProcessPoolExecutor(max_workers=workers) as pool:
-                for res in pool.map(_trial, jobs):
+                for res in pool.map(_trial, todo):
                     done(res)
         else:
-            for job in jobs:
+            for job in todo:
                 done(_trial(job))
     if bar is not None:
         bar.close()
+    results = [finished[_job_key(_job_record(job))] for job in jobs]
     return write_outputs(results, output, tiers=tiers, planners=planners)
+
+
+def _job_record(job: tuple[str, int, str, str, int]) -> dict[str, Any]:
+    """The :data:`JOB_KEYS` fields of the record that `job` writes."""
+    knot, seed, colours, planner, tier = job
+    return {
+        "knot": knot,
+        "seed": seed,
+        "colour_setting": colours,
+        "planner_name": planner,
+        "tier": tier,
+    }
 
 
 def summarise(
@@ -264,15 +383,46 @@ def _plot(rows: list[dict[str, Any]], path: str) -> None:
     plt.close(fig)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG: error: MESSAGE`` on one line and exit with status 2."""
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``knotgraph-sim`` console script."""
-    parser = argparse.ArgumentParser(prog="knotgraph-sim", description=__doc__)
+    """Entry point of the ``knotgraph-sim`` console script.
+
+    Every error is one line on stderr: a usage error exits with status 2, any other (an
+    unreadable or malformed results file, an unknown knot, a failed run) with 1.
+    """
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("knotgraph-sim: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # one line, not a traceback
+        text = " ".join(str(err).split()) or type(err).__name__
+        print(f"knotgraph-sim: error: {text}"[:1000], file=sys.stderr)
+        return 1
+
+
+def _main(argv: list[str] | None) -> int:
+    parser = _Parser(prog="knotgraph-sim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     b = sub.add_parser("bench", help="success rates and action counts per tier and colours")
-    b.add_argument("--trials", type=int, default=12, help="trials per row (default 12)")
+    b.add_argument("--trials", type=_positive, default=12, help="trials per row (default 12)")
     b.add_argument("--tiers", type=int, nargs="+", default=[1, 2, 3])
     b.add_argument("--planner", choices=["iron-man", "hulk", "both"], default="both")
-    b.add_argument("--workers", type=int, default=1, help="parallel processes")
+    b.add_argument("--workers", type=_positive, default=1, help="parallel processes")
     b.add_argument("--output", default="bench-output")
     b.add_argument("--no-progress", action="store_true")
     r = sub.add_parser(
@@ -297,8 +447,13 @@ def main(argv: list[str] | None = None) -> int:
             print(fh.read())
         return 0 if rows else 1
     if args.command == "report":
-        with open(os.path.join(args.output, "episodes.jsonl"), encoding="utf-8") as fh:
-            results = [json.loads(line) for line in fh if line.strip()]
+        path = os.path.join(args.output, "episodes.jsonl")
+        results, cut = read_episodes(path)
+        if cut is not None:
+            _warn(f"{path} line {cut[0]} is cut short (an episode still being written); left out")
+        if not results:
+            print(f"knotgraph-sim: error: {path} holds no finished episode", file=sys.stderr)
+            return 1
         found = {(r["planner_name"], r["tier"]) for r in results}
         rows = write_outputs(
             results,

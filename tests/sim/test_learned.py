@@ -555,3 +555,66 @@ def test_unchanged_tells_a_touched_scene_from_an_untouched_one() -> None:
     assert perception.unchanged(mask, mask) and perception.unchanged(mask, nudged)
     moved = np.roll(mask, 30, axis=0)
     assert not perception.unchanged(mask, moved)
+
+
+class _Payload:
+    """Pickles as a call that writes `marker`: what a hostile checkpoint's config could hold."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (exec, (f"open({str(self.marker)!r}, 'w').write('ran')",))
+
+
+def test_a_checkpoint_whose_pickle_runs_code_is_refused_without_running_it(
+    tmp_path: Path,
+) -> None:
+    import torch
+
+    from knotgraph.exceptions import CheckpointError, KnotGraphError
+    from knotgraph_sim.learned import load_checkpoint
+
+    marker = tmp_path / "marker"
+    path = tmp_path / "hostile.pt"
+    torch.save({"format": 1, "config": _Payload(marker), "keypoint": {}, "grasp": {}}, path)
+    assert not marker.exists()
+    with pytest.raises(CheckpointError, match="not a weights-only file") as info:
+        load_checkpoint(path)
+    assert isinstance(info.value, KnotGraphError) and isinstance(info.value, ValueError)
+    assert str(path) in str(info.value)
+    assert not marker.exists()  # nothing in the file ran
+
+
+@pytest.mark.parametrize("content", [b"", b"PK\x03\x04 cut short", b"not a checkpoint"])
+def test_a_corrupt_checkpoint_is_a_checkpoint_error(tmp_path: Path, content: bytes) -> None:
+    from knotgraph.exceptions import CheckpointError
+    from knotgraph_sim.learned import load_checkpoint
+
+    path = tmp_path / "corrupt.pt"
+    path.write_bytes(content)
+    with pytest.raises(CheckpointError, match="corrupt.pt"):
+        load_checkpoint(path)
+
+
+def test_a_saved_checkpoint_loads_weights_only_even_with_paths_in_its_config(
+    tmp_path: Path,
+) -> None:
+    import torch
+
+    from knotgraph_sim.learned import GraspNet, KeypointNet, TrainConfig
+    from knotgraph_sim.learned._train import _save
+
+    cfg = TrainConfig(data=(tmp_path / "data",), out=tmp_path / "out", backbone="resnet18")  # type: ignore[arg-type]
+    path = tmp_path / "checkpoint.pt"
+    _save(path, KeypointNet("resnet18", 16), GraspNet("resnet18", 64), cfg, {"epoch": 0})
+    blob = torch.load(path, map_location="cpu", weights_only=True)
+    assert blob["train_config"]["data"] == [str(tmp_path / "data")]
+
+
+@pytest.mark.skipif(not COMMITTED.exists(), reason="no committed checkpoint")
+def test_the_committed_checkpoint_is_a_weights_only_file() -> None:
+    import torch
+
+    blob = torch.load(COMMITTED, map_location="cpu", weights_only=True)
+    assert set(blob) >= {"config", "keypoint", "grasp"}
