@@ -593,7 +593,7 @@ def test_a_corrupt_checkpoint_is_a_checkpoint_error(tmp_path: Path, content: byt
 
     path = tmp_path / "corrupt.pt"
     path.write_bytes(content)
-    with pytest.raises(CheckpointError, match="corrupt.pt"):
+    with pytest.raises(CheckpointError, match=r"corrupt\.pt"):
         load_checkpoint(path)
 
 
