@@ -124,7 +124,7 @@ def test_unknown_cable_names_are_a_reported_failure() -> None:
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 @pytest.mark.parametrize("field", ["x", "y", "theta", "dx", "dy"])
 def test_a_non_finite_action_is_a_reported_failure(field: str, bad: float) -> None:
-    arm = _pin(0.03)._replace(**{field: bad})
+    arm = _pin(0.03)._replace(**{field: bad})  # type: ignore[arg-type]
     result = run_episode(
         "straight",
         budget=3,
