@@ -127,3 +127,31 @@ class SizeLimitError(KnotGraphError, ValueError):
 
 
 __all__ += ["SizeLimitError"]
+
+
+class CheckpointError(KnotGraphError, ValueError):
+    """A model checkpoint that cannot be loaded safely.
+
+    Raised for a file that is not weights-only (its pickle would import or call something: run
+    code), that is corrupt or cut short, or that lacks what a knotgraph checkpoint holds.
+    """
+
+
+class InvalidActionError(KnotGraphError, ValueError):
+    """An action or episode argument the simulated robot cannot run.
+
+    A non-finite number, a target outside the arms' reach, an unknown cable or arm, or an
+    argument out of its documented range; the message names which and where.
+    """
+
+
+class ResultsFileError(KnotGraphError, ValueError):
+    """A simulator results file (``episodes.jsonl``) with a line that is not an episode record;
+    the message names the file and the line."""
+
+
+class SimulationError(KnotGraphError, RuntimeError):
+    """The simulator could not produce what was asked (a demo episode that recorded nothing)."""
+
+
+__all__ += ["CheckpointError", "InvalidActionError", "ResultsFileError", "SimulationError"]
