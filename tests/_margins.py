@@ -37,36 +37,39 @@ class Margins:
         return min(self.merge, self.straight_run, self.lay_run, self.disc)
 
 
-def _components(n: int, edges: Sequence[tuple[int, int]]) -> list[int]:
-    parent = list(range(n))
+class _Sets:
+    """Disjoint sets of ``0 .. n-1`` (union-find with path halving)."""
 
-    def root(v: int) -> int:
-        while parent[v] != v:
-            parent[v] = parent[parent[v]]
-            v = parent[v]
+    def __init__(self, n: int) -> None:
+        self.parent = list(range(n))
+
+    def root(self, v: int) -> int:
+        while self.parent[v] != v:
+            self.parent[v] = self.parent[self.parent[v]]
+            v = self.parent[v]
         return v
 
+    def join(self, a: int, b: int) -> bool:
+        """Join the sets of `a` and `b`; whether they were apart."""
+        ra, rb = self.root(a), self.root(b)
+        self.parent[ra] = rb
+        return ra != rb
+
+
+def _components(n: int, edges: Sequence[tuple[int, int]]) -> list[int]:
+    sets = _Sets(n)
     for a, b in edges:
-        parent[root(a)] = root(b)
-    return [root(v) for v in range(n)]
+        sets.join(a, b)
+    return [sets.root(v) for v in range(n)]
 
 
 def _merge_margin(distance: FloatArray, merge_radius: float) -> float:
     """How far `merge_radius` is from every distance at which the clusters change: single
     linkage changes exactly at the edge lengths of a minimum spanning tree (Kruskal)."""
-    n = len(distance)
-    parent = list(range(n))
-
-    def root(v: int) -> int:
-        while parent[v] != v:
-            parent[v] = parent[parent[v]]
-            v = parent[v]
-        return v
-
+    sets = _Sets(len(distance))
     best = np.inf
-    for a, b in sorted(itertools.combinations(range(n), 2), key=lambda e: distance[e]):
-        if root(a) != root(b):
-            parent[root(a)] = root(b)
+    for a, b in sorted(itertools.combinations(range(len(distance)), 2), key=lambda e: distance[e]):
+        if sets.join(a, b):
             best = min(best, abs(float(distance[a, b]) - merge_radius))
     return float(best)
 
