@@ -520,6 +520,8 @@ def test_equal_heights() -> None:
 def test_bad_merge_radius() -> None:
     _raises("merge-radius", "merge_radius", A, merge_radius=-1.0)
     _raises("merge-radius", "merge_radius", A, merge_radius=math.nan)
+    _raises("merge-radius", "merge_radius", A, merge_radius="0.005")  # no string taken for a number
+    _raises("merge-radius", "merge_radius", A, merge_radius=True)
 
 
 def test_bad_height_tolerance() -> None:

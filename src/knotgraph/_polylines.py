@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import numbers
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, TypeAlias
@@ -946,26 +947,22 @@ def _order_cluster(
     return order
 
 
-def _check_tolerance(height_tolerance: float) -> float:
-    """A negative tolerance would let equal heights through and pick an order silently."""
-    if isinstance(height_tolerance, bool) or not isinstance(height_tolerance, int | float):
-        raise _fail(
-            f"height_tolerance must be a number, not {height_tolerance!r}", "height-tolerance"
-        )
-    tolerance = float(height_tolerance)
-    if not math.isfinite(tolerance) or tolerance < 0:
-        raise _fail(
-            f"height_tolerance must be finite and >= 0, not {height_tolerance!r}",
-            "height-tolerance",
-        )
-    return tolerance
+def _non_negative(value: float, name: str, rule: str) -> float:
+    """`value` as a float, if it is a real number (not a bool or a string), finite and >= 0.
+
+    One check for every tolerance and radius: a negative height tolerance would let equal
+    heights through and pick an order silently; a string or a bool is never taken for a number.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise _fail(f"{name} must be a number, not {value!r}", rule)
+    result = float(value)
+    if not math.isfinite(result) or result < 0:
+        raise _fail(f"{name} must be finite and >= 0, not {value!r}", rule)
+    return result
 
 
 def _check_radius(merge_radius: float) -> float:
-    radius = float(merge_radius)
-    if not math.isfinite(radius) or radius < 0:
-        raise _fail(f"merge_radius must be finite and >= 0, not {merge_radius!r}", "merge-radius")
-    return radius
+    return _non_negative(merge_radius, "merge_radius", "merge-radius")
 
 
 def from_polylines(
@@ -1039,8 +1036,9 @@ def from_polylines(
       without a detected crossing, or a stack that does not list the crossing's passes;
     * ``[coordinate-range]`` a coordinate beyond :data:`~knotgraph._model.COORDINATE_LIMIT`;
       ``[height-tolerance]`` a negative, non-finite or non-numeric `height_tolerance`;
-    * ``[merge-radius]`` a negative or non-finite `merge_radius`; ``[bounds-format]`` bounds that
-      are not four numbers (inverted bounds fail the model's own ``[bounds-order]``).
+    * ``[merge-radius]`` a negative, non-finite or non-numeric `merge_radius`;
+      ``[bounds-format]`` bounds that are not four numbers (inverted bounds fail the model's own
+      ``[bounds-order]``).
 
     **Merging.** Two pairwise crossings closer than `merge_radius` (strictly) are joined; the
     connected groups of this relation are the *clusters* (union-find). Walking a cable from end 0,
@@ -1105,7 +1103,11 @@ def from_polylines(
     labels, arrays = _read_polylines(polylines, 3, names)
     seg = _segments(labels, [np.ascontiguousarray(a[:, :2]) for a in arrays])
     det = _detect(seg, radius)
-    stacks = _order_by_height(det, [a[:, 2] for a in arrays], _check_tolerance(height_tolerance))
+    stacks = _order_by_height(
+        det,
+        [a[:, 2] for a in arrays],
+        _non_negative(height_tolerance, "height_tolerance", "height-tolerance"),
+    )
     return _assemble(det, stacks, bounds)
 
 
@@ -1299,11 +1301,7 @@ def from_stacked_polylines(
     if match_radius is None:
         match = radius if radius > 0 else 1e-6
     else:
-        match = float(match_radius)
-        if not math.isfinite(match) or match < 0:
-            raise _fail(
-                f"match_radius must be finite and >= 0, not {match_radius!r}", "merge-radius"
-            )
+        match = _non_negative(match_radius, "match_radius", "merge-radius")
     labels, arrays = _read_polylines(polylines2d, 2, names)
     det = _detect(_segments(labels, arrays), radius)
     if callable(stacks):
