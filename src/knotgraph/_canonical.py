@@ -144,34 +144,116 @@ def _tie_code(config: Configuration, branch: _Branch, keep_geometry: bool) -> tu
     return (planar, geometry)
 
 
-class _Structure:
-    """What the search needs of `config`, computed once: which cables meet which crossings."""
+@dataclass(frozen=True)
+class _PartKey:
+    """The canonical code of one connected part and where its cables and crossings land in it.
 
-    def __init__(self, config: Configuration) -> None:
+    ``code`` is the part's least structural encoding with its tie-break code (see
+    :func:`_tie_code`); ``index`` maps each cable position of the part to its place in the
+    part's canonical order and ``number`` each crossing of the part to its canonical number.
+    Two parts with equal codes are relabellings of each other, and these maps compose into an
+    isomorphism between them (the canonical form is exact).
+    """
+
+    code: tuple[object, ...]
+    index: dict[int, int]
+    number: dict[str, int]
+
+
+def _part_key(
+    config: Configuration, positions: tuple[int, ...], keep_geometry: bool, budget: int
+) -> tuple[_PartKey | None, int]:
+    """The :class:`_PartKey` of the part made of the cables `positions`, and the steps it took.
+
+    ``None`` when its own search needs more than `budget` steps (the part is then keyed by
+    identity, which is exact but merges nothing).
+    """
+    try:
+        search = _canonical_orders(config, keep_geometry, budget=budget, positions=positions)
+    except _SearchLimitError as err:
+        return None, err.steps
+    best = _least_branch(config, search, keep_geometry)
+    encoding = tuple(
+        tuple((best.names[c], d) for c, d in config.cables[p].passes) for p in best.order
+    )
+    code = (encoding, _tie_code(config, best, keep_geometry))
+    index = {p: i for i, p in enumerate(best.order)}
+    return _PartKey(code, index, dict(best.names)), search.steps
+
+
+class _Structure:
+    """What the search needs of `config`, computed once: which cables meet which crossings.
+
+    The search runs over the cables `positions` (all of them by default, or one connected part
+    when a part's own canonical code is wanted). With ``parts=True`` every connected part of
+    several cables that has a possible twin (another part with the same number of cables,
+    crossings and sorted pass counts) gets its :class:`_PartKey`, structural and, with
+    `with_geometry`, geometric; the part searches share a budget of `budget` steps.
+    """
+
+    def __init__(
+        self,
+        config: Configuration,
+        positions: tuple[int, ...] | None = None,
+        *,
+        with_geometry: bool = False,
+        parts: bool = False,
+        budget: int | None = None,
+    ) -> None:
         self.config = config
-        self.n = len(config.cables)
+        self.positions = tuple(range(len(config.cables))) if positions is None else positions
+        self.n = len(self.positions)
+        self.with_geometry = with_geometry
         meeting: dict[str, list[int]] = {}
-        for position, cable in enumerate(config.cables):
-            for crossing, _ in cable.passes:
+        for position in self.positions:
+            for crossing, _ in config.cables[position].passes:
                 cables = meeting.setdefault(crossing, [])
                 if not cables or cables[-1] != position:
                     cables.append(position)
         self.meeting = meeting  # crossing -> the cables through it, in cable order
+        self.part_of: dict[int, int] = {}  # cable position -> first cable of its part
+        self.keys: dict[int, _PartKey] = {}  # first cable of a part -> its structural key
+        self.geometric_keys: dict[int, _PartKey] = {}  # ... and its key with geometry
+        self.part_steps = 0
+        if parts:
+            self._key_parts(budget)
 
-    def state_key(self, order: tuple[int, ...], names: Mapping[str, int]) -> tuple[object, ...]:
-        """A key equal for two prefixes (of one code) whose futures are isomorphic.
-
-        The cables left split into components joined by crossings not yet numbered (a numbered
-        crossing is a fixed label, so it joins nothing). A component of one cable is keyed by
-        its structure alone: its passes with numbered crossings by number and the others by
-        local first appearance, and the rotations of those others; so interchangeable cables
-        give equal keys. A component of several cables is keyed by identity (its cables and the
-        numbers of the numbered crossings they meet), so the key is exact: equal keys mean the
-        cables left can be matched, crossings and rotations included, keeping every number.
-        """
+    def _key_parts(self, budget: int | None) -> None:
         config = self.config
-        used = set(order)
-        parent = {p: p for p in range(self.n) if p not in used}
+        groups = self._components(set(), {})
+        by_invariant: dict[tuple[object, ...], list[list[int]]] = {}
+        for members in groups:
+            for p in members:
+                self.part_of[p] = members[0]
+            if len(members) < 2:
+                continue
+            crossings = {c for p in members for c, _ in config.cables[p].passes}
+            lengths = tuple(sorted(len(config.cables[p].passes) for p in members))
+            by_invariant.setdefault((len(members), len(crossings), lengths), []).append(members)
+        left = budget
+        for invariant in sorted(by_invariant):
+            twins = by_invariant[invariant]
+            if len(twins) < 2:
+                continue  # a part without a twin is matched only with itself: identity is enough
+            for members in twins:
+                for target, keep_geometry in (
+                    (self.keys, False),
+                    (self.geometric_keys, True),
+                ):
+                    if keep_geometry and not self.with_geometry:
+                        continue
+                    own = search_limit(len(members))
+                    part_budget = own if left is None else min(own, left)
+                    key, steps = _part_key(config, tuple(members), keep_geometry, part_budget)
+                    self.part_steps += steps
+                    if left is not None:
+                        left = max(0, left - steps)
+                    if key is not None:
+                        target[members[0]] = key
+
+    def _components(self, used: set[int], names: Mapping[str, int]) -> list[list[int]]:
+        """The cables not `used`, in components joined by crossings not in `names`."""
+        parent = {p: p for p in self.positions if p not in used}
 
         def find(p: int) -> int:
             while parent[p] != p:
@@ -188,26 +270,75 @@ class _Structure:
         groups: dict[int, list[int]] = {}
         for p in sorted(parent):
             groups.setdefault(find(p), []).append(p)
+        return list(groups.values())
+
+    def state_key(
+        self, order: tuple[int, ...], names: Mapping[str, int]
+    ) -> tuple[tuple[object, ...], tuple[object, ...] | None]:
+        """Keys equal for two prefixes (of one code) whose futures are isomorphic.
+
+        The cables left split into components joined by crossings not yet numbered (a numbered
+        crossing is a fixed label, so it joins nothing). A component of one cable is keyed by
+        its structure alone: its passes with numbered crossings by number and the others by
+        local first appearance, and the rotations of those others; so interchangeable cables
+        give equal keys. A component of several cables lies in one connected part of the
+        configuration. If that part has a :class:`_PartKey`, the component is keyed by the
+        part's canonical code, the canonical places of its cables in it, and the numbers of the
+        numbered crossings it meets, each paired with its canonical number in the part: equal
+        keys give an isomorphism of the two components (the composed canonical maps) that
+        keeps every number. Otherwise it is keyed by identity (its cables and the numbers of
+        the numbered crossings they meet). A part not started yet (no numbered crossing) is the
+        first case with no numbers, so equal untouched parts give equal keys. Either way the
+        key is exact: equal keys mean the cables left can be matched, crossings and rotations
+        included, keeping every number.
+
+        The second key is ``None`` without geometry. With it, it is the same key with the
+        geometry added (each single cable's ends and polylines and its private crossings'
+        positions; parts keyed with their geometry): equal second keys mean the cables left
+        can be matched geometry included.
+        """
+        config = self.config
         keys: list[tuple[object, ...]] = []
-        for members in groups.values():
+        geometric: list[tuple[object, ...]] = []
+        for members in self._components(set(order), names):
             if len(members) == 1:
-                keys.append((0, *self._single_key(members[0], names)))
+                code, rotations, local = self._single_key(members[0], names)
+                keys.append((0, code, rotations))
+                if self.with_geometry:
+                    geometry = config.geometry
+                    assert geometry is not None
+                    positions = tuple(geometry.crossings.get(c, ()) for c in local)
+                    place = _geometry_code(config, members[0])
+                    geometric.append((0, code, rotations, place, positions))
                 continue
-            met = sorted(
-                {
-                    (names[crossing], crossing)
-                    for p in members
-                    for crossing, _ in config.cables[p].passes
-                    if crossing in names
-                }
-            )
-            keys.append((1, tuple(members), tuple(met)))
+            keys.append(self._part_component_key(members, names, self.keys))
+            if self.with_geometry:
+                geometric.append(self._part_component_key(members, names, self.geometric_keys))
         keys.sort()
-        return tuple(keys)
+        if not self.with_geometry:
+            return tuple(keys), None
+        geometric.sort()
+        return tuple(keys), tuple(geometric)
+
+    def _part_component_key(
+        self, members: list[int], names: Mapping[str, int], part_keys: Mapping[int, _PartKey]
+    ) -> tuple[object, ...]:
+        passes = [self.config.cables[p].passes for p in members]
+        part = part_keys.get(self.part_of.get(members[0], -1))
+        if part is None:
+            met = sorted(
+                {(names[c], c) for cable in passes for c, _ in cable if c in names}
+            )
+            return (2, tuple(members), tuple(met))
+        places = tuple(sorted(part.index[p] for p in members))
+        numbered = sorted(
+            {(part.number[c], names[c]) for cable in passes for c, _ in cable if c in names}
+        )
+        return (1, part.code, places, tuple(numbered))
 
     def _single_key(
         self, position: int, names: Mapping[str, int]
-    ) -> tuple[tuple[tuple[int, int], ...], tuple[object, ...]]:
+    ) -> tuple[tuple[tuple[int, int], ...], tuple[object, ...], dict[str, int]]:
         local: dict[str, int] = {}
         code = []
         for crossing, depth in self.config.cables[position].passes:
@@ -219,11 +350,15 @@ class _Structure:
         planar_map = self.config.planar_map
         if planar_map is not None:
             rotations = tuple(canonical_rotation(planar_map[c]) for c in local)
-        return tuple(code), rotations
+        return tuple(code), rotations, local
 
 
 def _canonical_orders(
-    config: Configuration, keep_geometry: bool, *, budget: int | None = None
+    config: Configuration,
+    keep_geometry: bool,
+    *,
+    budget: int | None = None,
+    positions: tuple[int, ...] | None = None,
 ) -> _Search:
     """Return the surviving full cable orders of the prefix search (all with the least code).
 
@@ -233,26 +368,34 @@ def _canonical_orders(
     (rotations, then cable and crossing geometry, each listed by crossing number) differ only in
     entries already fixed: comparing them now decides the final comparison. When they used
     different cables, the futures are equal up to the matching but may differ in geometry: the
-    comparison is decided now only if the rotations so far, or the cable geometry so far,
-    differ; otherwise both are kept. Without geometry (``keep_geometry=False``) equal codes so
-    far mean equal final forms, and one of the two is kept.
+    comparison is decided now if the rotations so far, or the cable geometry so far, differ,
+    or if the futures match geometry included (equal second keys); otherwise both are kept.
+    Without geometry (``keep_geometry=False``) equal codes so far mean equal final forms, and
+    one of the two is kept.
+
+    With `positions` the search orders only those cables (one connected part, for its
+    :class:`_PartKey`); otherwise all of them, with the parts keyed first (their searches
+    share a second budget of `budget` steps, see :class:`_Structure`).
 
     Raises
     ------
     _SearchLimitError
-        If `budget` is given and the search would take more steps.
+        If `budget` is given and the search would take more steps (the part searches are not
+        counted here: a part whose search runs out is keyed by identity instead).
     """
-    structure = _Structure(config)
-    n = structure.n
     with_geometry = keep_geometry and config.geometry is not None
+    structure = _Structure(
+        config, positions, with_geometry=with_geometry, parts=positions is None, budget=budget
+    )
+    n = structure.n
     branches: list[_Branch] = [_Branch((), {}, ())]
     steps = 0
     for _ in range(n):
         best: _CableCode | None = None
-        found: dict[tuple[object, ...], list[tuple[_Branch, tuple[object, ...]]]] = {}
+        found: dict[tuple[object, ...], list[_Kept]] = {}
         for branch in branches:
             used = set(branch.order)
-            for position in range(n):
+            for position in structure.positions:
                 if position in used:
                     continue
                 steps += 1
@@ -269,35 +412,46 @@ def _canonical_orders(
                     (*branch.geometry, _geometry_code(config, position)) if with_geometry else ()
                 )
                 candidate = _Branch(order, names, geometry)
-                kept = found.setdefault(structure.state_key(order, names), [])
-                _keep(kept, candidate, _tie_code(config, candidate, keep_geometry), with_geometry)
-        branches = [branch for kept in found.values() for branch, _ in kept]
-    return _Search(branches, steps)
+                key, geometric = structure.state_key(order, names)
+                kept = found.setdefault(key, [])
+                tie = _tie_code(config, candidate, keep_geometry)
+                _keep(kept, _Kept(candidate, tie, geometric), with_geometry)
+        branches = [kept.branch for group in found.values() for kept in group]
+    return _Search(branches, steps + structure.part_steps)
 
 
-def _keep(
-    kept: list[tuple[_Branch, tuple[object, ...]]],
-    candidate: _Branch,
-    tie: tuple[object, ...],
-    with_geometry: bool,
-) -> None:
+@dataclass(frozen=True)
+class _Kept:
+    """A surviving prefix with its tie-break code and (with geometry) its geometric key."""
+
+    branch: _Branch
+    tie: tuple[object, ...]
+    geometric: tuple[object, ...] | None
+
+
+def _keep(kept: list[_Kept], candidate: _Kept, with_geometry: bool) -> None:
     """Add `candidate` to the prefixes `kept` for one state key, dropping whichever loses."""
     survivors = []
-    for old, old_tie in kept:
-        if with_geometry and set(old.order) != set(candidate.order):
+    tie = candidate.tie
+    for old in kept:
+        if (
+            with_geometry
+            and set(old.branch.order) != set(candidate.branch.order)
+            and old.geometric != candidate.geometric
+        ):
             # tie = (rotations, (cable geometry, crossing positions)); see _tie_code
-            geometry, old_geometry = tie[1], old_tie[1]
+            geometry, old_geometry = tie[1], old.tie[1]
             assert isinstance(geometry, tuple) and isinstance(old_geometry, tuple)
-            decided = tie[0] != old_tie[0] or geometry[0] != old_geometry[0]
+            decided = tie[0] != old.tie[0] or geometry[0] != old_geometry[0]
         else:
             decided = True
         if not decided:
-            survivors.append((old, old_tie))
-        elif _less(tie, old_tie):
+            survivors.append(old)
+        elif _less(tie, old.tie):
             continue  # the candidate beats `old`
         else:
             return  # `old` is at least as good: the candidate goes
-    survivors.append((candidate, tie))
+    survivors.append(candidate)
     kept[:] = survivors
 
 

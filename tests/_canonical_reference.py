@@ -1,0 +1,471 @@
+"""Reference oracle: the canonical form as it was before the part-wise state keys (issue #19).
+
+A frozen copy of ``knotgraph._canonical`` at commit 6ff8989, verbatim but for this docstring
+(the module docstring of the time is dropped). The tests compare the
+library's :func:`~knotgraph.canonical_form` with :func:`canonical_form` here on small inputs,
+where this search is within its limit: the outputs must be identical. Do not "fix" this file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from knotgraph._model import Cable, Configuration, Geometry, HalfEdge, Pass, Point, Polyline
+from knotgraph.exceptions import SizeLimitError
+
+__all__ = [
+    "canonical_form",
+    "canonical_key",
+    "canonical_rotation",
+    "refined_cable_order",
+    "search_limit",
+]
+
+_CableCode = tuple[tuple[int, int], ...]
+_GeomCode = tuple[object, ...]
+
+
+def canonical_rotation(rotation: tuple[HalfEdge, ...]) -> tuple[HalfEdge, ...]:
+    """Rotate a crossing's cyclic half-edge order so that it starts at ``HalfEdge(0, 0)``.
+
+    Examples
+    --------
+    >>> canonical_rotation((HalfEdge(1, 0), HalfEdge(0, 1), HalfEdge(1, 1), HalfEdge(0, 0)))
+    (HalfEdge(depth=0, side=0), HalfEdge(depth=1, side=0), HalfEdge(depth=0, side=1),
+     HalfEdge(depth=1, side=1))
+    """
+    start = rotation.index(HalfEdge(0, 0))
+    return rotation[start:] + rotation[:start]
+
+
+def _encode_cable(cable: Cable, names: Mapping[str, int]) -> tuple[_CableCode, dict[str, int]]:
+    """Encode `cable` under the crossing numbering `names`, extending a copy of it."""
+    extended = dict(names)
+    code = []
+    for crossing, depth in cable.passes:
+        number = extended.setdefault(crossing, len(extended))
+        code.append((number, depth))
+    return tuple(code), extended
+
+
+def _geometry_code(config: Configuration, position: int) -> _GeomCode:
+    """A comparable code of one cable's geometry (its ends and polylines)."""
+    geometry = config.geometry
+    if geometry is None:
+        return ()
+    edges: tuple[object, ...] = ()
+    if geometry.edges is not None:
+        edges = tuple(line if line is not None else () for line in geometry.edges[position])
+    return (geometry.ends[position], edges)
+
+
+class _Branch:
+    __slots__ = ("geometry", "names", "order")
+
+    def __init__(self, order: tuple[int, ...], names: dict[str, int], geometry: _GeomCode) -> None:
+        self.order = order
+        self.names = names
+        self.geometry = geometry
+
+
+class _SearchLimitError(Exception):
+    """Internal: the prefix search needed more than its budget of steps."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__(steps)
+        self.steps = steps
+
+
+@dataclass(frozen=True)
+class _Search:
+    """The outcome of the prefix search: the surviving full orders and the work it took."""
+
+    branches: list[_Branch]
+    steps: int  # cable encodings examined (one per branch and remaining cable, at every level)
+
+
+def search_limit(cables: int) -> int:
+    """The most steps the canonical-order search may take for `cables` cables.
+
+    A step encodes one remaining cable after one surviving prefix. When the search would take
+    more, :func:`canonical_form` raises :class:`~knotgraph.exceptions.SizeLimitError` and the
+    reduction seeds its worklist by colour refinement instead (see :func:`refined_cable_order`).
+
+    Examples
+    --------
+    >>> search_limit(17)
+    12312
+    """
+    return 10_000 + 8 * cables * cables
+
+
+def _tie_code(config: Configuration, branch: _Branch, keep_geometry: bool) -> tuple[object, ...]:
+    """The tie-break code of a (partial) order: rotations, then geometry, by crossing number."""
+    by_number = sorted(branch.names, key=branch.names.__getitem__)
+    planar: tuple[object, ...] = ()
+    if config.planar_map is not None:
+        planar = tuple(canonical_rotation(config.planar_map[c]) for c in by_number)
+    geometry: tuple[object, ...] = ()
+    if keep_geometry and config.geometry is not None:
+        positions = config.geometry.crossings
+        geometry = (branch.geometry, tuple(positions.get(c, ()) for c in by_number))
+    return (planar, geometry)
+
+
+class _Structure:
+    """What the search needs of `config`, computed once: which cables meet which crossings."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        self.n = len(config.cables)
+        meeting: dict[str, list[int]] = {}
+        for position, cable in enumerate(config.cables):
+            for crossing, _ in cable.passes:
+                cables = meeting.setdefault(crossing, [])
+                if not cables or cables[-1] != position:
+                    cables.append(position)
+        self.meeting = meeting  # crossing -> the cables through it, in cable order
+
+    def state_key(self, order: tuple[int, ...], names: Mapping[str, int]) -> tuple[object, ...]:
+        """A key equal for two prefixes (of one code) whose futures are isomorphic.
+
+        The cables left split into components joined by crossings not yet numbered (a numbered
+        crossing is a fixed label, so it joins nothing). A component of one cable is keyed by
+        its structure alone: its passes with numbered crossings by number and the others by
+        local first appearance, and the rotations of those others; so interchangeable cables
+        give equal keys. A component of several cables is keyed by identity (its cables and the
+        numbers of the numbered crossings they meet), so the key is exact: equal keys mean the
+        cables left can be matched, crossings and rotations included, keeping every number.
+        """
+        config = self.config
+        used = set(order)
+        parent = {p: p for p in range(self.n) if p not in used}
+
+        def find(p: int) -> int:
+            while parent[p] != p:
+                parent[p] = parent[parent[p]]
+                p = parent[p]
+            return p
+
+        for crossing, cables in self.meeting.items():
+            if crossing in names or len(cables) < 2:
+                continue
+            root = find(cables[0])
+            for other in cables[1:]:
+                parent[find(other)] = root
+        groups: dict[int, list[int]] = {}
+        for p in sorted(parent):
+            groups.setdefault(find(p), []).append(p)
+        keys: list[tuple[object, ...]] = []
+        for members in groups.values():
+            if len(members) == 1:
+                keys.append((0, *self._single_key(members[0], names)))
+                continue
+            met = sorted(
+                {
+                    (names[crossing], crossing)
+                    for p in members
+                    for crossing, _ in config.cables[p].passes
+                    if crossing in names
+                }
+            )
+            keys.append((1, tuple(members), tuple(met)))
+        keys.sort()
+        return tuple(keys)
+
+    def _single_key(
+        self, position: int, names: Mapping[str, int]
+    ) -> tuple[tuple[tuple[int, int], ...], tuple[object, ...]]:
+        local: dict[str, int] = {}
+        code = []
+        for crossing, depth in self.config.cables[position].passes:
+            number = names.get(crossing)
+            if number is None:
+                number = -1 - local.setdefault(crossing, len(local))
+            code.append((number, depth))
+        rotations: tuple[object, ...] = ()
+        planar_map = self.config.planar_map
+        if planar_map is not None:
+            rotations = tuple(canonical_rotation(planar_map[c]) for c in local)
+        return tuple(code), rotations
+
+
+def _canonical_orders(
+    config: Configuration, keep_geometry: bool, *, budget: int | None = None
+) -> _Search:
+    """Return the surviving full cable orders of the prefix search (all with the least code).
+
+    Prefixes of the least code so far whose futures are isomorphic (equal
+    :meth:`_Structure.state_key`) can complete in the same ways, so only the better of them is
+    kept. When the two used the same cables their futures are identical and the tie-break codes
+    (rotations, then cable and crossing geometry, each listed by crossing number) differ only in
+    entries already fixed: comparing them now decides the final comparison. When they used
+    different cables, the futures are equal up to the matching but may differ in geometry: the
+    comparison is decided now only if the rotations so far, or the cable geometry so far,
+    differ; otherwise both are kept. Without geometry (``keep_geometry=False``) equal codes so
+    far mean equal final forms, and one of the two is kept.
+
+    Raises
+    ------
+    _SearchLimitError
+        If `budget` is given and the search would take more steps.
+    """
+    structure = _Structure(config)
+    n = structure.n
+    with_geometry = keep_geometry and config.geometry is not None
+    branches: list[_Branch] = [_Branch((), {}, ())]
+    steps = 0
+    for _ in range(n):
+        best: _CableCode | None = None
+        found: dict[tuple[object, ...], list[tuple[_Branch, tuple[object, ...]]]] = {}
+        for branch in branches:
+            used = set(branch.order)
+            for position in range(n):
+                if position in used:
+                    continue
+                steps += 1
+                if budget is not None and steps > budget:
+                    raise _SearchLimitError(steps)
+                code, names = _encode_cable(config.cables[position], branch.names)
+                if best is not None and code > best:
+                    continue
+                if best is None or code < best:
+                    best = code
+                    found = {}
+                order = (*branch.order, position)
+                geometry = (
+                    (*branch.geometry, _geometry_code(config, position)) if with_geometry else ()
+                )
+                candidate = _Branch(order, names, geometry)
+                kept = found.setdefault(structure.state_key(order, names), [])
+                _keep(kept, candidate, _tie_code(config, candidate, keep_geometry), with_geometry)
+        branches = [branch for kept in found.values() for branch, _ in kept]
+    return _Search(branches, steps)
+
+
+def _keep(
+    kept: list[tuple[_Branch, tuple[object, ...]]],
+    candidate: _Branch,
+    tie: tuple[object, ...],
+    with_geometry: bool,
+) -> None:
+    """Add `candidate` to the prefixes `kept` for one state key, dropping whichever loses."""
+    survivors = []
+    for old, old_tie in kept:
+        if with_geometry and set(old.order) != set(candidate.order):
+            # tie = (rotations, (cable geometry, crossing positions)); see _tie_code
+            geometry, old_geometry = tie[1], old_tie[1]
+            assert isinstance(geometry, tuple) and isinstance(old_geometry, tuple)
+            decided = tie[0] != old_tie[0] or geometry[0] != old_geometry[0]
+        else:
+            decided = True
+        if not decided:
+            survivors.append((old, old_tie))
+        elif _less(tie, old_tie):
+            continue  # the candidate beats `old`
+        else:
+            return  # `old` is at least as good: the candidate goes
+    survivors.append((candidate, tie))
+    kept[:] = survivors
+
+
+def refined_cable_order(config: Configuration) -> list[int]:
+    """Order the cables by colour refinement; ties keep the input order. Polynomial time.
+
+    Colour refinement (1-dimensional Weisfeiler-Leman) on cables and crossings: a cable starts
+    coloured by its number of passes, a crossing by its stack size and (with a planar map) its
+    rotation written from ``HalfEdge(0, 0)``. Each round recolours a cable by its colour and the
+    sequence of (crossing colour, depth) along it from end 0, and a crossing by its colour and,
+    top to bottom, the (cable colour, index along the cable) of its passes; colours are numbered
+    by sorting these label-free signatures. When no class splits any more the cables are
+    sorted by colour, and cables of equal colour keep their relative input order.
+
+    Returns
+    -------
+    list of int
+        Cable positions. The order is a deterministic function of the input (no hashing of
+        names is involved, so it does not depend on ``PYTHONHASHSEED``). Renaming the cables
+        and crossings never changes it; reordering the cables permutes it accordingly, except
+        among cables that refinement leaves with one colour, which keep their input order.
+
+    Notes
+    -----
+    At most ``n + m`` rounds for ``n`` cables and ``m`` crossings, each ``O(P log P)`` for
+    ``P`` passes.
+
+    Examples
+    --------
+    >>> from knotgraph import from_pass_sequences
+    >>> config = from_pass_sequences({"a": [("x", 0), ("x", 1)], "b": [], "c": []})
+    >>> refined_cable_order(config)
+    [1, 2, 0]
+    """
+    cables = config.cables
+    crossings = config.crossing_names
+    number = {name: i for i, name in enumerate(crossings)}
+    stacks = [
+        tuple((config.cable_position(ref.cable), ref.index) for ref in config.stack(name))
+        for name in crossings
+    ]
+    passes = [tuple((number[c], d) for c, d in cable.passes) for cable in cables]
+
+    def ranks(signatures: list[tuple[object, ...]]) -> list[int]:
+        order = {s: i for i, s in enumerate(sorted(set(signatures)))}
+        return [order[s] for s in signatures]
+
+    rotations: list[tuple[object, ...]] = [() for _ in crossings]
+    if config.planar_map is not None:
+        rotations = [canonical_rotation(config.planar_map[name]) for name in crossings]
+    cable_colour = ranks([(len(p),) for p in passes])
+    crossing_colour = ranks([(len(s), r) for s, r in zip(stacks, rotations, strict=True)])
+    classes = (len(set(cable_colour)), len(set(crossing_colour)))
+    for _ in range(len(cables) + len(crossings) + 1):
+        cable_colour, crossing_colour = (
+            ranks(
+                [
+                    (cable_colour[i], tuple((crossing_colour[x], d) for x, d in p))
+                    for i, p in enumerate(passes)
+                ]
+            ),
+            ranks(
+                [
+                    (crossing_colour[x], tuple((cable_colour[c], i) for c, i in s))
+                    for x, s in enumerate(stacks)
+                ]
+            ),
+        )
+        now = (len(set(cable_colour)), len(set(crossing_colour)))
+        if now == classes:
+            break
+        classes = now
+    return sorted(range(len(cables)), key=lambda i: (cable_colour[i], i))
+
+
+def _least_branch(config: Configuration, search: _Search, keep_geometry: bool) -> _Branch:
+    """The surviving order with the least tie-break code (the first of equal ones)."""
+    best = search.branches[0]
+    best_tie = _tie_code(config, best, keep_geometry)
+    for branch in search.branches[1:]:
+        tie = _tie_code(config, branch, keep_geometry)
+        if _less(tie, best_tie):
+            best, best_tie = branch, tie
+    return best
+
+
+def _less(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+    """Compare two codes; every code is built from tuples of ints, floats and strings."""
+    result: bool = a < b
+    return result
+
+
+def _renamed(config: Configuration, branch: _Branch, keep_geometry: bool) -> Configuration:
+    """Build the configuration for the cable order of `branch`."""
+    rename = {old: f"x{number}" for old, number in branch.names.items()}
+    cables = tuple(
+        Cable(
+            name=str(i),
+            passes=tuple(Pass(rename[c], d) for c, d in config.cables[position].passes),
+        )
+        for i, position in enumerate(branch.order)
+    )
+    by_number = sorted(branch.names, key=branch.names.__getitem__)
+    planar_map = None
+    if config.planar_map is not None:
+        planar_map = {rename[old]: canonical_rotation(config.planar_map[old]) for old in by_number}
+    geometry = None
+    if keep_geometry and config.geometry is not None:
+        source = config.geometry
+        crossings: dict[str, Point] = {
+            rename[old]: source.crossings[old] for old in by_number if old in source.crossings
+        }
+        edges: tuple[tuple[Polyline | None, ...], ...] | None = None
+        if source.edges is not None:
+            edges = tuple(source.edges[p] for p in branch.order)
+        geometry = Geometry(
+            ends=tuple(source.ends[p] for p in branch.order),
+            crossings=crossings,
+            edges=edges,
+            bounds=source.bounds,
+        )
+    return Configuration(cables=cables, planar_map=planar_map, geometry=geometry)
+
+
+def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Configuration:
+    """Return the canonical representative of `config` up to relabelling.
+
+    Parameters
+    ----------
+    config : Configuration
+        Any configuration.
+    keep_geometry : bool, default False
+        Carry the geometry along under the renaming (ends and polylines follow their cables,
+        crossing positions their crossings) instead of dropping it. The structural part of the
+        result is the same either way.
+
+    Returns
+    -------
+    Configuration
+        Cables named ``"0"``, ``"1"``, ... in canonical order, crossings ``"x0"``, ``"x1"``, ...
+        in order of first appearance, rotations starting at ``HalfEdge(0, 0)``. See the module
+        documentation for the exact definition.
+
+    Raises
+    ------
+    SizeLimitError
+        If the cable-order search needs more than ``search_limit(n)`` (``10_000 + 8 n**2``)
+        steps for ``n`` cables. It then stops there, before building anything.
+
+    Notes
+    -----
+    Exact whenever it returns. Each level of the prefix search costs ``O(B * n * P)`` for ``B``
+    surviving prefixes, ``n`` cables and ``P`` passes. Prefixes are merged when the cables left
+    are the same up to swapping interchangeable *single-cable* parts (cables that share no
+    crossing still unnumbered with any other cable left, matched with their rotations), so
+    ``n`` interchangeable cables (empty, straight, one kink each, or any equal private knot)
+    keep ``B = 1``: ``O(n**2)`` steps. ``B`` can still grow exponentially for many
+    interchangeable parts of several cables each (say 20 separate, equal two-cable clasps),
+    and with ``keep_geometry`` for cables equal in structure *and* geometry; the step limit
+    turns that into a :class:`~knotgraph.exceptions.SizeLimitError` instead of hours. The
+    reduction (:func:`~knotgraph.reduce`) never raises it: past the limit it orders its
+    worklist by colour refinement.
+
+    Examples
+    --------
+    >>> from knotgraph import from_pass_sequences
+    >>> a = from_pass_sequences({"a": [("x", 0), ("y", 1)], "b": [("x", 1), ("y", 0)]})
+    >>> b = from_pass_sequences({"q": [("u", 0), ("v", 1)], "p": [("u", 1), ("v", 0)]})
+    >>> canonical_form(a) == canonical_form(b)
+    True
+    >>> [(c.name, [tuple(p) for p in c.passes]) for c in canonical_form(a).cables]
+    [('0', [('x0', 0), ('x1', 1)]), ('1', [('x0', 1), ('x1', 0)])]
+    >>> reversed_b = from_pass_sequences({"a": [("y", 1), ("x", 0)], "b": [("x", 1), ("y", 0)]})
+    >>> canonical_form(a) == canonical_form(reversed_b)  # a cable's direction is intrinsic
+    False
+    """
+    limit = search_limit(len(config.cables))
+    try:
+        search = _canonical_orders(config, keep_geometry, budget=limit)
+    except _SearchLimitError as err:
+        raise SizeLimitError(
+            f"the canonical form of these {len(config.cables)} cables needs more than {limit} "
+            f"steps of the cable-order search (search_limit({len(config.cables)})): its cables "
+            "tie in too many ways that are not interchangeable one cable at a time",
+            limit=limit,
+            size=err.steps,
+        ) from None
+    return _renamed(config, _least_branch(config, search, keep_geometry), keep_geometry)
+
+
+def canonical_key(config: Configuration, *, keep_geometry: bool = False) -> str:
+    """Return a string that is equal for two configurations iff their canonical forms are.
+
+    Examples
+    --------
+    >>> from knotgraph import from_pass_sequences
+    >>> a = from_pass_sequences({"a": [("x", 0), ("x", 1)], "b": []})
+    >>> b = from_pass_sequences({"b": [], "z": [("k", 0), ("k", 1)]})
+    >>> canonical_key(a) == canonical_key(b)
+    True
+    """
+    return canonical_form(config, keep_geometry=keep_geometry).model_dump_json()
