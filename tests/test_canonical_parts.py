@@ -146,9 +146,10 @@ def test_identical_to_the_old_search_and_least_over_all_orders(
     canon = canonical_form(config, keep_geometry=keep_geometry)
     # identical, field for field, to the search before #19 (it is within its limit here)
     assert canon == reference.canonical_form(config, keep_geometry=keep_geometry)
-    assert canon.model_dump_json() == reference.canonical_form(
-        config, keep_geometry=keep_geometry
-    ).model_dump_json()
+    assert (
+        canon.model_dump_json()
+        == reference.canonical_form(config, keep_geometry=keep_geometry).model_dump_json()
+    )
     # the least over all n! cable orders, tie-breaks included
     assert as_code(canon, keep_geometry) == least_over_all_orders(config, keep_geometry)
     # exact: a relabelling gives the same form

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import random
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
@@ -32,6 +33,7 @@ from knotgraph import (
     reduce,
 )
 from knotgraph._canonical import refined_cable_order, search_limit
+from knotgraph._reduce import _structural_cable_order
 from knotgraph.exceptions import KnotGraphError, NotPlanarError, SizeLimitError
 from knotgraph.strategies import pass_sequence_configurations
 
@@ -130,26 +132,145 @@ def test_seventeen_interchangeable_cables_have_an_exact_canonical_form_in_quadra
     assert count[0] <= 5 * N * (N + 1) // 2
 
 
-def test_interchangeable_two_cable_parts_hit_the_documented_limit_not_hours(
+def threaded(pairs: int) -> Configuration:
+    """`pairs` equal clasps threaded on one more cable: ONE connected part, pathologically
+    symmetric for the prefix search (every order of the clasps ties until the last cable)."""
+    sequences: dict[str, list[tuple[str, int]]] = {
+        "t": [("z", 1), ("z", 0), *((f"y{i}", 1) for i in range(pairs))]
+    }
+    for i in range(pairs):
+        sequences[f"a{i}"] = [(f"p{i}", 0), (f"q{i}", 1), (f"y{i}", 0)]
+        sequences[f"b{i}"] = [(f"p{i}", 1), (f"q{i}", 0)]
+    return from_pass_sequences(sequences)
+
+
+def shuffled(config: Configuration, seed: int) -> Configuration:
+    """The same cables (names, geometry) listed in a random order."""
+    order = list(range(len(config.cables)))
+    random.Random(seed).shuffle(order)
+    update: dict[str, object] = {"cables": tuple(config.cables[p] for p in order)}
+    if config.geometry is not None:
+        ends = tuple(config.geometry.ends[p] for p in order)
+        update["geometry"] = config.geometry.model_copy(update={"ends": ends})
+        assert config.geometry.edges is None
+    return config.model_copy(update=update)
+
+
+@pytest.mark.parametrize("pairs", [10, 20, 30])
+def test_equal_two_cable_parts_have_an_exact_canonical_form_in_quadratic_work(
+    pairs: int, encodings: Callable[[int], list[int]]
+) -> None:
+    """Before #19 these raised SizeLimitError (20 pairs) after a bounded exponential search."""
+    n = 2 * pairs
+    config = clasps(pairs)
+    count = encodings(n * (n + 1) // 2 + 2 * n)
+    canon = canonical_form(config)
+    # One search, n (n + 1) / 2 encodings, plus one search per part (3 encodings each).
+    assert count[0] <= n * (n + 1) // 2 + 2 * n
+    assert [[tuple(p) for p in c.passes] for c in canon.cables] == [
+        [(f"x{2 * i}", 0), (f"x{2 * i + 1}", 1)]
+        if j == 0
+        else [(f"x{2 * i}", 1), (f"x{2 * i + 1}", 0)]
+        for i in range(pairs)
+        for j in (0, 1)
+    ]
+    for other in (relabel(config, 5), shuffled(config, 6)):
+        count[0] = 0
+        assert canonical_form(other) == canon
+    count[0] = 0
+    assert canonical_form(config, keep_geometry=True) == canon  # no geometry here
+    count[0] = 0
+    move = plan_next_move(config, state=PlannerState(reidemeister_done=True))
+    assert isinstance(move, CableExtraction)
+    assert count[0] <= n * (n + 1) // 2 + 2 * n
+
+
+def equal_geometry_clasps(pairs: int) -> Configuration:
+    """Equal clasps whose cables are also equal in geometry (every `a` and every `b` has the
+    same ends): with ``keep_geometry`` nothing tells the copies apart."""
+    sequences: dict[str, list[tuple[str, int]]] = {}
+    ends: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {}
+    for i in range(pairs):
+        sequences[f"a{i}"] = [(f"p{i}", 0), (f"q{i}", 1)]
+        sequences[f"b{i}"] = [(f"p{i}", 1), (f"q{i}", 0)]
+        ends[f"a{i}"] = ((0.0, 0.0), (1.0, 0.0))
+        ends[f"b{i}"] = ((0.5, -1.0), (0.5, 1.0))
+    return from_pass_sequences(sequences, end_positions=ends)
+
+
+def test_parts_and_cables_equal_in_geometry_keep_geometry_in_quadratic_work(
     encodings: Callable[[int], list[int]],
 ) -> None:
-    config = clasps(20)
-    limit = search_limit(40)
+    """Before #19 both raised SizeLimitError with keep_geometry (equal geometry never decided
+    between two prefixes, so both were kept)."""
+    for config in (
+        equal_geometry_clasps(12),
+        from_pass_sequences(
+            {f"c{i}": [(f"k{i}", 0), (f"k{i}", 1)] for i in range(N)},
+            end_positions={f"c{i}": ((0.0, 0.0), (1.0, 0.0)) for i in range(N)},
+        ),
+    ):
+        n = len(config.cables)
+        count = encodings(n * (n + 1) // 2 + 3 * n)
+        kept = canonical_form(config, keep_geometry=True)
+        # the main search, n (n + 1) / 2, and per part of two cables one search without and
+        # one with geometry (3 encodings each)
+        assert count[0] <= n * (n + 1) // 2 + 3 * n
+        assert kept.geometry is not None
+        count[0] = 0
+        assert kept.model_copy(update={"geometry": None}) == canonical_form(config)
+        count[0] = 0
+        assert canonical_form(shuffled(config, 1), keep_geometry=True) == kept
+
+
+def test_one_pathological_part_still_hits_the_documented_limit_not_hours(
+    encodings: Callable[[int], list[int]],
+) -> None:
+    """Within one connected part the search may still branch exponentially: it stops there."""
+    config = threaded(8)  # 17 cables in one part
+    limit = search_limit(17)
     count = encodings(2 * limit)
     with pytest.raises(SizeLimitError) as info:
         canonical_form(config)
     assert isinstance(info.value, KnotGraphError) and isinstance(info.value, ValueError)
     assert info.value.limit == limit and info.value.size == limit + 1
-    assert "40 cables" in str(info.value)
+    assert "17 cables" in str(info.value)
     # The reduction never raises: past the limit it seeds its worklist by colour refinement.
     count[0] = 0
     result = classify(config)
-    assert count[0] <= limit
+    assert count[0] <= limit + 1
     assert result.reduced.crossing_count == 0  # every tangle here lifts off
 
 
+@settings(max_examples=30, deadline=None)
+@given(st.integers(1, 12), st.integers(0, 2**32))
+def test_seeding_takes_the_exact_canonical_order_whenever_canonical_form_succeeds(
+    pairs: int, seed: int
+) -> None:
+    """The reduction's worklist order is a least order (its encoding is the canonical one).
+    Before #19, 7 or more equal clasps fell back to colour refinement, which groups all `a`
+    cables before the `b` cables: not a least order."""
+    config = shuffled(clasps(pairs), seed)
+    order = _structural_cable_order(config)
+    assert sorted(order) == list(range(len(config.cables)))
+    canon = canonical_form(config)
+    reordered = config.model_copy(update={"cables": tuple(config.cables[p] for p in order)})
+    assert canonical_form_codes(reordered) == canonical_form_codes(canon)
+
+
+def canonical_form_codes(config: Configuration) -> tuple[tuple[tuple[int, int], ...], ...]:
+    """The structural encoding of `config` in its own cable order."""
+    names: dict[str, int] = {}
+    return tuple(
+        tuple((names.setdefault(c, len(names)), d) for c, d in cable.passes)
+        for cable in config.cables
+    )
+
+
 def test_refined_order_past_the_limit_is_invariant_under_renaming() -> None:
-    config = clasps(20)
+    config = threaded(8)
+    with pytest.raises(SizeLimitError):
+        canonical_form(config)
     assert refined_cable_order(relabel_names(config)) == refined_cable_order(config)
     before = reduce(config)
     after = reduce(relabel_names(config))

@@ -326,9 +326,7 @@ class _Structure:
         passes = [self.config.cables[p].passes for p in members]
         part = part_keys.get(self.part_of.get(members[0], -1))
         if part is None:
-            met = sorted(
-                {(names[c], c) for cable in passes for c, _ in cable if c in names}
-            )
+            met = sorted({(names[c], c) for cable in passes for c, _ in cable if c in names})
             return (2, tuple(members), tuple(met))
         places = tuple(sorted(part.index[p] for p in members))
         numbered = sorted(
