@@ -18,11 +18,35 @@ geometry. In the result the cables are named ``"0"``, ``"1"``, ... in that order
 
 The least order over all ``n!`` cable orders is found exactly by a prefix search: a prefix
 whose last cable encodes larger than another surviving prefix's cannot win, and two prefixes
-whose remaining cables match (crossings, numbers and rotations included, interchangeable
-single cables swapped) have the same futures, so only the better of them is kept. The search
-is held to a documented number of steps (:func:`search_limit`, quadratic in the number of
-cables); past it :func:`canonical_form` raises
+whose remaining cables match (crossings, numbers and rotations included) have the same futures,
+so only the better of them is kept. The remaining cables are matched component by component
+(cables joined by crossings not yet numbered): a single cable by its structure, so that
+interchangeable single cables are swapped; a component of several cables by the canonical code
+of its connected part (computed once per part that has a possible twin, by the same search run
+on that part alone) with the places of its cables and numbered crossings in that code, so that
+equal parts, started or not, are swapped; with ``keep_geometry`` the matching includes the
+geometry. The search is held to a documented number of steps (:func:`search_limit`, quadratic
+in the number of cables; the part searches share a second such budget, and a part whose search
+runs out is matched by identity only); past it :func:`canonical_form` raises
 :class:`~knotgraph.exceptions.SizeLimitError` rather than run for hours.
+
+The least encoding is *not* in general the part encodings concatenated in sorted order: a cable
+of one part can encode smaller than the next cable of a part already begun (``a: p0``,
+``b: q0 t1``, ``c: q1 p1 t0`` and ``d: r0 r1``: the order is ``a d b c``). The definition above
+is kept, so that every canonical form is the same as before #19; equal parts are merged inside
+the search instead.
+
+What is polynomial, and what is not
+-----------------------------------
+Each level of the search costs ``O(B * n * (n + P))`` for ``B`` surviving prefixes, ``n``
+cables and ``P`` passes. ``B`` stays 1 (``n (n + 1) / 2`` encodings, plus a few per part) when
+every tie between prefixes comes from interchangeable pieces: equal single cables, equal
+connected parts of any number of cables (10 or 30 separate equal two-cable tangles), and with
+``keep_geometry`` pieces equal in structure and geometry too. ``B`` can still grow
+exponentially *within one connected part* whose cables tie in many orders that are not
+symmetries of it (for example equal clasps all threaded on one more cable); then the step
+limit raises :class:`~knotgraph.exceptions.SizeLimitError` after a bounded search. The
+reduction never raises it.
 
 What is guaranteed under symmetry
 ---------------------------------
@@ -542,6 +566,20 @@ def _less(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
     return result
 
 
+def _least_order(config: Configuration, keep_geometry: bool) -> _Branch:
+    """The canonical order: the search within :func:`search_limit`, then the least tie-break.
+
+    Shared by :func:`canonical_form` and the reduction's seeding, so the two never differ.
+
+    Raises
+    ------
+    _SearchLimitError
+        If the search needs more than ``search_limit(n)`` steps.
+    """
+    search = _canonical_orders(config, keep_geometry, budget=search_limit(len(config.cables)))
+    return _least_branch(config, search, keep_geometry)
+
+
 def _renamed(config: Configuration, branch: _Branch, keep_geometry: bool) -> Configuration:
     """Build the configuration for the cable order of `branch`."""
     rename = {old: f"x{number}" for old, number in branch.names.items()}
@@ -597,21 +635,23 @@ def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Con
     ------
     SizeLimitError
         If the cable-order search needs more than ``search_limit(n)`` (``10_000 + 8 n**2``)
-        steps for ``n`` cables. It then stops there, before building anything.
+        steps for ``n`` cables (the searches of single parts, at most as many again, are not
+        counted). It then stops there, before building anything.
 
     Notes
     -----
-    Exact whenever it returns. Each level of the prefix search costs ``O(B * n * P)`` for ``B``
-    surviving prefixes, ``n`` cables and ``P`` passes. Prefixes are merged when the cables left
-    are the same up to swapping interchangeable *single-cable* parts (cables that share no
-    crossing still unnumbered with any other cable left, matched with their rotations), so
-    ``n`` interchangeable cables (empty, straight, one kink each, or any equal private knot)
-    keep ``B = 1``: ``O(n**2)`` steps. ``B`` can still grow exponentially for many
-    interchangeable parts of several cables each (say 20 separate, equal two-cable clasps),
-    and with ``keep_geometry`` for cables equal in structure *and* geometry; the step limit
-    turns that into a :class:`~knotgraph.exceptions.SizeLimitError` instead of hours. The
-    reduction (:func:`~knotgraph.reduce`) never raises it: past the limit it orders its
-    worklist by colour refinement.
+    Exact whenever it returns. Each level of the prefix search costs ``O(B * n * (n + P))``
+    for ``B`` surviving prefixes, ``n`` cables and ``P`` passes. Prefixes are merged when the
+    cables left are the same up to swapping interchangeable pieces: single cables (matched
+    with their rotations) and connected parts of several cables (matched by the part's own
+    canonical code, so equal parts are swapped whether begun or not), with ``keep_geometry``
+    geometry included. So ``n`` interchangeable cables, ``k`` equal separate tangles of any
+    number of cables each, and pieces equal in structure and geometry keep ``B = 1``:
+    ``O(n**2)`` steps. ``B`` can still grow exponentially inside one connected part whose
+    cables tie in many orders that are not symmetries of it; the step limit turns that into a
+    :class:`~knotgraph.exceptions.SizeLimitError` instead of hours. The reduction
+    (:func:`~knotgraph.reduce`) never raises it: past the limit it orders its worklist by
+    colour refinement.
 
     Examples
     --------
@@ -628,7 +668,7 @@ def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Con
     """
     limit = search_limit(len(config.cables))
     try:
-        search = _canonical_orders(config, keep_geometry, budget=limit)
+        best = _least_order(config, keep_geometry)
     except _SearchLimitError as err:
         raise SizeLimitError(
             f"the canonical form of these {len(config.cables)} cables needs more than {limit} "
@@ -637,7 +677,7 @@ def canonical_form(config: Configuration, *, keep_geometry: bool = False) -> Con
             limit=limit,
             size=err.steps,
         ) from None
-    return _renamed(config, _least_branch(config, search, keep_geometry), keep_geometry)
+    return _renamed(config, best, keep_geometry)
 
 
 def canonical_key(config: Configuration, *, keep_geometry: bool = False) -> str:

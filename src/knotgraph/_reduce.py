@@ -25,13 +25,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Literal
 
-from knotgraph._canonical import (
-    _canonical_orders,
-    _least_branch,
-    _SearchLimitError,
-    refined_cable_order,
-    search_limit,
-)
+from knotgraph._canonical import _least_order, _SearchLimitError, refined_cable_order
 from knotgraph._diagram import NONE, MergeMode, _Diagram
 from knotgraph._model import Configuration, PassRef
 
@@ -416,18 +410,20 @@ def _structural_cable_order(config: Configuration) -> list[int]:
     which one depends on the order the worklist meets them; without a planar map the R2
     connectivity test can also be undone by other removals. Seeding the worklist in the
     canonical cable order (see :func:`~knotgraph.canonical_form`) makes that order, and so the
-    result, invariant under renaming and reordering the cables. That order's search is held to
-    :func:`~knotgraph._canonical.search_limit` steps (``O(n**2)`` encodings of one cable each);
-    past it the order comes from colour refinement
+    result, invariant under renaming and reordering the cables. The order is the one
+    :func:`~knotgraph.canonical_form` itself takes (the same search, with the same limit), so it
+    is the exact canonical order whenever ``canonical_form(config)`` returns: equal connected
+    parts of any number of cables included. Past the limit
+    (:func:`~knotgraph._canonical.search_limit`; only for pathologically symmetric single
+    parts) the order comes from colour refinement
     (:func:`~knotgraph._canonical.refined_cable_order`), so seeding is always polynomial.
     """
     if len(config.cables) < 2:
         return list(range(len(config.cables)))
     try:
-        search = _canonical_orders(config, False, budget=search_limit(len(config.cables)))
+        return list(_least_order(config, False).order)
     except _SearchLimitError:
         return refined_cable_order(config)
-    return list(_least_branch(config, search, False).order)
 
 
 def _half_toward(d: _Diagram, p: int, q: int) -> int:
