@@ -9,7 +9,7 @@ Three families of ``n`` interchangeable cables, for ``n`` in 5, 10, 17, 25, 35, 
 And (``--parts``, for ``k`` in 2, 5, 10, 15, 20, 30) ``k`` separate, equal two-cable tangles
 (``clasps``: ``a: p0 q1``, ``b: p1 q0``; ``2 k`` cables), timing ``canonical_form`` and
 ``plan_next_move``. Before the part-wise search keys (#19) these raised ``SizeLimitError`` from
-``canonical_form`` past about 8 tangles and fell back to colour refinement in the planner.
+``canonical_form`` from 10 tangles on and fell back to colour refinement in the planner.
 
 For each, the time of ``classify`` and of ``plan_next_move`` after the Reidemeister move (the
 first call that classifies), each on a freshly built configuration so nothing is cached (least
