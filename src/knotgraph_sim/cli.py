@@ -9,6 +9,12 @@ a run cut short; a last line cut short mid-write is reported on stderr and left 
 kept and only the missing ones run (a cut-short last line is dropped from the file and its
 episode runs again); records there that this run does not ask for stay in the file but not in
 its table. Every error is one line on stderr with a non-zero exit status (2 for a usage error).
+
+``--executor ray`` runs each episode as a Ray task (``--address`` joins an existing cluster;
+without it a local Ray instance is started); the local process pool is the default. Both
+executors retry an episode whose worker dies, that raises or that overruns ``--task-timeout``
+up to ``--retries`` times, then record it as failed (failure mode ``task-failed``, the reason in
+its ``note``); such records are not finished episodes, so a resumed run tries them again.
 """
 
 from __future__ import annotations
@@ -20,11 +26,12 @@ import os
 import statistics
 import sys
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from typing import Any, NoReturn
 
 from knotgraph import plan_next_move, plan_next_move_hulk
 from knotgraph.exceptions import InvalidActionError, ResultsFileError
+from knotgraph_sim._executors import TaskFailure, make_executor
 
 __all__ = ["bench", "main", "read_episodes", "summarise", "wilson_interval", "write_outputs"]
 
@@ -34,6 +41,8 @@ COLOURS = ("red-white", "white-white")
 SEED_STRIDE = 1000
 #: The fields that name an episode of a benchmark (a job): resuming skips jobs already there.
 JOB_KEYS = ("knot", "seed", "colour_setting", "planner_name", "tier")
+#: The failure mode of an episode whose task failed on every attempt (not a finished episode).
+TASK_FAILED = "task-failed"
 #: The fields every record of ``episodes.jsonl`` needs (the table is built from them).
 RECORD_KEYS = (
     *JOB_KEYS,
@@ -72,12 +81,14 @@ def _tier_knots(tier: int) -> list[str]:
     return [k for k in catalog.list_knots() if catalog.get(k).tier == tier]
 
 
-def _trial(job: tuple[str, int, str, str, int]) -> dict[str, Any]:
+def _trial(job: tuple[str, int, str, str, int], budget: int | None = None) -> dict[str, Any]:
     from knotgraph_sim._episode import run_episode
 
     knot, seed, colours, planner, tier = job
     try:
-        result = run_episode(knot, seed=seed, colours=colours, planner=PLANNERS[planner])
+        result = run_episode(
+            knot, seed=seed, colours=colours, planner=PLANNERS[planner], budget=budget
+        )
         out = result.to_dict()
         # Keep a compact per-action trace: kind, wall time and where it went.
         out["actions"] = [
@@ -108,7 +119,26 @@ def _trial(job: tuple[str, int, str, str, int]) -> dict[str, Any]:
             "wall_time": 0.0,
         }
     out.update({"tier": tier, "colour_setting": colours, "planner_name": planner})
+    if budget is not None:
+        out["budget"] = budget
     return out
+
+
+def _failed_record(
+    job: tuple[str, int, str, str, int], failure: TaskFailure, budget: int | None
+) -> dict[str, Any]:
+    """The record of an episode whose task failed on every attempt."""
+    return {
+        **_job_record(job, budget),
+        "success": False,
+        "failure_mode": TASK_FAILED,
+        "note": failure.reason,
+        "attempts": list(failure.reasons),
+        "disentangling_actions": 0,
+        "recovery_actions": 0,
+        "total_actions": 0,
+        "wall_time": 0.0,
+    }
 
 
 def _median(values: list[int]) -> float | None:
@@ -187,7 +217,17 @@ def read_episodes(path: str) -> tuple[list[dict[str, Any]], tuple[int, int] | No
 
 
 def _job_key(record: dict[str, Any]) -> tuple[Any, ...]:
-    return tuple(record[k] for k in JOB_KEYS)
+    return (*(record[k] for k in JOB_KEYS), record.get("budget"))
+
+
+def _latest(records: list[dict[str, Any]]) -> dict[tuple[Any, ...], dict[str, Any]]:
+    """One record per job: its first finished episode, else its last ``task-failed`` record."""
+    chosen: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for record in records:
+        key = _job_key(record)
+        if key not in chosen or chosen[key]["failure_mode"] == TASK_FAILED:
+            chosen[key] = record
+    return chosen
 
 
 def _warn(message: str) -> None:
@@ -202,27 +242,44 @@ def bench(
     workers: int = 1,
     output: str = "bench-output",
     progress: bool = True,
+    executor: str = "local",
+    address: str | None = None,
+    retries: int = 2,
+    task_timeout: float | None = None,
+    budget: int | None = None,
 ) -> list[dict[str, Any]]:
     """Run the benchmark and write JSON, markdown and a plot into `output`; return the rows.
 
     Resumes into an existing `output`: episodes already in its ``episodes.jsonl`` (matched by
-    :data:`JOB_KEYS`) are kept and not run again; a cut-short last line is reported on stderr,
-    removed from the file and its episode run again. Raises
-    :class:`~knotgraph.exceptions.ResultsFileError` (before running anything) when another line
-    of the file is not an episode record.
+    :data:`JOB_KEYS` and the budget) are kept and not run again; a cut-short last line is
+    reported on stderr, removed from the file and its episode run again, and so is an episode
+    recorded as ``task-failed``. Raises :class:`~knotgraph.exceptions.ResultsFileError` (before
+    running anything) when another line of the file is not an episode record.
+
+    `executor` (``"local"`` or ``"ray"``), `address`, `retries` and `task_timeout` choose where
+    the episodes run and how a failed one is retried (see
+    :func:`knotgraph_sim._executors.make_executor`); every retry and every episode given up on
+    is reported on stderr. `budget` caps each episode's planner moves (default: the tier's);
+    it is part of the episode's record and of its key.
     """
     if trials < 1 or workers < 1:
         raise InvalidActionError(
             f"bench: trials and workers must be at least 1, not {trials}, {workers}"
         )
+    if budget is not None and budget < 1:
+        raise InvalidActionError(f"bench: budget must be at least 1, not {budget}")
+    runner = make_executor(
+        executor, workers=workers, address=address, retries=retries, timeout=task_timeout
+    )
     jobs = _jobs(trials, tiers, planners)
     os.makedirs(output, exist_ok=True)
     path = os.path.join(output, "episodes.jsonl")
     finished: dict[tuple[Any, ...], dict[str, Any]] = {}
     if os.path.exists(path):
         records, cut = read_episodes(path)
-        for record in records:
-            finished.setdefault(_job_key(record), record)
+        for key, record in _latest(records).items():
+            if record["failure_mode"] != TASK_FAILED:
+                finished[key] = record
         with open(path, "r+b") as fh:
             if cut is not None:
                 _warn(f"{path} line {cut[0]} was cut short; removed, its episode runs again")
@@ -232,9 +289,9 @@ def bench(
                 fh.seek(-1, os.SEEK_END)
                 if fh.read(1) != b"\n":
                     fh.write(b"\n")
-    wanted = {_job_key(_job_record(job)) for job in jobs}
+    wanted = {_job_key(_job_record(job, budget)) for job in jobs}
     kept = sum(1 for key in finished if key in wanted)
-    todo = [job for job in jobs if _job_key(_job_record(job)) not in finished]
+    todo = [job for job in jobs if _job_key(_job_record(job, budget)) not in finished]
     if kept and progress:
         _warn(f"resuming into {output}: {kept} episodes kept, {len(todo)} to run")
     bar: Any = None
@@ -243,39 +300,47 @@ def bench(
 
         bar = tqdm(total=len(todo), desc="episodes")
     # Every finished episode is appended here at once, so a run cut short keeps what it did.
-    partial = open(path, "a", encoding="utf-8")  # noqa: SIM115
+    partial_file = open(path, "a", encoding="utf-8")  # noqa: SIM115
 
     def done(res: dict[str, Any]) -> None:
         finished[_job_key(res)] = res
-        partial.write(json.dumps(res) + "\n")
-        partial.flush()
+        partial_file.write(json.dumps(res) + "\n")
+        partial_file.flush()
         if bar is not None:
             bar.update(1)
 
-    with partial:
-        if workers > 1:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for res in pool.map(_trial, todo):
-                    done(res)
-        else:
-            for job in todo:
-                done(_trial(job))
+    fn: Any = _trial if budget is None else partial(_trial, budget=budget)
+    lost = 0
+    with partial_file:
+        for job, res in runner.run(fn, todo):
+            if isinstance(res, TaskFailure):
+                lost += 1
+                _warn(f"episode {job} failed: {res.reason}")
+                res = _failed_record(job, res, budget)
+            done(res)
     if bar is not None:
         bar.close()
-    results = [finished[_job_key(_job_record(job))] for job in jobs]
+    for job, reason in runner.retried:
+        _warn(f"episode {job} was tried again after it {reason}")
+    if lost:
+        _warn(f"{lost} episodes failed on every attempt (failure mode {TASK_FAILED!r})")
+    results = [finished[_job_key(_job_record(job, budget))] for job in jobs]
     return write_outputs(results, output, tiers=tiers, planners=planners)
 
 
-def _job_record(job: tuple[str, int, str, str, int]) -> dict[str, Any]:
-    """The :data:`JOB_KEYS` fields of the record that `job` writes."""
+def _job_record(job: tuple[str, int, str, str, int], budget: int | None = None) -> dict[str, Any]:
+    """The :data:`JOB_KEYS` fields (and the budget, if any) of the record that `job` writes."""
     knot, seed, colours, planner, tier = job
-    return {
+    record: dict[str, Any] = {
         "knot": knot,
         "seed": seed,
         "colour_setting": colours,
         "planner_name": planner,
         "tier": tier,
     }
+    if budget is not None:
+        record["budget"] = budget
+    return record
 
 
 def summarise(
@@ -401,6 +466,26 @@ def _positive(text: str) -> int:
     return value
 
 
+def _non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 0, not {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text!r}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``knotgraph-sim`` console script.
 
@@ -428,6 +513,22 @@ def _main(argv: list[str] | None) -> int:
     b.add_argument("--workers", type=_positive, default=1, help="parallel processes")
     b.add_argument("--output", default="bench-output")
     b.add_argument("--no-progress", action="store_true")
+    b.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help="where episodes run: a local process pool (default) or Ray tasks",
+    )
+    b.add_argument("--address", default=None, help="a Ray cluster to join (--executor ray)")
+    b.add_argument(
+        "--retries", type=_non_negative, default=2, help="retries of a failed episode (default 2)"
+    )
+    b.add_argument(
+        "--task-timeout", type=_seconds, default=None, help="seconds one episode may run"
+    )
+    b.add_argument(
+        "--budget", type=_positive, default=None, help="planner moves per episode (default: tier's)"
+    )
     r = sub.add_parser(
         "report", help="bench.json / .md / .png from a bench output's episodes.jsonl"
     )
@@ -445,15 +546,21 @@ def _main(argv: list[str] | None) -> int:
             workers=args.workers,
             output=args.output,
             progress=not args.no_progress,
+            executor=args.executor,
+            address=args.address,
+            retries=args.retries,
+            task_timeout=args.task_timeout,
+            budget=args.budget,
         )
         with open(os.path.join(args.output, "bench.md"), encoding="utf-8") as fh:
             print(fh.read())
         return 0 if rows else 1
     if args.command == "report":
         path = os.path.join(args.output, "episodes.jsonl")
-        results, cut = read_episodes(path)
+        records, cut = read_episodes(path)
         if cut is not None:
             _warn(f"{path} line {cut[0]} is cut short (an episode still being written); left out")
+        results = list(_latest(records).values())
         if not results:
             print(f"knotgraph-sim: error: {path} holds no finished episode", file=sys.stderr)
             return 1
