@@ -8,7 +8,8 @@ episodes, each into a fresh folder:
 3. a simulated two-node cluster: ``ray start --head --num-cpus=1`` plus a second
    ``ray start --address=... --num-cpus=1``, joined with ``--address`` (optional: ``--no-cluster``).
 
-It prints wall times, the Ray/local ratio and the per-task overhead
+The local pool runs again at the end; the baseline is the mean of its two runs. It prints
+wall times, the Ray/local ratio and the per-task overhead
 ((ray wall - local wall) * workers / episodes), and checks that every run's episodes equal the
 local pool's (timing fields aside). Usage::
 
@@ -100,7 +101,7 @@ def main() -> None:
     print(f"{n} episodes (tiers {args.tiers}, budget {args.budget}); load {os.getloadavg()}")
     walls: dict[str, float] = {}
     walls["local pool, 2 processes"] = _run(work / "local", settings)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         walls["ray, local instance, 2 CPUs"] = _run(work / "ray", settings, executor="ray")
     finally:
@@ -131,7 +132,16 @@ def main() -> None:
             same[name] = _episodes(work / "cluster") == _episodes(work / "local")
         finally:
             _stop_marked(token)
-    base = walls["local pool, 2 processes"]
+            current = Path(tempfile.gettempdir()) / "ray" / "ray_current_cluster"
+            if current.exists() and current.read_text().strip().endswith(f":{port}"):
+                current.unlink()  # our head node's address, which `ray stop` would remove
+    # The local pool again, last: the machine's load drifts, so the baseline brackets the rest.
+    walls["local pool, 2 processes (again, last)"] = _run(work / "local-again", settings)
+    same["local pool, 2 processes (again, last)"] = _episodes(work / "local-again") == _episodes(
+        work / "local"
+    )
+    base = (walls["local pool, 2 processes"] + walls["local pool, 2 processes (again, last)"]) / 2
+    print(f"baseline: the mean of the two local-pool runs, {base:.1f} s")
     print("| executor | wall s | ratio to local | per-task overhead s | episodes equal local |")
     print("|---|---:|---:|---:|---|")
     for name, wall in walls.items():

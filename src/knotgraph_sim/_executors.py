@@ -268,7 +268,8 @@ class RayExecutor(Executor[T]):
     """Run each task as a Ray task on a cluster.
 
     Joins the cluster at `address` (``"auto"``, ``"ray://host:10001"`` or ``"host:6379"``) or,
-    without one, starts a local Ray instance with `num_cpus` (``ray.init()``) and shuts it
+    without one, starts a local Ray instance with `num_cpus` (``ray.init(address="local")``, never
+    a cluster that ``ray.init()`` would find on its own) and shuts it
     down at the end; when Ray is already initialised in this process, uses that and leaves
     it running.
     At most one task per CPU of the cluster is in flight, so a task's time limit counts from
@@ -286,9 +287,9 @@ class RayExecutor(Executor[T]):
         owned = not ray.is_initialized()
         if owned:
             kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-            if self.address is None:
+            if self.address is None:  # "local": never a cluster found through RAY_ADDRESS
                 kwargs["num_cpus"] = self.num_cpus
-            ray.init(address=self.address, **kwargs)
+            ray.init(address=self.address or "local", **kwargs)
         try:
             yield from self._run(ray, fn, tasks)
         finally:

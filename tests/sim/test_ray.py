@@ -33,7 +33,7 @@ def local_ray() -> Iterator[str]:
     """A local Ray instance whose worker processes carry a token in their environment."""
     token = uuid.uuid4().hex
     os.environ["KNOTGRAPH_RAY_TEST"] = token  # inherited by the raylet and its workers
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     ray.cloudpickle.register_pickle_by_value(_faults)  # the workers cannot import tests/
     try:
         yield token
