@@ -106,7 +106,8 @@ def _raised(err: BaseException) -> str:
 
 
 def _serve(conn: Connection, fn: Callable[[Any], Any]) -> None:  # pragma: no cover - a child
-    """A local worker: run ``fn`` on each ``(index, task)`` received until ``None`` comes."""
+    """A local worker: say it is ready, then run ``fn`` on each ``(index, task)`` until ``None``."""
+    conn.send("ready")  # started and `fn` unpickled: time limits count from here
     while True:
         message = conn.recv()
         if message is None:
@@ -174,8 +175,9 @@ class LocalExecutor(Executor[T]):
     def _run_pool(
         self, fn: Callable[[T], R], tasks: Sequence[T]
     ) -> Iterator[tuple[T, R | TaskFailure]]:
+        # Not fork: forking a process with threads (a Ray driver's, for one) can crash the child.
         methods = multiprocessing.get_all_start_methods()
-        ctx: Any = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        ctx: Any = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
         queue = deque(range(len(tasks)))
         reasons: list[list[str]] = [[] for _ in tasks]
 
@@ -184,6 +186,7 @@ class LocalExecutor(Executor[T]):
             process = ctx.Process(target=_serve, args=(child, fn), daemon=True)
             process.start()
             child.close()
+            parent.recv()  # ready (an EOFError here is a worker that cannot start at all)
             return _Slot(process, parent)
 
         def retire(slot: _Slot) -> None:
