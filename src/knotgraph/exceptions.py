@@ -155,3 +155,22 @@ class SimulationError(KnotGraphError, RuntimeError):
 
 
 __all__ += ["CheckpointError", "InvalidActionError", "ResultsFileError", "SimulationError"]
+
+
+class InvalidCodeError(KnotGraphError, ValueError):
+    """A knot code (closed PD, Gauss or DT code, a table name) that describes no diagram.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the crossing, edge or component.
+    rule : str
+        A short stable identifier of the check that failed (for example ``"pd-edge-twice"``).
+    """
+
+    def __init__(self, message: str, *, rule: str) -> None:
+        super().__init__(f"{message} [rule: {rule}]")
+        self.rule = rule
+
+
+__all__ += ["InvalidCodeError"]
