@@ -134,8 +134,7 @@ def _as_pd(pd: Sequence[Sequence[int]]) -> list[tuple[int, int, int, int]]:
         labels = tuple(crossing)
         if len(labels) != 4 or not all(type(v) is int for v in labels):
             raise InvalidCodeError(
-                f"crossing {x} {list(labels)} of a closed PD code must be four integer edge "
-                "labels",
+                f"crossing {x} {list(labels)} of a closed PD code must be four integer edge labels",
                 rule="pd-crossing-size",
             )
         out.append((labels[0], labels[1], labels[2], labels[3]))
@@ -278,9 +277,7 @@ def _table_pd(name: str) -> tuple[list[tuple[int, int, int, int]], int]:
     )
 
 
-def _closed(
-    knot: Any, stacking: Stacking = "cable"
-) -> tuple[list[tuple[int, int, int, int]], int]:
+def _closed(knot: Any, stacking: Stacking = "cable") -> tuple[list[tuple[int, int, int, int]], int]:
     """A closed PD code and the number of unknotted components without crossings."""
     if isinstance(knot, str):
         return _table_pd(knot)
@@ -387,12 +384,8 @@ def cut_open(
             "an empty code has no components; give the unknot as '0_1'", rule="pd-empty"
         )
     if names is not None and len(names) != len(ranges):
-        raise InvalidCodeError(
-            f"{len(names)} names for {len(ranges)} components", rule="cut-names"
-        )
-    crossings = tuple(
-        tuple(label[(x, p)] for p in range(4)) for x in range(len(oriented.pd))
-    )
+        raise InvalidCodeError(f"{len(names)} names for {len(ranges)} components", rule="cut-names")
+    crossings = tuple(tuple(label[(x, p)] for p in range(4)) for x in range(len(oriented.pd)))
     return from_pd(
         OpenPD(
             cables=tuple(ranges),
@@ -639,9 +632,7 @@ def gauss_code(knot: KnotLike | Configuration, *, stacking: Stacking = "cable") 
     pd, _ = _closed(knot, stacking)
     oriented = _orient(pd)
     components = tuple(
-        tuple(
-            (x + 1) * (1 if p % 2 else -1) for x, p in (oriented.head[e] for e in comp)
-        )
+        tuple((x + 1) * (1 if p % 2 else -1) for x, p in (oriented.head[e] for e in comp))
         for comp in oriented.components
     )
     return ClosedGauss(components, tuple(_crossing_signs(oriented.pd)))
@@ -744,9 +735,7 @@ def pd_from_dt(dt: Sequence[int]) -> PDCode:
         link = spherogram.Link(text)
     except Exception as err:  # spherogram raises assorted errors for unrealisable codes
         raise InvalidCodeError(f"DT code {list(dt)} describes no knot: {err}", rule="dt") from err
-    return [
-        (int(a) + 1, int(b) + 1, int(c) + 1, int(d) + 1) for a, b, c, d in link.PD_code()
-    ]
+    return [(int(a) + 1, int(b) + 1, int(c) + 1, int(d) + 1) for a, b, c, d in link.PD_code()]
 
 
 # --------------------------------------------------------------------------------------------
@@ -785,9 +774,7 @@ def sublink_pd(pd: Sequence[Sequence[int]], keep: Sequence[int]) -> PDCode:
     return _relabel([(find(a), find(b), find(c), find(d)) for a, b, c, d in out])
 
 
-_TERM = re.compile(
-    r"([+-]?)(\d*)(?:\*?(t)(?:\^\(?(-?\d+(?:/\d+)?)\)?)?|/(t)(?:\^\(?(\d+)\)?)?)?"
-)
+_TERM = re.compile(r"([+-]?)(\d*)(?:\*?(t)(?:\^\(?(-?\d+(?:/\d+)?)\)?)?|/(t)(?:\^\(?(\d+)\)?)?)?")
 
 
 def _laurent(text: str) -> dict[Fraction, int]:
@@ -826,7 +813,7 @@ def _normalised(coefficients: Sequence[int]) -> tuple[int, ...]:
 
 
 def _determinant(alexander: Sequence[int]) -> int:
-    return abs(sum(c * (-1) ** i for i, c in enumerate(alexander)))
+    return abs(sum(c * (1 if i % 2 == 0 else -1) for i, c in enumerate(alexander)))
 
 
 @functools.cache
@@ -899,7 +886,8 @@ def identify(
     knots (up to 13 crossings, up to mirror image) with the same Alexander polynomial (hence
     determinant); where several remain, those with the same knot Floer homology (if
     ``knot_floer_homology`` is installed), then the same Jones polynomial up to mirror image
-    (where the diagram has at most `jones_max_crossings` crossings).
+    (where the diagram has at most `jones_max_crossings` crossings, after spherogram's
+    simplification where spherogram is installed).
 
     Parameters
     ----------
@@ -966,9 +954,7 @@ def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
         except ImportError:
             hfk = None
         if hfk is not None:
-            ranks = {
-                (int(a), int(m)): int(r) for (a, m), r in hfk.pd_to_hfk(pd)["ranks"].items()
-            }
+            ranks = {(int(a), int(m)): int(r) for (a, m), r in hfk.pd_to_hfk(pd)["ranks"].items()}
             mirror = {(-a, -m): r for (a, m), r in ranks.items()}
             candidates = [
                 name
@@ -977,17 +963,24 @@ def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
             ]
     elif len(candidates) > 1:  # no crossings: the unknot
         candidates = ["0_1"]
+    if len(candidates) > 1 and len(pd) > jones_max_crossings:
+        pd = _simplified(pd)
     if len(candidates) > 1 and len(pd) <= jones_max_crossings:
-        jones = jones_polynomial(pd, max_crossings=jones_max_crossings) if pd else {
-            Fraction(0): 1
-        }
+        jones = jones_polynomial(pd, max_crossings=jones_max_crossings) if pd else {Fraction(0): 1}
         mirrored = {-e: c for e, c in jones.items()}
-        candidates = [
-            name
-            for name in candidates
-            if _jones_of_row(rows[name]) in (jones, mirrored)
-        ]
+        candidates = [name for name in candidates if _jones_of_row(rows[name]) in (jones, mirrored)]
     return candidates
+
+
+def _simplified(pd: PDCode) -> PDCode:
+    """`pd` simplified by spherogram (R1, R2, R3 and global moves) where it is installed."""
+    try:
+        spherogram = importlib.import_module("spherogram")
+    except ImportError:
+        return pd
+    link = spherogram.Link(pd)
+    link.simplify("global")
+    return _relabel([tuple(int(v) for v in c) for c in link.PD_code()]) if link.crossings else []
 
 
 def identify_components(
