@@ -14,7 +14,9 @@ not installed.
 
 from __future__ import annotations
 
+import argparse
 import contextlib
+import math
 import multiprocessing
 import time
 from collections import deque
@@ -25,7 +27,16 @@ from typing import Any, Generic, TypeVar
 
 from knotgraph.exceptions import InvalidActionError, MissingDependencyError
 
-__all__ = ["Executor", "LocalExecutor", "RayExecutor", "TaskFailure", "make_executor"]
+__all__ = [
+    "Executor",
+    "LocalExecutor",
+    "RayExecutor",
+    "TaskFailure",
+    "add_executor_arguments",
+    "executor_from_arguments",
+    "make_executor",
+    "positive_int",
+]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -386,3 +397,86 @@ def make_executor(
         _import_ray()
         return RayExecutor(retries=retries, timeout=timeout, address=address, num_cpus=workers)
     raise InvalidActionError(f"unknown executor {name!r}: use 'local' or 'ray'")
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, not {text!r}")
+    return value
+
+
+def _non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 0, not {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text!r}")
+    return value
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser, task: str) -> None:
+    """Add ``--workers``, ``--executor``, ``--address``, ``--retries`` and ``--task-timeout``.
+
+    The options every command that runs tasks through :func:`make_executor` shares (``knotgraph-sim
+    bench``, ``python -m knotgraph_sim.learned generate`` and ``episodes``); read them back with
+    :func:`executor_from_arguments`.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The (sub)command's parser.
+    task : str
+        What one task is, for the help texts (``"episode"``, ``"image"``).
+    """
+    parser.add_argument(
+        "--workers", type=positive_int, default=1, help="parallel processes (default 1)"
+    )
+    parser.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help=f"where each {task} runs: a local process pool (default) or a Ray task",
+    )
+    parser.add_argument("--address", default=None, help="a Ray cluster to join (--executor ray)")
+    parser.add_argument(
+        "--retries",
+        type=_non_negative,
+        default=2,
+        help=f"retries of a failed {task} (default 2)",
+    )
+    parser.add_argument(
+        "--task-timeout", type=_seconds, default=None, help=f"seconds one {task} may run"
+    )
+
+
+def executor_from_arguments(args: argparse.Namespace) -> Executor[Any]:
+    """The executor that the options of :func:`add_executor_arguments` ask for.
+
+    Raises
+    ------
+    knotgraph.exceptions.InvalidActionError, knotgraph.exceptions.MissingDependencyError
+        As :func:`make_executor`.
+    """
+    return make_executor(
+        args.executor,
+        workers=args.workers,
+        address=args.address,
+        retries=args.retries,
+        timeout=args.task_timeout,
+    )

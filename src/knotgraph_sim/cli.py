@@ -31,7 +31,12 @@ from typing import Any, NoReturn
 
 from knotgraph import plan_next_move, plan_next_move_hulk
 from knotgraph.exceptions import InvalidActionError, ResultsFileError
-from knotgraph_sim._executors import TaskFailure, make_executor
+from knotgraph_sim._executors import (
+    TaskFailure,
+    add_executor_arguments,
+    make_executor,
+    positive_int,
+)
 
 __all__ = ["bench", "main", "read_episodes", "summarise", "wilson_interval", "write_outputs"]
 
@@ -456,36 +461,6 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
 
 
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, not {text!r}")
-    return value
-
-
-def _non_negative(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a whole number of at least 0, not {text!r}")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text!r}")
-    return value
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``knotgraph-sim`` console script.
 
@@ -507,27 +482,17 @@ def _main(argv: list[str] | None) -> int:
     parser = _Parser(prog="knotgraph-sim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     b = sub.add_parser("bench", help="success rates and action counts per tier and colours")
-    b.add_argument("--trials", type=_positive, default=12, help="trials per row (default 12)")
+    b.add_argument("--trials", type=positive_int, default=12, help="trials per row (default 12)")
     b.add_argument("--tiers", type=int, nargs="+", default=[1, 2, 3])
     b.add_argument("--planner", choices=["iron-man", "hulk", "both"], default="both")
-    b.add_argument("--workers", type=_positive, default=1, help="parallel processes")
     b.add_argument("--output", default="bench-output")
     b.add_argument("--no-progress", action="store_true")
+    add_executor_arguments(b, "episode")
     b.add_argument(
-        "--executor",
-        choices=["local", "ray"],
-        default="local",
-        help="where episodes run: a local process pool (default) or Ray tasks",
-    )
-    b.add_argument("--address", default=None, help="a Ray cluster to join (--executor ray)")
-    b.add_argument(
-        "--retries", type=_non_negative, default=2, help="retries of a failed episode (default 2)"
-    )
-    b.add_argument(
-        "--task-timeout", type=_seconds, default=None, help="seconds one episode may run"
-    )
-    b.add_argument(
-        "--budget", type=_positive, default=None, help="planner moves per episode (default: tier's)"
+        "--budget",
+        type=positive_int,
+        default=None,
+        help="planner moves per episode (default: tier's)",
     )
     r = sub.add_parser(
         "report", help="bench.json / .md / .png from a bench output's episodes.jsonl"

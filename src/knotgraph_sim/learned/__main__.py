@@ -1,13 +1,24 @@
-"""``python -m knotgraph_sim.learned``: generate data, train, evaluate, time, run episodes."""
+"""``python -m knotgraph_sim.learned``: generate data, train, evaluate, time, run episodes.
+
+``generate`` and ``episodes`` run one task per image / per episode through
+:mod:`knotgraph_sim._executors` (``--executor local|ray``, ``--address``, ``--workers``,
+``--retries``, ``--task-timeout``, as ``knotgraph-sim bench``); both write each result as it
+finishes and resume into the same output, running only what is missing.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from knotgraph.exceptions import InvalidActionError
+from knotgraph_sim._executors import add_executor_arguments, positive_int
 
 
 def _resolution(text: str) -> tuple[int, int]:
@@ -23,12 +34,11 @@ def _parser() -> argparse.ArgumentParser:
 
     g = sub.add_parser("generate", help="render and label a dataset")
     g.add_argument("--out", required=True)
-    g.add_argument("--count", type=int, default=100)
+    g.add_argument("--count", type=positive_int, default=100)
     g.add_argument("--knots", default=None, help="comma-separated catalogue names")
     g.add_argument("--unseen", action="store_true", help="use the held-out knot types")
     g.add_argument("--split", default="train")
     g.add_argument("--seed", type=int, default=0)
-    g.add_argument("--workers", type=int, default=1)
     g.add_argument("--dense-fraction", type=float, default=0.3)
     g.add_argument("--move-fraction", type=float, default=0.2)
     g.add_argument("--randomise", type=float, default=1.0)
@@ -39,6 +49,7 @@ def _parser() -> argparse.ArgumentParser:
         help="mid-episode moves chosen by this checkpoint's learned policy (DAgger)",
     )
     g.add_argument("--no-progress", action="store_true")
+    add_executor_arguments(g, "image")
 
     t = sub.add_parser("train", help="train the keypoint, classifier and grasp networks")
     t.add_argument("--data", nargs="+", required=True)
@@ -89,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--threads", type=int, default=1)
 
     c = sub.add_parser("episodes", help="closed loop: learned vs ground-truth perception")
-    c.add_argument("--checkpoint", required=True)
+    c.add_argument("--checkpoint", default=None, help="the learned policy's checkpoint")
     c.add_argument("--knots", default=",".join(TRAIN_KNOTS))
     c.add_argument(
         "--tiers",
@@ -102,13 +113,19 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--seed-start", type=int, default=0, help="first seed (seeds run from it)")
     c.add_argument("--budget", type=int, default=None, help="moves per episode (default by tier)")
     c.add_argument("--policies", default="learned,ground-truth")
-    c.add_argument("--out", default=None, help="write the results JSON here")
+    c.add_argument(
+        "--out",
+        default=None,
+        help="write the results JSON here (each episode also to the same name with .jsonl as "
+        "it finishes; running again resumes)",
+    )
     c.add_argument("--threads", type=int, default=1)
     c.add_argument(
         "--no-guard",
         action="store_true",
         help="learned policy without the pixel check that stops an extraction dragging a cable",
     )
+    add_executor_arguments(c, "episode")
     return ap
 
 
@@ -135,30 +152,84 @@ def _summary(rows: list[dict[str, Any]], policies: list[str]) -> dict[str, dict[
     return out
 
 
-def _episodes(args: argparse.Namespace) -> int:
-    """The ``episodes`` command: closed-loop episodes, the JSON rewritten after each one."""
+#: The failure mode of an episode whose task failed on every attempt (as ``knotgraph-sim bench``).
+TASK_FAILED = "task-failed"
+
+_PERCEPTIONS: dict[tuple[str, int], Any] = {}
+"""Per process: (checkpoint, threads) -> its LearnedPerception (loaded once per worker)."""
+
+
+@dataclass(frozen=True)
+class EpisodeTask:
+    """One closed-loop episode of the ``episodes`` command (a task of the executor).
+
+    The episode is a pure function of the code version and these fields.
+    """
+
+    knot: str
+    tier: int
+    seed: int
+    policy: str
+    budget: int | None = None
+    checkpoint: str | None = None
+    guard: bool = True
+    threads: int = 1
+
+    def key(self) -> dict[str, Any]:
+        """The fields of the episode's record that name it (resuming skips those there)."""
+        out: dict[str, Any] = {
+            "knot": self.knot,
+            "seed": self.seed,
+            "policy": self.policy,
+            "budget": self.budget,
+        }
+        if self.policy == "learned":
+            out.update(checkpoint=self.checkpoint, guard=self.guard)
+        return out
+
+
+def _key(record: dict[str, Any]) -> tuple[Any, ...]:
+    return tuple(sorted((k, str(v)) for k, v in record.items() if k in _KEY_FIELDS))
+
+
+_KEY_FIELDS = ("knot", "seed", "policy", "budget", "checkpoint", "guard")
+
+
+def run_episode_task(task: EpisodeTask) -> dict[str, Any]:
+    """Run one episode of the ``episodes`` command: its record (the task's key, result, tier)."""
+    from knotgraph_sim.learned._loop import Policy, ground_truth_policy, learned_policy
+
+    policy: Policy
+    if task.policy == "learned":
+        if task.checkpoint is None:
+            raise InvalidActionError("the learned policy needs --checkpoint")
+        cache = (task.checkpoint, task.threads)
+        if cache not in _PERCEPTIONS:
+            from knotgraph_sim.learned._infer import LearnedPerception
+
+            _PERCEPTIONS[cache] = LearnedPerception(task.checkpoint, threads=task.threads)
+        policy = learned_policy(_PERCEPTIONS[cache], guard=task.guard)  # a fresh memory
+    elif task.policy == "ground-truth":
+        policy = ground_truth_policy
+    else:
+        raise InvalidActionError(f"unknown policy {task.policy!r}: use learned or ground-truth")
+    from knotgraph_sim.learned._loop import run_policy_episode
+
+    res = run_policy_episode(
+        task.knot, policy, policy_name=task.policy, seed=task.seed, budget=task.budget
+    )
+    return {**res.to_dict(), **task.key(), "tier": task.tier}
+
+
+def _episode_tasks(args: argparse.Namespace, names: list[str]) -> list[EpisodeTask]:
     from knotgraph.catalog import get, list_knots
     from knotgraph.exceptions import UnknownReferenceError
-    from knotgraph_sim.learned._infer import LearnedPerception
-    from knotgraph_sim.learned._loop import (
-        Policy,
-        ground_truth_policy,
-        learned_policy,
-        run_policy_episode,
-    )
 
-    perception = LearnedPerception(args.checkpoint, threads=args.threads)
-    policies: dict[str, Callable[[], Policy]] = {  # a fresh policy (and memory) per episode
-        "learned": lambda: learned_policy(perception, guard=not args.no_guard),
-        "ground-truth": lambda: ground_truth_policy,
-    }
-    names = [n.strip() for n in args.policies.split(",") if n.strip()]
     if args.tiers:
         knots = [k for t in args.tiers for k in list_knots(t)]
     else:
         knots = [k.strip() for k in args.knots.split(",") if k.strip()]
-    rows: list[dict[str, Any]] = []
-    summary: dict[str, dict[str, Any]] = {}
+    tasks = []
     for knot in knots:
         try:
             tier = get(knot).tier
@@ -166,16 +237,90 @@ def _episodes(args: argparse.Namespace) -> int:
             tier = -1
         for seed in range(args.seed_start, args.seed_start + args.seeds):
             for name in names:
-                res = run_policy_episode(
-                    knot, policies[name](), policy_name=name, seed=seed, budget=args.budget
-                )
-                rows.append({**res.to_dict(), "tier": tier})
-                print(json.dumps(rows[-1]), flush=True)
-                summary = _summary(rows, names)
-                if args.out:
-                    Path(args.out).write_text(
-                        json.dumps({"episodes": rows, "summary": summary}, indent=2) + "\n"
+                tasks.append(
+                    EpisodeTask(
+                        knot,
+                        tier,
+                        seed,
+                        name,
+                        budget=args.budget,
+                        checkpoint=args.checkpoint if name == "learned" else None,
+                        guard=not args.no_guard,
+                        threads=args.threads,
                     )
+                )
+    return tasks
+
+
+def _episodes(args: argparse.Namespace) -> int:
+    """The ``episodes`` command: one executor task per episode, each written as it finishes.
+
+    With ``--out FILE.json`` every finished episode is appended to ``FILE.jsonl`` at once and
+    ``FILE.json`` (all episodes so far, in task order, and the summary) rewritten; running the
+    same command again resumes, running only the episodes not in ``FILE.jsonl`` (or recorded
+    there as ``task-failed``).
+    """
+    from knotgraph_sim._executors import TaskFailure, executor_from_arguments
+
+    names = [n.strip() for n in args.policies.split(",") if n.strip()]
+    unknown = [n for n in names if n not in ("learned", "ground-truth")]
+    if unknown:
+        raise InvalidActionError(f"unknown policies {unknown}: use learned and/or ground-truth")
+    if "learned" in names and args.checkpoint is None:
+        raise InvalidActionError("the learned policy needs --checkpoint")
+    runner = executor_from_arguments(args)
+    tasks = _episode_tasks(args, names)
+    finished: dict[tuple[Any, ...], dict[str, Any]] = {}
+    journal: Path | None = None
+    if args.out:
+        out = Path(args.out)
+        if out.suffix == ".jsonl":
+            raise InvalidActionError(f"--out {out}: give the .json file (the .jsonl is beside it)")
+        journal = out.with_suffix(".jsonl")
+        from knotgraph_sim.learned._dataset import _end_line, _read_jsonl
+
+        for record in _read_jsonl(journal):  # a task-failed record is run again
+            if record.get("failure_mode") != TASK_FAILED:
+                finished[_key(record)] = record
+        _end_line(journal)
+    keys = [_key(t.key()) for t in tasks]
+    todo = [t for t, k in zip(tasks, keys, strict=True) if k not in finished]
+    if len(todo) < len(tasks):
+        print(
+            f"episodes: resuming: {len(tasks) - len(todo)} kept, {len(todo)} to run",
+            file=sys.stderr,
+        )
+
+    def write(summary: dict[str, Any]) -> None:
+        if args.out:
+            rows = [finished[k] for k in keys if k in finished]
+            Path(args.out).write_text(
+                json.dumps({"episodes": rows, "summary": summary}, indent=2) + "\n"
+            )
+
+    summary = _summary([finished[k] for k in keys if k in finished], names)
+    with open(journal, "a", encoding="utf-8") if journal else contextlib.nullcontext() as fh:
+        for task, res in runner.run(run_episode_task, todo):
+            if isinstance(res, TaskFailure):
+                print(f"episodes: {task.key()} failed: {res.reason}", file=sys.stderr)
+                res = {
+                    **task.key(),
+                    "tier": task.tier,
+                    "success": False,
+                    "failure_mode": TASK_FAILED,
+                    "note": res.reason,
+                    "attempts": list(res.reasons),
+                }
+            finished[_key(res)] = res
+            if fh is not None:
+                fh.write(json.dumps(res) + "\n")
+                fh.flush()
+            print(json.dumps(res), flush=True)
+            summary = _summary([finished[k] for k in keys if k in finished], names)
+            write(summary)
+    for task, reason in runner.retried:
+        print(f"episodes: {task.key()} was tried again after it {reason}", file=sys.stderr)
+    write(summary)
     print(json.dumps(summary, indent=2))
     return 0
 
@@ -202,6 +347,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 split=args.split,
                 seed=args.seed,
                 workers=args.workers,
+                executor=args.executor,
+                address=args.address,
+                retries=args.retries,
+                task_timeout=args.task_timeout,
                 dense_fraction=args.dense_fraction,
                 move_fraction=args.move_fraction,
                 randomise=args.randomise,
@@ -212,6 +361,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         print(path.parent / "DATACARD.md")
         return 0
+    if args.command == "episodes":  # no torch for the ground-truth policy alone
+        return _episodes(args)
     from knotgraph_sim.learned import require_torch
 
     require_torch()
@@ -277,8 +428,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
         )
         return 0
-    if args.command == "episodes":
-        return _episodes(args)
     return 2
 
 

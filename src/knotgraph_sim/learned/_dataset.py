@@ -17,10 +17,11 @@ integers); at another resolution ``W x H`` a point maps to ``(u + 0.5) * W / 640
 
 from __future__ import annotations
 
+import io
 import json
 import math
-import multiprocessing as mp
 import os
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -41,6 +42,8 @@ from knotgraph import (
     plan_next_move,
     rightmost_endpoint,
 )
+from knotgraph.exceptions import InvalidActionError, ResultsFileError
+from knotgraph_sim._executors import TaskFailure, make_executor
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception
 from knotgraph_sim._primitives import END_INSET, Executor
@@ -115,7 +118,7 @@ class GenerateConfig:
     seed : int
         Base seed; sample ``i`` uses ``seed * 1_000_003 + i``.
     workers : int
-        Parallel processes.
+        Parallel processes (with the Ray executor and no `address`: the local instance's CPUs).
     dense_fraction : float
         Fraction of layouts in the catalogue's dense variant.
     move_fraction : float
@@ -130,7 +133,17 @@ class GenerateConfig:
         A :class:`~knotgraph_sim.learned.LearnedPerception` checkpoint: the mid-episode moves are
         then chosen by its policy from the rendered image (and executed as the learned loop
         does), not by the planner, so the data shows the states a learned policy gets itself
-        into, still labelled by the planner (one DAgger round). Needs torch.
+        into, still labelled by the planner (one DAgger round). Needs torch (and the file on
+        every worker node).
+    executor : {"local", "ray"}
+        Where each image is made: a local process pool, or a Ray task (see
+        :func:`knotgraph_sim._executors.make_executor`).
+    address : str, optional
+        A Ray cluster to join (``executor="ray"`` only).
+    retries : int
+        Retries of an image whose task raises, whose worker dies or that overruns.
+    task_timeout : float, optional
+        Seconds one image may take.
     """
 
     out: str
@@ -145,6 +158,24 @@ class GenerateConfig:
     extra_crops: int = 2
     progress: bool = True
     policy_checkpoint: str | None = None
+    executor: str = "local"
+    address: str | None = None
+    retries: int = 2
+    task_timeout: float | None = None
+
+
+#: The settings an image is a function of (with its index and the code version): resuming into
+#: a folder made with other values of these is refused.
+SAMPLE_SETTINGS = (
+    "knots",
+    "split",
+    "seed",
+    "dense_fraction",
+    "move_fraction",
+    "randomise",
+    "extra_crops",
+    "policy_checkpoint",
+)
 
 
 # -- labels ----------------------------------------------------------------------------------
@@ -457,16 +488,27 @@ def _crops_for(
     return out
 
 
-def _worker(args: tuple[int, GenerateConfig]) -> dict[str, Any] | None:
+def _png(array: FloatArray) -> bytes:
+    buffer = io.BytesIO()
+    Image.fromarray(array).save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def _worker(args: tuple[int, GenerateConfig]) -> tuple[dict[str, Any], dict[str, bytes]] | None:
+    """One task of :func:`generate_dataset`: image `index`'s label record and its files.
+
+    A pure function of (code version, the :data:`SAMPLE_SETTINGS` of `cfg`, index): it writes
+    nothing, so it runs the same on any node; the files come back as ``{relative path: PNG
+    bytes}`` and the driver writes them. ``None``: the draw could not be labelled.
+    """
     index, cfg = args
     made = make_sample(index, cfg)
     if made is None:
         return None
     record, img = made
-    root = Path(cfg.out)
+    files: dict[str, bytes] = {}
     for w, h in RESOLUTIONS:
-        target = root / "images" / f"{w}x{h}" / f"{record['id']}.png"
-        Image.fromarray(resize_image(img, w, h)).save(target)
+        files[f"images/{w}x{h}/{record['id']}.png"] = _png(resize_image(img, w, h))
     rng = np.random.default_rng(cfg.seed * 7_919 + index)
     cam = Camera(
         centre=(record["style"]["camera"]["centre"][0], record["style"]["camera"]["centre"][1]),
@@ -475,79 +517,210 @@ def _worker(args: tuple[int, GenerateConfig]) -> dict[str, Any] | None:
     crops = _crops_for(record, img, rng, cfg.extra_crops, cam)
     record["crops"] = []
     for info, piece in crops:
-        Image.fromarray(piece).save(root / info["file"])
+        files[info["file"]] = _png(piece)
         record["crops"].append(info)
-    return record
+    return record, files
 
 
-def _init_worker() -> None:
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+def _record_files(record: dict[str, Any]) -> list[str]:
+    """The files (relative to the dataset folder) that a label record names."""
+    images = [f"images/{w}x{h}/{record['id']}.png" for w, h in RESOLUTIONS]
+    return images + [str(c["file"]) for c in record.get("crops", [])]
+
+
+def _read_jsonl(path: Path) -> list[dict[str, Any]]:
+    """The JSON objects of a file written line by line; a cut-short last line is left out."""
+    if not path.exists():
+        return []
+    lines = path.read_text(encoding="utf-8").split("\n")
+    out: list[dict[str, Any]] = []
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            value = json.loads(line)
+        except json.JSONDecodeError as err:
+            if number == len(lines):  # no newline after it: being written when the run stopped
+                break
+            raise ResultsFileError(f"{path}: line {number} is not a JSON record ({err})") from err
+        if not isinstance(value, dict):
+            raise ResultsFileError(f"{path}: line {number} is not a JSON object")
+        out.append(value)
+    return out
+
+
+def _settings(cfg: GenerateConfig) -> dict[str, Any]:
+    values = {k: getattr(cfg, k) for k in SAMPLE_SETTINGS}
+    values["knots"] = list(cfg.knots)
+    values["version"] = knotgraph.__version__
+    return values
+
+
+def _resume(root: Path, cfg: GenerateConfig) -> tuple[dict[int, dict[str, Any]], set[int]]:
+    """What an earlier run into `root` finished: complete records by index, skipped indices.
+
+    A record counts only when every file it names is there; one with a file missing (or a
+    label line cut short) is made again.
+
+    Raises
+    ------
+    knotgraph.exceptions.ResultsFileError
+        `root` was made with other settings or another code version, or a line of its
+        ``labels.jsonl`` / ``skipped.jsonl`` (other than a cut-short last one) is not a record.
+    """
+    meta_path = root / "meta.json"
+    if meta_path.exists():
+        try:
+            earlier = json.loads(meta_path.read_text())["settings"]
+        except (json.JSONDecodeError, KeyError, TypeError) as err:
+            raise ResultsFileError(f"{meta_path} does not say how the dataset was made") from err
+        mine = _settings(cfg)
+        differ = sorted(k for k in mine if earlier.get(k) != mine[k])
+        if differ:
+            raise ResultsFileError(
+                f"{root} was generated with other settings ({', '.join(differ)}): "
+                "use another --out or the same settings to resume"
+            )
+    done: dict[int, dict[str, Any]] = {}
+    for record in _read_jsonl(root / "labels.jsonl"):
+        try:
+            index = int(record["id"])
+        except (KeyError, ValueError) as err:
+            raise ResultsFileError(f"{root / 'labels.jsonl'}: a record without an id") from err
+        if index < cfg.count and all((root / f).is_file() for f in _record_files(record)):
+            done[index] = record
+    skipped = {
+        int(r["index"])
+        for r in _read_jsonl(root / "skipped.jsonl")
+        if isinstance(r.get("index"), int) and r["index"] < cfg.count
+    }
+    return done, skipped - set(done)
+
+
+def _end_line(path: Path) -> None:
+    """End a cut-short last line of `path` (if any), so the next record starts a line."""
+    if path.exists() and path.stat().st_size > 0:
+        with path.open("r+b") as fh:
+            fh.seek(-1, os.SEEK_END)
+            if fh.read(1) != b"\n":
+                fh.write(b"\n")
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    part = path.with_name(path.name + ".part")
+    part.write_bytes(data)
+    os.replace(part, path)
 
 
 def generate_dataset(cfg: GenerateConfig) -> Path:
     """Generate `cfg.count` samples into `cfg.out` (in parallel) and write the data card.
 
+    Each image is one task of the executor `cfg.executor` (:func:`_worker`, a pure function of
+    the code version, the settings and the index, so every executor makes the same files).
+    As each finishes its files are written under `cfg.out` and its label line appended to
+    ``labels.jsonl`` (a draw that cannot be labelled, to ``skipped.jsonl``), so a run that is
+    stopped keeps what it made: generating again into the same folder with the same settings
+    resumes, making only the images not there yet (or with a file missing) and skipping the
+    draws already found unlabellable. At the end ``labels.jsonl`` is rewritten sorted by id.
+
     Samples that cannot be labelled (a scene the ground-truth perception cannot read, or no
     cable left after the moves) are skipped, so the directory may hold fewer than `count`. An
-    interrupted run (SIGINT) keeps the samples made so far and still writes the data card.
+    image whose task fails on every attempt (see `retries`) is reported on stderr and listed
+    in ``meta.json`` (``failed``); a resumed run tries it again. An interrupted run (SIGINT)
+    keeps the samples made so far and still writes the data card.
 
     Returns
     -------
     pathlib.Path
         The label file.
+
+    Raises
+    ------
+    knotgraph.exceptions.ResultsFileError
+        `cfg.out` holds a dataset made with other settings or another code version.
+    knotgraph.exceptions.InvalidActionError, knotgraph.exceptions.MissingDependencyError
+        A bad executor setting, or the Ray executor without ray (see
+        :func:`~knotgraph_sim._executors.make_executor`).
     """
+    if cfg.count < 0 or cfg.workers < 1:
+        raise InvalidActionError(
+            f"generate: count must be >= 0 and workers >= 1, not {cfg.count}, {cfg.workers}"
+        )
+    runner = make_executor(
+        cfg.executor,
+        workers=cfg.workers,
+        address=cfg.address,
+        retries=cfg.retries,
+        timeout=cfg.task_timeout,
+    )
     root = Path(cfg.out)
     for w, h in RESOLUTIONS:
         (root / "images" / f"{w}x{h}").mkdir(parents=True, exist_ok=True)
     (root / "crops").mkdir(parents=True, exist_ok=True)
+    done, skipped = _resume(root, cfg)
     t0 = time.perf_counter()
-    jobs = [(i, cfg) for i in range(cfg.count)]
-    records: list[dict[str, Any]] = []
+    config = {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()}
+    meta: dict[str, Any] = {"config": config, "settings": _settings(cfg), "complete": False}
+    (root / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    todo = [(i, cfg) for i in range(cfg.count) if i not in done and i not in skipped]
+    if (done or skipped) and cfg.progress:
+        print(
+            f"generate: resuming into {root}: {len(done)} images kept, "
+            f"{len(skipped)} skipped draws, {len(todo)} to make",
+            file=sys.stderr,
+        )
+    failed: dict[int, str] = {}
     interrupted = False
     bar: Any = None
     if cfg.progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=cfg.count, desc=f"generate {cfg.split}", unit="img")
+        bar = tqdm(total=len(todo), desc=f"generate {cfg.split}", unit="img")
     path = root / "labels.jsonl"
-    # Records are appended as they arrive (an interrupted run leaves usable data), then sorted.
-    with path.open("w") as fh:
-
-        def take(rec: dict[str, Any] | None) -> None:
-            if rec is not None:
-                records.append(rec)
-                fh.write(json.dumps(rec, sort_keys=True) + "\n")
-                fh.flush()
-            if bar is not None:
-                bar.update(1)
-
+    # Each result is on disk as it arrives (files first, then its line): a stopped run resumes.
+    for journal in (path, root / "skipped.jsonl"):
+        _end_line(journal)
+    with path.open("a", encoding="utf-8") as fh, (root / "skipped.jsonl").open("a") as sk:
         try:
-            if cfg.workers <= 1:
-                for job in jobs:
-                    take(_worker(job))
-            else:
-                ctx = mp.get_context("spawn")
-                with ctx.Pool(cfg.workers, initializer=_init_worker) as pool:
-                    for rec in pool.imap_unordered(_worker, jobs, chunksize=1):
-                        take(rec)
+            for (index, _), result in runner.run(_worker, todo):
+                if isinstance(result, TaskFailure):
+                    failed[index] = result.reason
+                    print(f"generate: image {index} failed: {result.reason}", file=sys.stderr)
+                elif result is None:
+                    skipped.add(index)
+                    sk.write(json.dumps({"index": index}) + "\n")
+                    sk.flush()
+                else:
+                    record, files = result
+                    for name, data in files.items():
+                        _write_atomic(root / name, data)
+                    done[index] = record
+                    fh.write(json.dumps(record, sort_keys=True) + "\n")
+                    fh.flush()
+                if bar is not None:
+                    bar.update(1)
         except KeyboardInterrupt:
             # Stopped early (Ctrl-C / SIGINT): keep what was made and still write the card.
             interrupted = True
     if bar is not None:
         bar.close()
-    records.sort(key=lambda r: r["id"])
-    with path.open("w") as fh:
-        for rec in records:
-            fh.write(json.dumps(rec, sort_keys=True) + "\n")
+    for (index, _), reason in runner.retried:
+        print(f"generate: image {index} was tried again after it {reason}", file=sys.stderr)
+    records = [done[i] for i in sorted(done)]
+    text = "".join(json.dumps(rec, sort_keys=True) + "\n" for rec in records)
+    _write_atomic(path, text.encode("utf-8"))
     seconds = time.perf_counter() - t0
-    meta = {
-        "config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()},
-        "images": len(records),
-        "skipped": cfg.count - len(records),
-        "crops": sum(len(r["crops"]) for r in records),
-        "seconds": round(seconds, 1),
-        "interrupted": interrupted,
-    }
+    meta.update(
+        {
+            "images": len(records),
+            "skipped": len(skipped),
+            "failed": [{"index": i, "reason": failed[i]} for i in sorted(failed)],
+            "crops": sum(len(r["crops"]) for r in records),
+            "seconds": round(seconds, 1),
+            "interrupted": interrupted,
+            "complete": not interrupted and not failed,
+        }
+    )
     (root / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
     (root / "DATACARD.md").write_text(_data_card(cfg, records, seconds))
     return path
@@ -581,9 +754,9 @@ the cable centrelines are read into a knotgraph configuration (GroundTruthPercep
 IRON-MAN planner (`knotgraph.plan_next_move`) gives the keypoints. No human labels, no real
 images, no downloaded data.
 
-- Images: {len(records)} ({cfg.count - len(records)} of {cfg.count} draws skipped: unreadable
-  scene or nothing left), {sum(len(r["crops"]) for r in records)} crops; generated in
-  {seconds:.0f} s with {cfg.workers} worker(s), base seed {cfg.seed}.
+- Images: {len(records)} ({cfg.count - len(records)} of {cfg.count} draws not in it: unreadable
+  scene, nothing left, or a failed task (see `meta.json`)),
+  {sum(len(r["crops"]) for r in records)} crops; generated in {seconds:.0f} s with {cfg.workers} worker(s), base seed {cfg.seed}.
 - Knots (catalogue names, drawn uniformly; variant dense with p = {cfg.dense_fraction}):
 
 | knot | images |
