@@ -13,7 +13,6 @@ import contextlib
 import json
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -152,78 +151,10 @@ def _summary(rows: list[dict[str, Any]], policies: list[str]) -> dict[str, dict[
     return out
 
 
-#: The failure mode of an episode whose task failed on every attempt (as ``knotgraph-sim bench``).
-TASK_FAILED = "task-failed"
-
-_PERCEPTIONS: dict[tuple[str, int], Any] = {}
-"""Per process: (checkpoint, threads) -> its LearnedPerception (loaded once per worker)."""
-
-
-@dataclass(frozen=True)
-class EpisodeTask:
-    """One closed-loop episode of the ``episodes`` command (a task of the executor).
-
-    The episode is a pure function of the code version and these fields.
-    """
-
-    knot: str
-    tier: int
-    seed: int
-    policy: str
-    budget: int | None = None
-    checkpoint: str | None = None
-    guard: bool = True
-    threads: int = 1
-
-    def key(self) -> dict[str, Any]:
-        """The fields of the episode's record that name it (resuming skips those there)."""
-        out: dict[str, Any] = {
-            "knot": self.knot,
-            "seed": self.seed,
-            "policy": self.policy,
-            "budget": self.budget,
-        }
-        if self.policy == "learned":
-            out.update(checkpoint=self.checkpoint, guard=self.guard)
-        return out
-
-
-def _key(record: dict[str, Any]) -> tuple[Any, ...]:
-    return tuple(sorted((k, str(v)) for k, v in record.items() if k in _KEY_FIELDS))
-
-
-_KEY_FIELDS = ("knot", "seed", "policy", "budget", "checkpoint", "guard")
-
-
-def run_episode_task(task: EpisodeTask) -> dict[str, Any]:
-    """Run one episode of the ``episodes`` command: its record (the task's key, result, tier)."""
-    from knotgraph_sim.learned._loop import Policy, ground_truth_policy, learned_policy
-
-    policy: Policy
-    if task.policy == "learned":
-        if task.checkpoint is None:
-            raise InvalidActionError("the learned policy needs --checkpoint")
-        cache = (task.checkpoint, task.threads)
-        if cache not in _PERCEPTIONS:
-            from knotgraph_sim.learned._infer import LearnedPerception
-
-            _PERCEPTIONS[cache] = LearnedPerception(task.checkpoint, threads=task.threads)
-        policy = learned_policy(_PERCEPTIONS[cache], guard=task.guard)  # a fresh memory
-    elif task.policy == "ground-truth":
-        policy = ground_truth_policy
-    else:
-        raise InvalidActionError(f"unknown policy {task.policy!r}: use learned or ground-truth")
-    from knotgraph_sim.learned._loop import run_policy_episode
-
-    res = run_policy_episode(
-        task.knot, policy, policy_name=task.policy, seed=task.seed, budget=task.budget
-    )
-    return {**res.to_dict(), **task.key(), "tier": task.tier}
-
-
-def _episode_tasks(args: argparse.Namespace, names: list[str]) -> list[EpisodeTask]:
+def _episode_tasks(args: argparse.Namespace, names: list[str]) -> list[Any]:
     from knotgraph.catalog import get, list_knots
     from knotgraph.exceptions import UnknownReferenceError
+    from knotgraph_sim.learned._loop import EpisodeTask
 
     if args.tiers:
         knots = [k for t in args.tiers for k in list_knots(t)]
@@ -261,6 +192,7 @@ def _episodes(args: argparse.Namespace) -> int:
     there as ``task-failed``).
     """
     from knotgraph_sim._executors import TaskFailure, executor_from_arguments
+    from knotgraph_sim.learned._loop import TASK_FAILED, episode_key, run_episode_task
 
     names = [n.strip() for n in args.policies.split(",") if n.strip()]
     unknown = [n for n in names if n not in ("learned", "ground-truth")]
@@ -281,9 +213,9 @@ def _episodes(args: argparse.Namespace) -> int:
 
         for record in _read_jsonl(journal):  # a task-failed record is run again
             if record.get("failure_mode") != TASK_FAILED:
-                finished[_key(record)] = record
+                finished[episode_key(record)] = record
         _end_line(journal)
-    keys = [_key(t.key()) for t in tasks]
+    keys = [episode_key(t.key()) for t in tasks]
     todo = [t for t, k in zip(tasks, keys, strict=True) if k not in finished]
     if len(todo) < len(tasks):
         print(
@@ -311,7 +243,7 @@ def _episodes(args: argparse.Namespace) -> int:
                     "note": res.reason,
                     "attempts": list(res.reasons),
                 }
-            finished[_key(res)] = res
+            finished[episode_key(res)] = res
             if fh is not None:
                 fh.write(json.dumps(res) + "\n")
                 fh.flush()

@@ -756,7 +756,8 @@ images, no downloaded data.
 
 - Images: {len(records)} ({cfg.count - len(records)} of {cfg.count} draws not in it: unreadable
   scene, nothing left, or a failed task (see `meta.json`)),
-  {sum(len(r["crops"]) for r in records)} crops; generated in {seconds:.0f} s with {cfg.workers} worker(s), base seed {cfg.seed}.
+  {sum(len(r["crops"]) for r in records)} crops; generated in {seconds:.0f} s (the last run)
+  with {cfg.workers} {cfg.executor} worker(s), base seed {cfg.seed}.
 - Knots (catalogue names, drawn uniformly; variant dense with p = {cfg.dense_fraction}):
 
 | knot | images |

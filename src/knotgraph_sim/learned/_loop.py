@@ -18,12 +18,22 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from knotgraph import BimanualAction, PlannerState, plan_next_move
+from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._episode import Decision, holds_top, resolve_knot, run_episode
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception
 from knotgraph_sim._scene import Scene
 
-__all__ = ["LoopResult", "Step", "ground_truth_policy", "learned_policy", "run_policy_episode"]
+__all__ = [
+    "EpisodeTask",
+    "LoopResult",
+    "Step",
+    "episode_key",
+    "ground_truth_policy",
+    "learned_policy",
+    "run_episode_task",
+    "run_policy_episode",
+]
 
 BUDGETS = {0: 20, 1: 20, 2: 30, 3: 30}
 """Tier -> action budget (the paper's: 20 for Tier 1, 30 for Tiers 2 and 3)."""
@@ -212,3 +222,69 @@ def run_policy_episode(
         kinds=kinds,
         note=episode.note[:200],
     )
+
+
+#: The failure mode of an episode whose task failed on every attempt (as ``knotgraph-sim bench``).
+TASK_FAILED = "task-failed"
+
+_PERCEPTIONS: dict[tuple[str, int], Any] = {}
+"""Per process: (checkpoint, threads) -> its LearnedPerception (loaded once per worker)."""
+
+
+@dataclass(frozen=True)
+class EpisodeTask:
+    """One closed-loop episode of the ``episodes`` command (a task of the executor).
+
+    The episode is a pure function of the code version and these fields.
+    """
+
+    knot: str
+    tier: int
+    seed: int
+    policy: str
+    budget: int | None = None
+    checkpoint: str | None = None
+    guard: bool = True
+    threads: int = 1
+
+    def key(self) -> dict[str, Any]:
+        """The fields of the episode's record that name it (resuming skips those there)."""
+        out: dict[str, Any] = {
+            "knot": self.knot,
+            "seed": self.seed,
+            "policy": self.policy,
+            "budget": self.budget,
+        }
+        if self.policy == "learned":
+            out.update(checkpoint=self.checkpoint, guard=self.guard)
+        return out
+
+
+_KEY_FIELDS = ("knot", "seed", "policy", "budget", "checkpoint", "guard")
+
+
+def episode_key(record: dict[str, Any]) -> tuple[Any, ...]:
+    """What names an episode record (its :meth:`EpisodeTask.key` fields), hashable."""
+    return tuple(sorted((k, str(v)) for k, v in record.items() if k in _KEY_FIELDS))
+
+
+def run_episode_task(task: EpisodeTask) -> dict[str, Any]:
+    """Run one episode of the ``episodes`` command: its record (the task's key, result, tier)."""
+    policy: Policy
+    if task.policy == "learned":
+        if task.checkpoint is None:
+            raise InvalidActionError("the learned policy needs --checkpoint")
+        cache = (task.checkpoint, task.threads)
+        if cache not in _PERCEPTIONS:
+            from knotgraph_sim.learned._infer import LearnedPerception
+
+            _PERCEPTIONS[cache] = LearnedPerception(task.checkpoint, threads=task.threads)
+        policy = learned_policy(_PERCEPTIONS[cache], guard=task.guard)  # a fresh memory
+    elif task.policy == "ground-truth":
+        policy = ground_truth_policy
+    else:
+        raise InvalidActionError(f"unknown policy {task.policy!r}: use learned or ground-truth")
+    res = run_policy_episode(
+        task.knot, policy, policy_name=task.policy, seed=task.seed, budget=task.budget
+    )
+    return {**res.to_dict(), **task.key(), "tier": task.tier}
