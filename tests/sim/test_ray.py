@@ -10,8 +10,6 @@ import os
 import signal
 import threading
 import time
-import uuid
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -22,24 +20,10 @@ from knotgraph_sim._executors import RayExecutor, TaskFailure
 
 from . import _faults
 
-ray = pytest.importorskip("ray")
+pytest.importorskip("ray")  # the local_ray fixture is in conftest.py
 
 #: Fields that time an episode: the only ones allowed to differ between runs.
 TIMING = {"wall_time", "cpu_time", "timings"}
-
-
-@pytest.fixture(scope="module")
-def local_ray() -> Iterator[str]:
-    """A local Ray instance whose worker processes carry a token in their environment."""
-    token = uuid.uuid4().hex
-    os.environ["KNOTGRAPH_RAY_TEST"] = token  # inherited by the raylet and its workers
-    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
-    ray.cloudpickle.register_pickle_by_value(_faults)  # the workers cannot import tests/
-    try:
-        yield token
-    finally:
-        ray.shutdown()
-        del os.environ["KNOTGRAPH_RAY_TEST"]
 
 
 def _ours_running_a_task(token: str) -> list[int]:
