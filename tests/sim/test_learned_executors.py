@@ -35,9 +35,7 @@ TINY_ARGS = ["--count", "3", "--seed", "5", "--move-fraction", "0", "--extra-cro
 def _files(root: Path) -> dict[str, bytes]:
     """Every image, crop and label file of a dataset (not meta.json / the card: they time it)."""
     out = {
-        str(p.relative_to(root)): p.read_bytes()
-        for p in sorted(root.rglob("*.png"))
-        if p.is_file()
+        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*.png")) if p.is_file()
     }
     for name in ("labels.jsonl", "skipped.jsonl"):
         out[name] = (root / name).read_bytes()
