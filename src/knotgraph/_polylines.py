@@ -294,37 +294,160 @@ class _Events:
     ti: FloatArray
     tj: FloatArray
     point: FloatArray  # (E, 2)
+    #: the first-order terms of ti and tj in the perturbation's eps (zero without it): they order
+    #: crossings at one point along a segment as the perturbed input orders them
+    ti1: FloatArray
+    tj1: FloatArray
 
 
-def _find_events(seg: _Segments) -> _Events:
-    """Every proper crossing of two segments; raise on touching or overlapping segments."""
-    _check_folds(seg)
+#: The degenerate-geometry modes of the builders (see :func:`from_polylines`, Notes).
+Degenerate: TypeAlias = Literal["raise", "perturb"]
+
+_DEGENERATE_MODES = ("raise", "perturb")
+
+#: Irrational steps of the perturbation directions (a Kronecker sequence, see `_perturbation`).
+_STEP_X = 0.6180339887498949  # (sqrt(5) - 1) / 2
+_STEP_Y = 0.41421356237309515  # sqrt(2) - 1
+
+
+def _check_degenerate(degenerate: Any) -> Degenerate:
+    """`degenerate` if it is one of the modes; a precise error naming the argument otherwise."""
+    if isinstance(degenerate, str) and degenerate in _DEGENERATE_MODES:
+        return "perturb" if degenerate == "perturb" else "raise"
+    raise _fail(
+        f"degenerate must be one of {', '.join(map(repr, _DEGENERATE_MODES))}, not {degenerate!r}",
+        "degenerate-mode",
+    )
+
+
+def _perturbation(n: int) -> FloatArray:
+    """The direction ``w_n`` in which the symbolic perturbation moves point ``n`` (``(n, 2)``).
+
+    Points are numbered in cable order, then by their index along the cable (point ``k`` of
+    cable ``c`` is number ``k + sum of the earlier cables' point counts``), and
+    ``w_n = (frac((n + 1) a) - 1/2, frac((n + 1) b) - 1/2)`` with ``a = (sqrt 5 - 1) / 2``,
+    ``b = sqrt 2 - 1``: fixed, bounded and in general position, so that no tie survives the
+    perturbation in practice.
+    """
+    k = np.arange(1, n + 1, dtype=np.float64)
+    return np.column_stack([(k * _STEP_X) % 1.0 - 0.5, (k * _STEP_Y) % 1.0 - 0.5])
+
+
+def _orientation(
+    s: FloatArray,
+    e: FloatArray,
+    r: FloatArray,
+    ws: FloatArray | None = None,
+    we: FloatArray | None = None,
+    wr: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Orientation of point `r` against the directed segment ``s -> e``, as an expansion in eps.
+
+    Returns ``(o0, o1, o2)`` with ``cross(e' - s', r' - s') = o0 + o1 eps + o2 eps**2`` for the
+    points moved to ``p + eps w`` (`ws`, `we`, `wr` their directions). Without directions, only
+    ``o0`` is meaningful (the others are zero). With them, ``o0`` is set to 0 when the triangle
+    ``s e r`` is thinner than :data:`TOUCH_TOLERANCE` (its smallest height: ``|o0|`` over its
+    longest side), so a near-touch is decided as an exact one. The test is symmetric in the
+    triangle, so every way of computing one orientation agrees on whether it is degenerate.
+    """
+    d = e - s
+    q = r - s
+    o0 = _cross(d[:, 0], d[:, 1], q[:, 0], q[:, 1])
+    if ws is None or we is None or wr is None:
+        zero = np.zeros_like(o0)
+        return o0, zero, zero
+    f = r - e
+    longest = np.maximum(
+        np.maximum(np.hypot(d[:, 0], d[:, 1]), np.hypot(q[:, 0], q[:, 1])),
+        np.hypot(f[:, 0], f[:, 1]),
+    )
+    o0 = np.where(np.abs(o0) <= TOUCH_TOLERANCE * longest, 0.0, o0)
+    dw, qw = we - ws, wr - ws
+    o1 = _cross(d[:, 0], d[:, 1], qw[:, 0], qw[:, 1]) + _cross(dw[:, 0], dw[:, 1], q[:, 0], q[:, 1])
+    o2 = _cross(dw[:, 0], dw[:, 1], qw[:, 0], qw[:, 1])
+    return o0, o1, o2
+
+
+def _sign(o: tuple[FloatArray, FloatArray, FloatArray]) -> FloatArray:
+    """Sign of ``o0 + o1 eps + o2 eps**2`` for every small enough ``eps > 0``."""
+    o0, o1, o2 = o
+    sign: FloatArray = np.where(o0 != 0, np.sign(o0), np.where(o1 != 0, np.sign(o1), np.sign(o2)))
+    return sign
+
+
+def _take(
+    o: tuple[FloatArray, FloatArray, FloatArray], mask: BoolArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    return o[0][mask], o[1][mask], o[2][mask]
+
+
+def _limit_ratio(
+    u: tuple[FloatArray, FloatArray, FloatArray], v: tuple[FloatArray, FloatArray, FloatArray]
+) -> tuple[FloatArray, FloatArray]:
+    """The expansion ``t0 + t1 eps`` of ``u / (u - v)``, where `u` and `v` have opposite signs.
+
+    ``t0`` is the ratio at the lowest order at which `u` and `v` are not both zero; without a
+    perturbation (``u1 = v1 = 0``) it is ``u0 / (u0 - v0)``, the usual crossing parameter.
+    ``t1`` is the next term, ``(u_k v_k+1 - u_k+1 v_k) / (u_k - v_k)**2`` at that order ``k``
+    (``k = 2`` has no next term: ``t1 = 0``).
+    """
+    first = (u[0] != 0) | (v[0] != 0)
+    second = ~first & ((u[1] != 0) | (v[1] != 0))
+    uk = np.where(first, u[0], np.where(second, u[1], u[2]))
+    vk = np.where(first, v[0], np.where(second, v[1], v[2]))
+    un = np.where(first, u[1], np.where(second, u[2], 0.0))
+    vn = np.where(first, v[1], np.where(second, v[2], 0.0))
+    den = uk - vk
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t0: FloatArray = np.clip(np.where(den != 0, uk / den, 0.5), 0.0, 1.0)
+        t1: FloatArray = np.where(den != 0, (uk * vn - un * vk) / (den * den), 0.0)
+    return t0, t1
+
+
+def _find_events(seg: _Segments, degenerate: Degenerate = "raise") -> _Events:
+    """Every proper crossing of two segments.
+
+    With ``degenerate="raise"``, raise on touching or overlapping segments; with ``"perturb"``
+    decide every degenerate orientation by the symbolic perturbation (see `_perturbation`).
+    """
+    perturb = degenerate == "perturb"
+    if not perturb:
+        _check_folds(seg)
     i, j = _segment_pairs(seg)
     a0, a1, b0, b1 = seg.start[i], seg.end[i], seg.start[j], seg.end[j]
-    tol = TOUCH_TOLERANCE
-    touch = np.zeros(len(i), dtype=np.int64) - 1  # which endpoint touches: 0 b0, 1 b1, 2 a0, 3 a1
-    for code, (p, s, e) in enumerate(((b0, a0, a1), (b1, a0, a1), (a0, b0, b1), (a1, b0, b1))):
-        if len(i):
-            hit = (_point_segment_distance(p, s, e) <= tol) & (touch < 0)
-            touch[hit] = code
-    bad = np.flatnonzero(touch >= 0)
-    if bad.size:
-        bad = bad[np.lexsort((j[bad], i[bad]))]
-        for b in bad.tolist():  # an overlap is the more telling error; report it first
-            _raise_overlap(seg, int(i[b]), int(j[b]))
-        _raise_touch(seg, int(i[bad[0]]), int(j[bad[0]]), int(touch[bad[0]]))
-    da = a1 - a0
-    db = b1 - b0
-    o_b0 = _cross(da[:, 0], da[:, 1], b0[:, 0] - a0[:, 0], b0[:, 1] - a0[:, 1])
-    o_b1 = _cross(da[:, 0], da[:, 1], b1[:, 0] - a0[:, 0], b1[:, 1] - a0[:, 1])
-    o_a0 = _cross(db[:, 0], db[:, 1], a0[:, 0] - b0[:, 0], a0[:, 1] - b0[:, 1])
-    o_a1 = _cross(db[:, 0], db[:, 1], a1[:, 0] - b0[:, 0], a1[:, 1] - b0[:, 1])
-    hit = (o_b0 * o_b1 < 0) & (o_a0 * o_a1 < 0)
+    if not perturb:
+        tol = TOUCH_TOLERANCE
+        touch = np.zeros(len(i), dtype=np.int64) - 1  # touching endpoint: 0 b0, 1 b1, 2 a0, 3 a1
+        for code, (p, s, e) in enumerate(((b0, a0, a1), (b1, a0, a1), (a0, b0, b1), (a1, b0, b1))):
+            if len(i):
+                hit = (_point_segment_distance(p, s, e) <= tol) & (touch < 0)
+                touch[hit] = code
+        bad = np.flatnonzero(touch >= 0)
+        if bad.size:
+            bad = bad[np.lexsort((j[bad], i[bad]))]
+            for b in bad.tolist():  # an overlap is the more telling error; report it first
+                _raise_overlap(seg, int(i[b]), int(j[b]))
+            _raise_touch(seg, int(i[bad[0]]), int(j[bad[0]]), int(touch[bad[0]]))
+        w: tuple[FloatArray | None, ...] = (None, None, None, None)
+    else:
+        # segment g joins points g + cable[g] and g + cable[g] + 1 (numbered as in _perturbation)
+        directions = _perturbation(len(seg.cable) + len(seg.xy))
+        pi, pj = i + seg.cable[i], j + seg.cable[j]
+        w = (directions[pi], directions[pi + 1], directions[pj], directions[pj + 1])
+    wa0, wa1, wb0, wb1 = w
+    o_b0 = _orientation(a0, a1, b0, wa0, wa1, wb0)
+    o_b1 = _orientation(a0, a1, b1, wa0, wa1, wb1)
+    o_a0 = _orientation(b0, b1, a0, wb0, wb1, wa0)
+    o_a1 = _orientation(b0, b1, a1, wb0, wb1, wa1)
+    if perturb:
+        hit = (_sign(o_b0) * _sign(o_b1) < 0) & (_sign(o_a0) * _sign(o_a1) < 0)
+    else:
+        hit = (o_b0[0] * o_b1[0] < 0) & (o_a0[0] * o_a1[0] < 0)
     i, j = i[hit], j[hit]
-    ti = o_a0[hit] / (o_a0[hit] - o_a1[hit])
-    tj = o_b0[hit] / (o_b0[hit] - o_b1[hit])
-    point = a0[hit] + ti[:, None] * da[hit]
-    return _Events(i, j, ti, tj, point)
+    ti, ti1 = _limit_ratio(_take(o_a0, hit), _take(o_a1, hit))
+    tj, tj1 = _limit_ratio(_take(o_b0, hit), _take(o_b1, hit))
+    point = a0[hit] + ti[:, None] * (a1[hit] - a0[hit])
+    return _Events(i, j, ti, tj, point, ti1, tj1)
 
 
 def _raise_overlap(seg: _Segments, i: int, j: int) -> None:
@@ -639,8 +762,9 @@ def _inside(polygon: FloatArray, q: FloatArray) -> bool:
     return bool(np.count_nonzero(straddle & (x > q[0])) % 2)
 
 
-def _detect(seg: _Segments, merge_radius: float) -> _Detection:
-    events = _find_events(seg)
+def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise") -> _Detection:
+    events = _find_events(seg, degenerate)
+    perturb = degenerate == "perturb"
     n_events = len(events.i)
     cluster = _clusters(events.point, merge_radius)
     # two incidences per event, walked along the cables
@@ -649,7 +773,9 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     inc_event = np.r_[np.arange(n_events), np.arange(n_events)].astype(np.int64)
     inc_cable = seg.cable[inc_seg]
     inc_s = seg.local[inc_seg] + inc_t
-    order = np.lexsort((inc_s, inc_cable))
+    # along the cables: by segment, then parameter, then (crossings at one point of a segment,
+    # apart only in the perturbed input) the parameter's first-order term in the perturbation
+    order = np.lexsort((np.r_[events.ti1, events.tj1], inc_t, inc_seg, inc_cable))
     inc_seg, inc_t, inc_event = inc_seg[order], inc_t[order], inc_event[order]
     inc_cable, inc_s = inc_cable[order], inc_s[order]
     inc_arc = seg.arc0[inc_seg] + inc_t * seg.length[inc_seg]
@@ -689,6 +815,15 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
         if bad_kinks.size:
             improper = sorted(set(improper) | set(np.unique(cluster[bad_kinks]).tolist()))
         exact = [c for c in improper if all_exact or c >= n_events]
+        if exact and perturb:
+            # strands through one point that are no stack: in the perturbed input their pairwise
+            # crossings are apart (by an infinitesimal), so each is its own crossing
+            sizes = np.bincount(cluster)
+            split = np.array([c for c in exact if sizes[c] > 1], dtype=np.int64)
+            if split.size:
+                members = np.flatnonzero(np.isin(cluster, split))
+                cluster[members] = n_events + members
+                continue  # (each split makes more clusters, so this ends)
         if exact:
             _raise_concurrent(seg, events, np.flatnonzero(cluster == exact[0]))
         exits: dict[int, list[tuple[int, int]]] = {}
@@ -972,6 +1107,7 @@ def from_polylines(
     names: Sequence[str] | None = None,
     bounds: tuple[float, float, float, float] | None = None,
     height_tolerance: float = HEIGHT_TOLERANCE,
+    degenerate: Degenerate = "raise",
 ) -> Configuration:
     """Build a configuration from 3D cable centrelines, stacking each crossing by height.
 
@@ -1100,9 +1236,10 @@ def from_polylines(
      HalfEdge(depth=1, side=0))
     """
     radius = _check_radius(merge_radius)
+    mode = _check_degenerate(degenerate)
     labels, arrays = _read_polylines(polylines, 3, names)
     seg = _segments(labels, [np.ascontiguousarray(a[:, :2]) for a in arrays])
-    det = _detect(seg, radius)
+    det = _detect(seg, radius, mode)
     stacks = _order_by_height(
         det,
         [a[:, 2] for a in arrays],
@@ -1226,6 +1363,7 @@ def from_stacked_polylines(
     bounds: tuple[float, float, float, float] | None = None,
     merge_radius: float = DEFAULT_MERGE_RADIUS,
     match_radius: float | None = None,
+    degenerate: Degenerate = "raise",
 ) -> Configuration:
     """Build a configuration from 2D cable centrelines and an explicit stack at each crossing.
 
@@ -1302,8 +1440,9 @@ def from_stacked_polylines(
         match = radius if radius > 0 else 1e-6
     else:
         match = _non_negative(match_radius, "match_radius", "merge-radius")
+    mode = _check_degenerate(degenerate)
     labels, arrays = _read_polylines(polylines2d, 2, names)
-    det = _detect(_segments(labels, arrays), radius)
+    det = _detect(_segments(labels, arrays), radius, mode)
     if callable(stacks):
         stacks = _call_stacks(det, stacks)
     return _assemble(det, _order_by_stacks(det, stacks, match), bounds)
