@@ -19,6 +19,7 @@ The rules for degenerate geometry and for merging are documented in :func:`from_
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 import numbers
@@ -294,20 +295,23 @@ class _Events:
     ti: FloatArray
     tj: FloatArray
     point: FloatArray  # (E, 2)
-    #: the first-order terms of ti and tj in the perturbation's eps (zero without it): they order
-    #: crossings at one point along a segment as the perturbed input orders them
-    ti1: FloatArray
-    tj1: FloatArray
+    #: ti and tj in the perturbed input, as ratios num / den of polynomials in its eps (``(E, 3)``
+    #: coefficients, den's leading one positive): they order crossings at one point along a
+    #: segment as the perturbed input orders them (see `_order_at_one_point`)
+    ti_num: FloatArray
+    ti_den: FloatArray
+    tj_num: FloatArray
+    tj_den: FloatArray
+    #: per event: 0, or where the two segments are parallel before the perturbation (a collinear
+    #: overlap), the sign of cross(direction i, direction j) after it, which the tangents of the
+    #: unperturbed segments cannot give
+    turn: FloatArray
 
 
 #: The degenerate-geometry modes of the builders (see :func:`from_polylines`, Notes).
 Degenerate: TypeAlias = Literal["raise", "perturb"]
 
 _DEGENERATE_MODES = ("raise", "perturb")
-
-#: Irrational steps of the perturbation directions (a Kronecker sequence, see `_perturbation`).
-_STEP_X = 0.6180339887498949  # (sqrt(5) - 1) / 2
-_STEP_Y = 0.41421356237309515  # sqrt(2) - 1
 
 
 def _check_degenerate(degenerate: Any) -> Degenerate:
@@ -320,17 +324,27 @@ def _check_degenerate(degenerate: Any) -> Degenerate:
     )
 
 
+def _mix(x: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
+    """The splitmix64 finaliser: a fixed, platform-independent scrambling of 64-bit integers."""
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))
+
+
 def _perturbation(n: int) -> FloatArray:
-    """The direction ``w_n`` in which the symbolic perturbation moves point ``n`` (``(n, 2)``).
+    """The directions ``w_0 .. w_n-1`` in which the symbolic perturbation moves the points.
 
     Points are numbered in cable order, then by their index along the cable (point ``k`` of
-    cable ``c`` is number ``k + sum of the earlier cables' point counts``), and
-    ``w_n = (frac((n + 1) a) - 1/2, frac((n + 1) b) - 1/2)`` with ``a = (sqrt 5 - 1) / 2``,
-    ``b = sqrt 2 - 1``: fixed, bounded and in general position, so that no tie survives the
-    perturbation in practice.
+    cable ``c`` is number ``k`` plus the earlier cables' point counts). ``w_m``'s coordinates
+    are ``h(2m) / 2**53 - 1/2`` and ``h(2m + 1) / 2**53 - 1/2`` with ``h`` the top 53 bits of
+    the splitmix64 finaliser: fixed, in ``[-1/2, 1/2)``, exactly the same on every platform,
+    and free of the linear relations (such as ``w_m-1 + w_m+1 = 2 w_m``) that would leave the
+    ties of collinear pixel runs undecided.
     """
-    k = np.arange(1, n + 1, dtype=np.float64)
-    return np.column_stack([(k * _STEP_X) % 1.0 - 0.5, (k * _STEP_Y) % 1.0 - 0.5])
+    k = np.arange(2 * n, dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        h = _mix(k + np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(11)
+    return (h.astype(np.float64) * 2.0**-53 - 0.5).reshape(n, 2)
 
 
 def _orientation(
@@ -383,25 +397,49 @@ def _take(
 
 def _limit_ratio(
     u: tuple[FloatArray, FloatArray, FloatArray], v: tuple[FloatArray, FloatArray, FloatArray]
-) -> tuple[FloatArray, FloatArray]:
-    """The expansion ``t0 + t1 eps`` of ``u / (u - v)``, where `u` and `v` have opposite signs.
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The limit ``t0`` of ``u / (u - v)`` as eps -> 0, where `u` and `v` have opposite signs.
 
     ``t0`` is the ratio at the lowest order at which `u` and `v` are not both zero; without a
-    perturbation (``u1 = v1 = 0``) it is ``u0 / (u0 - v0)``, the usual crossing parameter.
-    ``t1`` is the next term, ``(u_k v_k+1 - u_k+1 v_k) / (u_k - v_k)**2`` at that order ``k``
-    (``k = 2`` has no next term: ``t1 = 0``).
+    perturbation (``u1 = v1 = 0``) it is ``u0 / (u0 - v0)``, the usual crossing parameter. Also
+    returns the ratio's numerator and denominator as ``(n, 3)`` coefficients in eps, signed so
+    that the denominator is positive for small eps.
     """
     first = (u[0] != 0) | (v[0] != 0)
     second = ~first & ((u[1] != 0) | (v[1] != 0))
     uk = np.where(first, u[0], np.where(second, u[1], u[2]))
     vk = np.where(first, v[0], np.where(second, v[1], v[2]))
-    un = np.where(first, u[1], np.where(second, u[2], 0.0))
-    vn = np.where(first, v[1], np.where(second, v[2], 0.0))
     den = uk - vk
     with np.errstate(divide="ignore", invalid="ignore"):
         t0: FloatArray = np.clip(np.where(den != 0, uk / den, 0.5), 0.0, 1.0)
-        t1: FloatArray = np.where(den != 0, (uk * vn - un * vk) / (den * den), 0.0)
-    return t0, t1
+    num_poly = np.column_stack(u)
+    den_poly = num_poly - np.column_stack(v)
+    flip = np.where(den < 0, -1.0, 1.0)[:, None]
+    return t0, num_poly * flip, den_poly * flip
+
+
+#: Relative size under which a tie-breaking coefficient is rounding noise around zero.
+_ROUNDING = 64 * float(np.finfo(np.float64).eps)
+
+
+def _order_at_one_point(num: FloatArray, den: FloatArray, members: list[int]) -> list[int]:
+    """`members` (crossings at one point of one segment) in their order along it once perturbed.
+
+    Crossing ``k`` lies at parameter ``num[k](eps) / den[k](eps)``; two are compared by the sign
+    of the leading coefficient of ``num_a den_b - num_b den_a`` beyond order 0 (at order 0 they
+    tie: they are at one point), where a coefficient within rounding of zero (``_ROUNDING``
+    times the size of its terms) counts as zero. A complete tie keeps the given order.
+    """
+
+    def compare(a: int, b: int) -> int:
+        left, right = np.convolve(num[a], den[b]), np.convolve(num[b], den[a])
+        scale = np.abs(left) + np.abs(right)
+        for c, size in zip((left - right)[1:].tolist(), scale[1:].tolist(), strict=True):
+            if abs(c) > _ROUNDING * size:  # (a coefficient that cancels to rounding is zero)
+                return -1 if c < 0 else 1
+        return 0
+
+    return sorted(members, key=functools.cmp_to_key(compare))
 
 
 def _find_events(seg: _Segments, degenerate: Degenerate = "raise") -> _Events:
@@ -444,10 +482,22 @@ def _find_events(seg: _Segments, degenerate: Degenerate = "raise") -> _Events:
     else:
         hit = (o_b0[0] * o_b1[0] < 0) & (o_a0[0] * o_a1[0] < 0)
     i, j = i[hit], j[hit]
-    ti, ti1 = _limit_ratio(_take(o_a0, hit), _take(o_a1, hit))
-    tj, tj1 = _limit_ratio(_take(o_b0, hit), _take(o_b1, hit))
+    ti, ti_num, ti_den = _limit_ratio(_take(o_a0, hit), _take(o_a1, hit))
+    tj, tj_num, tj_den = _limit_ratio(_take(o_b0, hit), _take(o_b1, hit))
     point = a0[hit] + ti[:, None] * (a1[hit] - a0[hit])
-    return _Events(i, j, ti, tj, point, ti1, tj1)
+    # cross(a1 - a0, b1 - b0) = o_b1 - o_b0 term by term: zero at order 0 when b lies on a's line
+    turn = np.zeros(len(i))
+    if perturb:
+        b_on_a = (o_b0[0][hit] == 0) & (o_b1[0][hit] == 0)
+        a_on_b = (o_a0[0][hit] == 0) & (o_a1[0][hit] == 0)
+        parallel = b_on_a | a_on_b
+        if parallel.any():
+            u, v = _take(o_b1, hit), _take(o_b0, hit)
+            turn_b = _sign((u[0] * 0, u[1] - v[1], u[2] - v[2]))
+            u, v = _take(o_a1, hit), _take(o_a0, hit)
+            turn_a = -_sign((u[0] * 0, u[1] - v[1], u[2] - v[2]))  # cross(db, da) = -cross(da, db)
+            turn = np.where(b_on_a, turn_b, np.where(a_on_b, turn_a, 0.0))
+    return _Events(i, j, ti, tj, point, ti_num, ti_den, tj_num, tj_den, turn)
 
 
 def _raise_overlap(seg: _Segments, i: int, j: int) -> None:
@@ -631,12 +681,15 @@ def _exit_orders(
     run_s_out: FloatArray,
     merge_radius: float,
     exits: dict[int, list[tuple[int, int]]],
+    perturb: bool = False,
 ) -> list[int]:
     """Fill `exits` with the CCW order of the runs' exits around each merged cluster.
 
     A merged crossing's planar map is the order in which its cables leave a disc around it (so
     the map stays the drawing's); when that order does not put each pass's two exits opposite,
-    the cluster is returned as improper and left unmerged.
+    the cluster is returned as improper and left unmerged. With `perturb`, so is a cluster whose
+    disc test ties (two exits through one point of the rim, or a polyline point on the rim):
+    the tie is not decided, the cluster's crossings are kept apart instead.
     """
     labels = cluster[kept]
     if len(kept) < 2:
@@ -650,7 +703,9 @@ def _exit_orders(
         centre = events.point[evs].mean(axis=0)
         radius = float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius
         runs = sorted({int(run_i[e]) for e in evs} | {int(run_j[e]) for e in evs})
-        if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)):
+        if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)) or (
+            perturb and _rim_has_point(seg, events, centre, radius)
+        ):
             improper.append(c)
             continue
         ends = []
@@ -660,11 +715,22 @@ def _exit_orders(
             ends.append((_exit_angle(seg, cable, float(run_s_out[r]), centre, radius, 1), r, 1))
         ends.sort()
         k = len(runs)
-        if any(ends[p][1] != ends[p + k][1] for p in range(k)):
+        angles = np.array([angle for angle, _, _ in ends])
+        gaps = np.diff(np.r_[angles, angles[0] + 2 * math.pi])
+        if any(ends[p][1] != ends[p + k][1] for p in range(k)) or (
+            perturb and float(gaps.min()) * radius <= TOUCH_TOLERANCE
+        ):
             improper.append(c)
         else:
             exits[c] = [(r, side) for _, r, side in ends]
     return improper
+
+
+def _rim_has_point(seg: _Segments, events: _Events, centre: FloatArray, radius: float) -> bool:
+    """Whether a polyline point or a crossing lies within :data:`TOUCH_TOLERANCE` of the rim."""
+    points = np.concatenate([*seg.xy, events.point])
+    distance = np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])
+    return bool(np.any(np.abs(distance - radius) <= TOUCH_TOLERANCE))
 
 
 def _disc_is_clean(
@@ -773,9 +839,22 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
     inc_event = np.r_[np.arange(n_events), np.arange(n_events)].astype(np.int64)
     inc_cable = seg.cable[inc_seg]
     inc_s = seg.local[inc_seg] + inc_t
-    # along the cables: by segment, then parameter, then (crossings at one point of a segment,
-    # apart only in the perturbed input) the parameter's first-order term in the perturbation
-    order = np.lexsort((np.r_[events.ti1, events.tj1], inc_t, inc_seg, inc_cable))
+    order = np.lexsort((inc_t, inc_seg, inc_cable))  # along the cables
+    if perturb and len(order) > 1:
+        # crossings at one point of a segment (within TOUCH_TOLERANCE) are apart in the perturbed
+        # input: put them in its order
+        g, t = inc_seg[order], inc_t[order]
+        tied = (g[1:] == g[:-1]) & ((t[1:] - t[:-1]) * seg.length[g[1:]] <= TOUCH_TOLERANCE)
+        if tied.any():
+            num = np.r_[events.ti_num, events.tj_num]
+            den = np.r_[events.ti_den, events.tj_den]
+            starts = np.flatnonzero(np.diff(np.r_[0, tied.astype(np.int64)]) == 1)
+            for start in starts.tolist():
+                stop = start + 1
+                while stop < len(tied) and tied[stop]:
+                    stop += 1
+                members = order[start : stop + 1].tolist()
+                order[start : stop + 1] = _order_at_one_point(num, den, members)
     inc_seg, inc_t, inc_event = inc_seg[order], inc_t[order], inc_event[order]
     inc_cable, inc_s = inc_cable[order], inc_s[order]
     inc_arc = seg.arc0[inc_seg] + inc_t * seg.length[inc_seg]
@@ -797,6 +876,8 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
     # float precision, so they can only be one stacked crossing. Every cluster is exact without
     # merging; an unmerged cluster leaves exact ones behind (labels >= n_events).
     all_exact = merge_radius <= TOUCH_TOLERANCE
+    if perturb and all_exact:  # no merging: the perturbed input's crossings are all apart
+        cluster = np.arange(n_events, dtype=np.int64)
     while True:  # each round unmerges at least one inexact cluster, so this ends
         if len(inc_s):
             inc_cluster = cluster[inc_event]
@@ -815,15 +896,6 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
         if bad_kinks.size:
             improper = sorted(set(improper) | set(np.unique(cluster[bad_kinks]).tolist()))
         exact = [c for c in improper if all_exact or c >= n_events]
-        if exact and perturb:
-            # strands through one point that are no stack: in the perturbed input their pairwise
-            # crossings are apart (by an infinitesimal), so each is its own crossing
-            sizes = np.bincount(cluster)
-            split = np.array([c for c in exact if sizes[c] > 1], dtype=np.int64)
-            if split.size:
-                members = np.flatnonzero(np.isin(cluster, split))
-                cluster[members] = n_events + members
-                continue  # (each split makes more clusters, so this ends)
         if exact:
             _raise_concurrent(seg, events, np.flatnonzero(cluster == exact[0]))
         exits: dict[int, list[tuple[int, int]]] = {}
@@ -835,14 +907,30 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
             inexact = kept if all_exact else kept[cluster[kept] < n_events]
             improper = [] if all_exact else _exit_orders(
                 seg, events, cluster, inexact, run_i, run_j, inc_cable[first], inc_s[first],
-                inc_s[last], merge_radius, exits,
+                inc_s[last], merge_radius, exits, perturb,
             )  # fmt: skip
         if not improper:
             break
         # leave those clusters unmerged: each of their pairwise crossings is its own crossing,
         # except that crossings at one point stay together (an exact cluster)
         members = np.flatnonzero(np.isin(cluster, np.array(improper, dtype=np.int64)))
-        cluster[members] = n_events + members[_clusters(events.point[members], 0.0)]
+        if perturb:  # in the perturbed input, crossings at one point are apart
+            cluster[members] = n_events + members
+        else:
+            cluster[members] = n_events + members[_clusters(events.point[members], 0.0)]
+    if perturb:
+        # a crossing of two collinear segments (a perturbed overlap): its planar map from the
+        # perturbed directions, as the tangents of the segments tie
+        sizes = np.bincount(cluster[kept], minlength=2 * n_events)
+        for e in kept[(events.turn[kept] != 0) & (sizes[cluster[kept]] == 1)].tolist():
+            ri, rj = int(run_i[e]), int(run_j[e])
+            left = events.turn[e] > 0  # j's direction lies counter-clockwise of i's
+            exits[int(cluster[e])] = [
+                (ri, 1),
+                (rj, 1 if left else 0),
+                (ri, 0),
+                (rj, 0 if left else 1),
+            ]
     kept = kept[np.argsort(cluster[kept], kind="stable")]
     label = cluster[kept]
     starts = np.flatnonzero(np.r_[True, label[1:] != label[:-1]]) if len(kept) else kept
@@ -1299,7 +1387,9 @@ def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> li
                 f"{where} matches no detected crossing within {match_radius:g} m{closest}",
                 "stack-without-crossing",
             )
-        c = int(near[np.argmin(dist[near])])
+        closest = near[dist[near] == dist[near].min()]
+        free = [int(k) for k in closest if int(k) not in owner]  # crossings at one point
+        c = free[0] if free else int(closest[0])  # (perturb) are matched in detection order
         if c in owner:
             raise _fail(
                 f"{where} and stack {owner[c]} both match the crossing detected at "
