@@ -1214,6 +1214,12 @@ def from_polylines(
     height_tolerance : float, default 1e-6
         Two passes whose heights at their crossing (z interpolated linearly along each segment)
         differ by at most this are an error rather than a guess.
+    degenerate : {"raise", "perturb"}, default "raise"
+        What to do with touching geometry (a point on a segment, collinear overlaps, strands
+        through one point, near-touches within :data:`TOUCH_TOLERANCE`): ``"raise"`` refuses it
+        with the rules listed in Notes; ``"perturb"`` decides it by a fixed symbolic
+        perturbation of the input (Notes, **Symbolic perturbation**), as perception output on
+        integer pixel coordinates needs. Any other value raises ``[degenerate-mode]``.
 
     Returns
     -------
@@ -1262,7 +1268,48 @@ def from_polylines(
       ``[height-tolerance]`` a negative, non-finite or non-numeric `height_tolerance`;
     * ``[merge-radius]`` a negative, non-finite or non-numeric `merge_radius`;
       ``[bounds-format]`` bounds that are not four numbers (inverted bounds fail the model's own
-      ``[bounds-order]``).
+      ``[bounds-order]``);
+    * ``[degenerate-mode]`` a `degenerate` other than ``"raise"`` or ``"perturb"``.
+
+    With ``degenerate="perturb"`` the touching rules (``[collinear-overlap]``,
+    ``[vertex-on-segment]`` and ``[concurrent-crossings]`` for strands through one point) do not
+    apply; the input rules (shape, two points, finite coordinates, zero-length segments,
+    coordinate range) and the stacking rules still do.
+
+    **Symbolic perturbation** (``degenerate="perturb"``). Number the points in cable order, then
+    along each cable (point ``k`` of cable ``c`` is number ``n = k`` plus the earlier cables'
+    point counts), and move point ``n`` on the table to ``p_n + eps * w_n``, where ``w_n`` is a
+    fixed direction with coordinates in ``[-1/2, 1/2)`` from an integer hash of ``n`` (splitmix64;
+    the same bits on every platform). Every orientation test -- on which side of a segment's
+    line a point lies -- is the sign of ``o0 + o1 eps + o2 eps**2``; ``o0`` counts as 0 when the
+    three points' triangle is thinner than :data:`TOUCH_TOLERANCE` (a near-touch is an exact
+    touch), and a zero is then decided by the first non-zero of ``o1``, ``o2``: the sign for
+    every small enough ``eps > 0``. So a point on another segment crosses it or not as the moved
+    input does, collinear overlapping segments cross where (and as often as) their moved copies
+    cross, a cable folding straight back turns by an infinitesimal angle, and strands through one
+    point cross pairwise as the moved strands do. Crossings at one point of a segment are ordered
+    along it as in the moved input (their parameters compared as ratios of polynomials in
+    ``eps``), and a crossing of two collinear segments takes its planar map from their moved
+    directions. In the moved input, pairwise crossings at one point are apart, so strands through
+    one point are one stacked crossing only by the merging rule (``merge_radius > 0``), never
+    with ``merge_radius=0``; where they form no stack, each pairwise crossing is its own crossing
+    (crossings may then share a position in the geometry).
+
+    Guarantee: when the touches are exact (the points lie on the lines up to float rounding, as
+    on a pixel grid) and ``merge_radius = 0``, the result is the configuration that
+    ``degenerate="raise"`` builds from the moved input for every small enough ``eps > 0``. With
+    merging, the same holds except that a cluster whose merge test ties in the unmoved input (two
+    of its strands leaving its disc through one point, or a polyline point or crossing within
+    :data:`TOUCH_TOLERANCE` of the disc's rim) is left unmerged; merging never changes the knot,
+    so the result is still a valid diagram of the moved input's cables. Near-touches within
+    :data:`TOUCH_TOLERANCE` are decided as exact touches: the result is then that of a
+    perturbation of at most about :data:`TOUCH_TOLERANCE` per point, provided the near-touches,
+    moved onto their lines, are consistent with one another (as they are when each point touches
+    at most one line). Not guaranteed: a coefficient ``o1`` that cancels to within rounding of
+    zero without being zero (which a hash direction makes vanishingly rare) may be decided by
+    ``o2``. The merging rule's own errors are as with ``"raise"``: a self-crossing run shorter
+    than `merge_radius` that is no genuine isolated kink can still raise
+    ``[concurrent-crossings]``, and ``[merge-ambiguous]`` and ``[equal-heights]`` apply.
 
     **Merging.** Two pairwise crossings closer than `merge_radius` (strictly) are joined; the
     connected groups of this relation are the *clusters* (union-find). Walking a cable from end 0,
@@ -1322,6 +1369,23 @@ def from_polylines(
     >>> twist.planar_map["x0"]
     (HalfEdge(depth=0, side=1), HalfEdge(depth=1, side=1), HalfEdge(depth=0, side=0),
      HalfEdge(depth=1, side=0))
+
+    Pixel coordinates touch: here "b" has a vertex exactly on "a" and goes on across it, and
+    "c" touches "a" at a vertex and turns back. By default that is an error; "perturb" decides
+    each touch as an infinitesimally moved input would (b crosses a once, c not at all).
+
+    >>> a = [(0.0, 0.0, 0.0), (4.0, 0.0, 0.0)]
+    >>> b = [(1.0, -1.0, 1.0), (1.0, 0.0, 1.0), (2.0, 1.0, 1.0)]
+    >>> c = [(2.5, 1.0, 2.0), (3.0, 0.0, 2.0), (3.5, 1.0, 2.0)]
+    >>> from_polylines([a, b, c], names=["a", "b", "c"])
+    Traceback (most recent call last):
+    ...
+    knotgraph.exceptions.GeometryError: cable 'b' point 1 (1, 0) lies on cable 'a' segment 0: \
+the cables touch rather than cross (within 1e-09 m); move the point off the segment \
+[rule: vertex-on-segment]
+    >>> touching = from_polylines([a, b, c], names=["a", "b", "c"], degenerate="perturb")
+    >>> [len(cable.passes) for cable in touching.cables]
+    [1, 1, 0]
     """
     radius = _check_radius(merge_radius)
     mode = _check_degenerate(degenerate)
@@ -1482,6 +1546,10 @@ def from_stacked_polylines(
     match_radius : float, optional
         How far (metres) a stack's location may lie from its detected crossing; defaults to
         `merge_radius` (and to 1e-6 if that is 0).
+    degenerate : {"raise", "perturb"}, default "raise"
+        As for :func:`from_polylines`. With ``"perturb"`` several crossings may share one
+        location; stacks given at that location are matched to them in order of detection
+        (a callable `stacks` is told each one's passes).
 
     Returns
     -------
