@@ -18,6 +18,10 @@ curves -- it times, in the same run:
   excluded); skipped if that interpreter is missing;
 * a brute-force O(N^2) numpy crossing count, up to 1e4 points, as the ground truth.
 
+``--suite crowding`` times dense and crowded input against a bare STRtree; ``--suite
+degenerate`` times ``degenerate="perturb"`` on pixel-quantised walks (1 and 0.1 mm pixels)
+beside the default on the unquantised walks.
+
 It prints a markdown table: seconds (best of `--repeat`), points per second, the other tools'
 time as a multiple of knotgraph's, and the number of crossings each finds.
 
@@ -313,6 +317,56 @@ def crowding(repeat: int, sizes: list[int]) -> None:
         )
 
 
+def pixelated(cables: list[np.ndarray], pixel: float) -> list[np.ndarray]:
+    """`cables` with x, y rounded to whole pixels (z kept) and repeated pixels dropped."""
+    result = []
+    for c in cables:
+        q = c.copy()
+        q[:, :2] = np.round(c[:, :2] / pixel) * pixel
+        result.append(q[np.r_[True, np.any(q[1:, :2] != q[:-1, :2], axis=1)]])
+    return result
+
+
+def degenerate_suite(repeat: int, sizes: list[int]) -> None:
+    """degenerate="perturb" on pixel-quantised input, beside "raise" on the unquantised input.
+
+    Quantising a finely sampled cable to pixels makes staircases that fold back on themselves and
+    runs shared with other cables; "perturb" reads each as an infinitesimally moved copy does,
+    which can add pairs of tiny crossings (the knot is unchanged), so the crossing counts differ.
+    """
+    print('| input | points | "raise" s | "perturb" s (x) | crossings | pixel points | '
+          '"raise" on pixels | "perturb" on pixels s (x) | crossings |')  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---|---:|---:|")
+    for size in sizes:
+        for pixel in (1e-3, 1e-4):
+            # each cable rising steadily, so that a staircase of pixels crossing itself has
+            # distinct heights (the walks' own gentle heights would give [equal-heights])
+            cables = [np.c_[c[:, :2], k + np.linspace(0, 1, len(c))]
+                      for k, c in enumerate(spread_walks(size))]  # fmt: skip
+            points = sum(len(c) for c in cables)
+            raw_s, raw = best_of(repeat, functools.partial(from_polylines, cables))
+            per_s, per = best_of(
+                repeat, functools.partial(from_polylines, cables, degenerate="perturb")
+            )
+            assert per.model_dump() == raw.model_dump()  # no touch: "perturb" changes nothing
+            pixels = pixelated(cables, pixel)
+            try:
+                from_polylines(pixels)
+                refused = "builds"
+            except GeometryError as err:
+                refused = f"[{err.rule}]"
+            pix_s, pix = best_of(
+                repeat, functools.partial(from_polylines, pixels, degenerate="perturb")
+            )
+            print(
+                f"| spread walks, {pixel * 1e3:g} mm pixels | {points:,} | {raw_s:.3f} "
+                f"| {per_s:.3f} ({per_s / raw_s:.2f}x) | {raw.crossing_count} "
+                f"| {sum(len(c) for c in pixels):,} | {refused} "
+                f"| {pix_s:.3f} ({pix_s / raw_s:.2f}x) | {pix.crossing_count} |",
+                flush=True,
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -323,14 +377,18 @@ def main() -> None:
     parser.add_argument("--brute-force-max", type=int, default=10_000)
     parser.add_argument(
         "--suite",
-        choices=["tools", "crowding"],
+        choices=["tools", "crowding", "degenerate"],
         default="tools",
         help="tools: against shapely, pyknotid and brute force (default); crowding: dense "
-        "random input against a bare STRtree, and crowded beside spread input",
+        "random input against a bare STRtree, and crowded beside spread input; degenerate: "
+        'degenerate="perturb" on pixel-quantised input',
     )
     args = parser.parse_args()
     if args.suite == "crowding":
         crowding(args.repeat, args.sizes)
+        return
+    if args.suite == "degenerate":
+        degenerate_suite(args.repeat, args.sizes)
         return
 
     rows = []
