@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 import knotgraph
@@ -237,6 +237,19 @@ def _moved_builds(
 
 @settings(max_examples=300)
 @given(grid_polylines())
+# found by this test on earlier versions: two crossings at one point of a segment whose order
+# shows only at order eps**2 (and a first-order coefficient that cancels to 3.6e-15)
+@example([[(1.0, 4.0), (4.0, 1.0), (2.0, 3.0), (0.0, 1.0), (4.0, 1.0)]])
+# a crossing of two collinear segments (its planar map from the perturbed directions)
+@example([[(0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0), (0.0, 1.0), (0.0, 0.0)]])
+# many overlaps on one line, three cables
+@example(
+    [
+        [(0.0, 0.0), (0.0, 1.0), (0.0, 0.0)],
+        [(0.0, 0.0), (0.0, 1.0), (4.0, 3.0), (0.0, 1.0), (0.0, 0.0)],
+        [(1.0, 1.0), (0.0, 1.0), (0.0, 2.0), (0.0, 0.0), (0.0, 2.0)],
+    ]
+)
 def test_perturb_equals_an_explicit_perturbation(cables: list[list[tuple[float, float]]]) -> None:
     """On exact-degenerate input the symbolic result is the explicitly moved input's, exactly.
 

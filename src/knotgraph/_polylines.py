@@ -699,12 +699,14 @@ def _exit_orders(
     for e in kept[counts[labels - labels.min()] > 1].tolist():
         members.setdefault(int(cluster[e]), []).append(e)
     improper = []
+    # (with perturb) every polyline point and crossing, for the rim-tie test
+    rim_points = np.concatenate([*seg.xy, events.point]) if perturb else np.zeros((0, 2))
     for c, evs in members.items():
         centre = events.point[evs].mean(axis=0)
         radius = float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius
         runs = sorted({int(run_i[e]) for e in evs} | {int(run_j[e]) for e in evs})
         if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)) or (
-            perturb and _rim_has_point(seg, events, centre, radius)
+            perturb and _on_rim(rim_points, centre, radius)
         ):
             improper.append(c)
             continue
@@ -726,9 +728,8 @@ def _exit_orders(
     return improper
 
 
-def _rim_has_point(seg: _Segments, events: _Events, centre: FloatArray, radius: float) -> bool:
-    """Whether a polyline point or a crossing lies within :data:`TOUCH_TOLERANCE` of the rim."""
-    points = np.concatenate([*seg.xy, events.point])
+def _on_rim(points: FloatArray, centre: FloatArray, radius: float) -> bool:
+    """Whether one of `points` lies within :data:`TOUCH_TOLERANCE` of the circle's rim."""
     distance = np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])
     return bool(np.any(np.abs(distance - radius) <= TOUCH_TOLERANCE))
 
