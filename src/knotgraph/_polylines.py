@@ -7,7 +7,8 @@ each crossing, which is what a perception system outputs. Both share one impleme
 1. validate the polylines (shape, finite coordinates, no zero-length segment);
 2. find every proper crossing of two segments of the projection: candidate pairs from a
    shapely ``STRtree`` over the segments' bounding boxes, exact tests in vectorised numpy,
-   rejecting touching and overlapping segments;
+   rejecting touching and overlapping segments (``degenerate="raise"``) or deciding them by a
+   symbolic perturbation of the input (``degenerate="perturb"``);
 3. merge crossings closer than `merge_radius` into stacked crossings (connected components,
    vectorised), cut each
    cable into *runs* through each merged crossing (one run = one pass);
