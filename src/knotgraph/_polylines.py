@@ -372,9 +372,14 @@ def _orientation(
         zero = np.zeros_like(o0)
         return o0, zero, zero
     f = r - e
-    longest = np.maximum(
-        np.maximum(np.hypot(d[:, 0], d[:, 1]), np.hypot(q[:, 0], q[:, 1])),
-        np.hypot(f[:, 0], f[:, 1]),
+    # (squares and sqrt, correctly rounded everywhere, rather than libm's hypot)
+    longest = np.sqrt(
+        np.maximum(
+            np.maximum(
+                d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1]
+            ),
+            f[:, 0] * f[:, 0] + f[:, 1] * f[:, 1],
+        )
     )
     o0 = np.where(np.abs(o0) <= TOUCH_TOLERANCE * longest, 0.0, o0)
     dw, qw = we - ws, wr - ws
@@ -432,12 +437,20 @@ def _order_at_one_point(num: FloatArray, den: FloatArray, members: list[int]) ->
     times the size of its terms) counts as zero. A complete tie keeps the given order.
     """
 
+    def product(p: list[float], q: list[float], k: int) -> float:
+        # coefficient k of p * q, summed in a fixed order (deterministic on every platform)
+        total = 0.0
+        for m in range(max(0, k - 2), min(k, 2) + 1):
+            total += p[m] * q[k - m]
+        return total
+
     def compare(a: int, b: int) -> int:
-        left, right = np.convolve(num[a], den[b]), np.convolve(num[b], den[a])
-        scale = np.abs(left) + np.abs(right)
-        for c, size in zip((left - right)[1:].tolist(), scale[1:].tolist(), strict=True):
-            if abs(c) > _ROUNDING * size:  # (a coefficient that cancels to rounding is zero)
-                return -1 if c < 0 else 1
+        na, da, nb, db = num[a].tolist(), den[a].tolist(), num[b].tolist(), den[b].tolist()
+        for k in range(1, 5):
+            left, right = product(na, db, k), product(nb, da, k)
+            size = abs(left) + abs(right)
+            if abs(left - right) > _ROUNDING * size:  # (one that cancels to rounding is zero)
+                return -1 if left < right else 1
         return 0
 
     return sorted(members, key=functools.cmp_to_key(compare))
