@@ -7,7 +7,8 @@ each crossing, which is what a perception system outputs. Both share one impleme
 1. validate the polylines (shape, finite coordinates, no zero-length segment);
 2. find every proper crossing of two segments of the projection: candidate pairs from a
    shapely ``STRtree`` over the segments' bounding boxes, exact tests in vectorised numpy,
-   rejecting touching and overlapping segments;
+   rejecting touching and overlapping segments (``degenerate="raise"``) or deciding them by a
+   symbolic perturbation of the input (``degenerate="perturb"``);
 3. merge crossings closer than `merge_radius` into stacked crossings (connected components,
    vectorised), cut each
    cable into *runs* through each merged crossing (one run = one pass);
@@ -19,6 +20,7 @@ The rules for degenerate geometry and for merging are documented in :func:`from_
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 import numbers
@@ -294,37 +296,222 @@ class _Events:
     ti: FloatArray
     tj: FloatArray
     point: FloatArray  # (E, 2)
+    #: ti and tj in the perturbed input, as ratios num / den of polynomials in its eps (``(E, 3)``
+    #: coefficients, den's leading one positive): they order crossings at one point along a
+    #: segment as the perturbed input orders them (see `_order_at_one_point`)
+    ti_num: FloatArray
+    ti_den: FloatArray
+    tj_num: FloatArray
+    tj_den: FloatArray
+    #: per event: 0, or where the two segments are parallel before the perturbation (a collinear
+    #: overlap), the sign of cross(direction i, direction j) after it, which the tangents of the
+    #: unperturbed segments cannot give
+    turn: FloatArray
 
 
-def _find_events(seg: _Segments) -> _Events:
-    """Every proper crossing of two segments; raise on touching or overlapping segments."""
-    _check_folds(seg)
+#: The degenerate-geometry modes of the builders (see :func:`from_polylines`, Notes).
+Degenerate: TypeAlias = Literal["raise", "perturb"]
+
+_DEGENERATE_MODES = ("raise", "perturb")
+
+
+def _check_degenerate(degenerate: Any) -> Degenerate:
+    """`degenerate` if it is one of the modes; a precise error naming the argument otherwise."""
+    if isinstance(degenerate, str) and degenerate in _DEGENERATE_MODES:
+        return "perturb" if degenerate == "perturb" else "raise"
+    raise _fail(
+        f"degenerate must be one of {', '.join(map(repr, _DEGENERATE_MODES))}, not {degenerate!r}",
+        "degenerate-mode",
+    )
+
+
+def _mix(x: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
+    """The splitmix64 finaliser: a fixed, platform-independent scrambling of 64-bit integers."""
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))
+
+
+def _perturbation(n: int) -> FloatArray:
+    """The directions ``w_0 .. w_n-1`` in which the symbolic perturbation moves the points.
+
+    Points are numbered in cable order, then by their index along the cable (point ``k`` of
+    cable ``c`` is number ``k`` plus the earlier cables' point counts). ``w_m``'s coordinates
+    are ``h(2m) / 2**53 - 1/2`` and ``h(2m + 1) / 2**53 - 1/2`` with ``h`` the top 53 bits of
+    the splitmix64 finaliser: fixed, in ``[-1/2, 1/2)``, exactly the same on every platform,
+    and free of the linear relations (such as ``w_m-1 + w_m+1 = 2 w_m``) that would leave the
+    ties of collinear pixel runs undecided.
+    """
+    k = np.arange(2 * n, dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        h = _mix(k + np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(11)
+    return (h.astype(np.float64) * 2.0**-53 - 0.5).reshape(n, 2)
+
+
+def _orientation(
+    s: FloatArray,
+    e: FloatArray,
+    r: FloatArray,
+    ws: FloatArray | None = None,
+    we: FloatArray | None = None,
+    wr: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Orientation of point `r` against the directed segment ``s -> e``, as an expansion in eps.
+
+    Returns ``(o0, o1, o2)`` with ``cross(e' - s', r' - s') = o0 + o1 eps + o2 eps**2`` for the
+    points moved to ``p + eps w`` (`ws`, `we`, `wr` their directions). Without directions, only
+    ``o0`` is meaningful (the others are zero). With them, ``o0`` is set to 0 when the triangle
+    ``s e r`` is thinner than :data:`TOUCH_TOLERANCE` (its smallest height: ``|o0|`` over its
+    longest side), so a near-touch is decided as an exact one. The test is symmetric in the
+    triangle, so every way of computing one orientation agrees on whether it is degenerate.
+    """
+    d = e - s
+    q = r - s
+    o0 = _cross(d[:, 0], d[:, 1], q[:, 0], q[:, 1])
+    if ws is None or we is None or wr is None:
+        zero = np.zeros_like(o0)
+        return o0, zero, zero
+    f = r - e
+    # (squares and sqrt, correctly rounded everywhere, rather than libm's hypot)
+    longest = np.sqrt(
+        np.maximum(
+            np.maximum(
+                d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1]
+            ),
+            f[:, 0] * f[:, 0] + f[:, 1] * f[:, 1],
+        )
+    )
+    o0 = np.where(np.abs(o0) <= TOUCH_TOLERANCE * longest, 0.0, o0)
+    dw, qw = we - ws, wr - ws
+    o1 = _cross(d[:, 0], d[:, 1], qw[:, 0], qw[:, 1]) + _cross(dw[:, 0], dw[:, 1], q[:, 0], q[:, 1])
+    o2 = _cross(dw[:, 0], dw[:, 1], qw[:, 0], qw[:, 1])
+    return o0, o1, o2
+
+
+def _sign(o: tuple[FloatArray, FloatArray, FloatArray]) -> FloatArray:
+    """Sign of ``o0 + o1 eps + o2 eps**2`` for every small enough ``eps > 0``."""
+    o0, o1, o2 = o
+    sign: FloatArray = np.where(o0 != 0, np.sign(o0), np.where(o1 != 0, np.sign(o1), np.sign(o2)))
+    return sign
+
+
+def _take(
+    o: tuple[FloatArray, FloatArray, FloatArray], mask: BoolArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    return o[0][mask], o[1][mask], o[2][mask]
+
+
+def _limit_ratio(
+    u: tuple[FloatArray, FloatArray, FloatArray], v: tuple[FloatArray, FloatArray, FloatArray]
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The limit ``t0`` of ``u / (u - v)`` as eps -> 0, where `u` and `v` have opposite signs.
+
+    ``t0`` is the ratio at the lowest order at which `u` and `v` are not both zero; without a
+    perturbation (``u1 = v1 = 0``) it is ``u0 / (u0 - v0)``, the usual crossing parameter. Also
+    returns the ratio's numerator and denominator as ``(n, 3)`` coefficients in eps, signed so
+    that the denominator is positive for small eps.
+    """
+    first = (u[0] != 0) | (v[0] != 0)
+    second = ~first & ((u[1] != 0) | (v[1] != 0))
+    uk = np.where(first, u[0], np.where(second, u[1], u[2]))
+    vk = np.where(first, v[0], np.where(second, v[1], v[2]))
+    den = uk - vk
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t0: FloatArray = np.clip(np.where(den != 0, uk / den, 0.5), 0.0, 1.0)
+    num_poly = np.column_stack(u)
+    den_poly = num_poly - np.column_stack(v)
+    flip = np.where(den < 0, -1.0, 1.0)[:, None]
+    return t0, num_poly * flip, den_poly * flip
+
+
+#: Relative size under which a tie-breaking coefficient is rounding noise around zero.
+_ROUNDING = 64 * float(np.finfo(np.float64).eps)
+
+
+def _order_at_one_point(num: FloatArray, den: FloatArray, members: list[int]) -> list[int]:
+    """`members` (crossings at one point of one segment) in their order along it once perturbed.
+
+    Crossing ``k`` lies at parameter ``num[k](eps) / den[k](eps)``; two are compared by the sign
+    of the leading coefficient of ``num_a den_b - num_b den_a`` beyond order 0 (at order 0 they
+    tie: they are at one point), where a coefficient within rounding of zero (``_ROUNDING``
+    times the size of its terms) counts as zero. A complete tie keeps the given order.
+    """
+
+    def product(p: list[float], q: list[float], k: int) -> float:
+        # coefficient k of p * q, summed in a fixed order (deterministic on every platform)
+        total = 0.0
+        for m in range(max(0, k - 2), min(k, 2) + 1):
+            total += p[m] * q[k - m]
+        return total
+
+    def compare(a: int, b: int) -> int:
+        na, da, nb, db = num[a].tolist(), den[a].tolist(), num[b].tolist(), den[b].tolist()
+        for k in range(1, 5):
+            left, right = product(na, db, k), product(nb, da, k)
+            size = abs(left) + abs(right)
+            if abs(left - right) > _ROUNDING * size:  # (one that cancels to rounding is zero)
+                return -1 if left < right else 1
+        return 0
+
+    return sorted(members, key=functools.cmp_to_key(compare))
+
+
+def _find_events(seg: _Segments, degenerate: Degenerate = "raise") -> _Events:
+    """Every proper crossing of two segments.
+
+    With ``degenerate="raise"``, raise on touching or overlapping segments; with ``"perturb"``
+    decide every degenerate orientation by the symbolic perturbation (see `_perturbation`).
+    """
+    perturb = degenerate == "perturb"
+    if not perturb:
+        _check_folds(seg)
     i, j = _segment_pairs(seg)
     a0, a1, b0, b1 = seg.start[i], seg.end[i], seg.start[j], seg.end[j]
-    tol = TOUCH_TOLERANCE
-    touch = np.zeros(len(i), dtype=np.int64) - 1  # which endpoint touches: 0 b0, 1 b1, 2 a0, 3 a1
-    for code, (p, s, e) in enumerate(((b0, a0, a1), (b1, a0, a1), (a0, b0, b1), (a1, b0, b1))):
-        if len(i):
-            hit = (_point_segment_distance(p, s, e) <= tol) & (touch < 0)
-            touch[hit] = code
-    bad = np.flatnonzero(touch >= 0)
-    if bad.size:
-        bad = bad[np.lexsort((j[bad], i[bad]))]
-        for b in bad.tolist():  # an overlap is the more telling error; report it first
-            _raise_overlap(seg, int(i[b]), int(j[b]))
-        _raise_touch(seg, int(i[bad[0]]), int(j[bad[0]]), int(touch[bad[0]]))
-    da = a1 - a0
-    db = b1 - b0
-    o_b0 = _cross(da[:, 0], da[:, 1], b0[:, 0] - a0[:, 0], b0[:, 1] - a0[:, 1])
-    o_b1 = _cross(da[:, 0], da[:, 1], b1[:, 0] - a0[:, 0], b1[:, 1] - a0[:, 1])
-    o_a0 = _cross(db[:, 0], db[:, 1], a0[:, 0] - b0[:, 0], a0[:, 1] - b0[:, 1])
-    o_a1 = _cross(db[:, 0], db[:, 1], a1[:, 0] - b0[:, 0], a1[:, 1] - b0[:, 1])
-    hit = (o_b0 * o_b1 < 0) & (o_a0 * o_a1 < 0)
+    if not perturb:
+        tol = TOUCH_TOLERANCE
+        touch = np.zeros(len(i), dtype=np.int64) - 1  # touching endpoint: 0 b0, 1 b1, 2 a0, 3 a1
+        for code, (p, s, e) in enumerate(((b0, a0, a1), (b1, a0, a1), (a0, b0, b1), (a1, b0, b1))):
+            if len(i):
+                hit = (_point_segment_distance(p, s, e) <= tol) & (touch < 0)
+                touch[hit] = code
+        bad = np.flatnonzero(touch >= 0)
+        if bad.size:
+            bad = bad[np.lexsort((j[bad], i[bad]))]
+            for b in bad.tolist():  # an overlap is the more telling error; report it first
+                _raise_overlap(seg, int(i[b]), int(j[b]))
+            _raise_touch(seg, int(i[bad[0]]), int(j[bad[0]]), int(touch[bad[0]]))
+        w: tuple[FloatArray | None, ...] = (None, None, None, None)
+    else:
+        # segment g joins points g + cable[g] and g + cable[g] + 1 (numbered as in _perturbation)
+        directions = _perturbation(len(seg.cable) + len(seg.xy))
+        pi, pj = i + seg.cable[i], j + seg.cable[j]
+        w = (directions[pi], directions[pi + 1], directions[pj], directions[pj + 1])
+    wa0, wa1, wb0, wb1 = w
+    o_b0 = _orientation(a0, a1, b0, wa0, wa1, wb0)
+    o_b1 = _orientation(a0, a1, b1, wa0, wa1, wb1)
+    o_a0 = _orientation(b0, b1, a0, wb0, wb1, wa0)
+    o_a1 = _orientation(b0, b1, a1, wb0, wb1, wa1)
+    if perturb:
+        hit = (_sign(o_b0) * _sign(o_b1) < 0) & (_sign(o_a0) * _sign(o_a1) < 0)
+    else:
+        hit = (o_b0[0] * o_b1[0] < 0) & (o_a0[0] * o_a1[0] < 0)
     i, j = i[hit], j[hit]
-    ti = o_a0[hit] / (o_a0[hit] - o_a1[hit])
-    tj = o_b0[hit] / (o_b0[hit] - o_b1[hit])
-    point = a0[hit] + ti[:, None] * da[hit]
-    return _Events(i, j, ti, tj, point)
+    ti, ti_num, ti_den = _limit_ratio(_take(o_a0, hit), _take(o_a1, hit))
+    tj, tj_num, tj_den = _limit_ratio(_take(o_b0, hit), _take(o_b1, hit))
+    point = a0[hit] + ti[:, None] * (a1[hit] - a0[hit])
+    # cross(a1 - a0, b1 - b0) = o_b1 - o_b0 term by term: zero at order 0 when b lies on a's line
+    turn = np.zeros(len(i))
+    if perturb:
+        b_on_a = (o_b0[0][hit] == 0) & (o_b1[0][hit] == 0)
+        a_on_b = (o_a0[0][hit] == 0) & (o_a1[0][hit] == 0)
+        parallel = b_on_a | a_on_b
+        if parallel.any():
+            u, v = _take(o_b1, hit), _take(o_b0, hit)
+            turn_b = _sign((u[0] * 0, u[1] - v[1], u[2] - v[2]))
+            u, v = _take(o_a1, hit), _take(o_a0, hit)
+            turn_a = -_sign((u[0] * 0, u[1] - v[1], u[2] - v[2]))  # cross(db, da) = -cross(da, db)
+            turn = np.where(b_on_a, turn_b, np.where(a_on_b, turn_a, 0.0))
+    return _Events(i, j, ti, tj, point, ti_num, ti_den, tj_num, tj_den, turn)
 
 
 def _raise_overlap(seg: _Segments, i: int, j: int) -> None:
@@ -508,12 +695,15 @@ def _exit_orders(
     run_s_out: FloatArray,
     merge_radius: float,
     exits: dict[int, list[tuple[int, int]]],
+    perturb: bool = False,
 ) -> list[int]:
     """Fill `exits` with the CCW order of the runs' exits around each merged cluster.
 
     A merged crossing's planar map is the order in which its cables leave a disc around it (so
     the map stays the drawing's); when that order does not put each pass's two exits opposite,
-    the cluster is returned as improper and left unmerged.
+    the cluster is returned as improper and left unmerged. With `perturb`, so is a cluster whose
+    disc test ties (two exits through one point of the rim, or a polyline point on the rim):
+    the tie is not decided, the cluster's crossings are kept apart instead.
     """
     labels = cluster[kept]
     if len(kept) < 2:
@@ -523,11 +713,15 @@ def _exit_orders(
     for e in kept[counts[labels - labels.min()] > 1].tolist():
         members.setdefault(int(cluster[e]), []).append(e)
     improper = []
+    # (with perturb) every polyline point and crossing, for the rim-tie test
+    rim_points = np.concatenate([*seg.xy, events.point]) if perturb else np.zeros((0, 2))
     for c, evs in members.items():
         centre = events.point[evs].mean(axis=0)
         radius = float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius
         runs = sorted({int(run_i[e]) for e in evs} | {int(run_j[e]) for e in evs})
-        if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)):
+        if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)) or (
+            perturb and _on_rim(rim_points, centre, radius)
+        ):
             improper.append(c)
             continue
         ends = []
@@ -537,11 +731,21 @@ def _exit_orders(
             ends.append((_exit_angle(seg, cable, float(run_s_out[r]), centre, radius, 1), r, 1))
         ends.sort()
         k = len(runs)
-        if any(ends[p][1] != ends[p + k][1] for p in range(k)):
+        angles = np.array([angle for angle, _, _ in ends])
+        gaps = np.diff(np.r_[angles, angles[0] + 2 * math.pi])
+        if any(ends[p][1] != ends[p + k][1] for p in range(k)) or (
+            perturb and float(gaps.min()) * radius <= TOUCH_TOLERANCE
+        ):
             improper.append(c)
         else:
             exits[c] = [(r, side) for _, r, side in ends]
     return improper
+
+
+def _on_rim(points: FloatArray, centre: FloatArray, radius: float) -> bool:
+    """Whether one of `points` lies within :data:`TOUCH_TOLERANCE` of the circle's rim."""
+    distance = np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])
+    return bool(np.any(np.abs(distance - radius) <= TOUCH_TOLERANCE))
 
 
 def _disc_is_clean(
@@ -639,8 +843,9 @@ def _inside(polygon: FloatArray, q: FloatArray) -> bool:
     return bool(np.count_nonzero(straddle & (x > q[0])) % 2)
 
 
-def _detect(seg: _Segments, merge_radius: float) -> _Detection:
-    events = _find_events(seg)
+def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise") -> _Detection:
+    events = _find_events(seg, degenerate)
+    perturb = degenerate == "perturb"
     n_events = len(events.i)
     cluster = _clusters(events.point, merge_radius)
     # two incidences per event, walked along the cables
@@ -649,7 +854,22 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     inc_event = np.r_[np.arange(n_events), np.arange(n_events)].astype(np.int64)
     inc_cable = seg.cable[inc_seg]
     inc_s = seg.local[inc_seg] + inc_t
-    order = np.lexsort((inc_s, inc_cable))
+    order = np.lexsort((inc_t, inc_seg, inc_cable))  # along the cables
+    if perturb and len(order) > 1:
+        # crossings at one point of a segment (within TOUCH_TOLERANCE) are apart in the perturbed
+        # input: put them in its order
+        g, t = inc_seg[order], inc_t[order]
+        tied = (g[1:] == g[:-1]) & ((t[1:] - t[:-1]) * seg.length[g[1:]] <= TOUCH_TOLERANCE)
+        if tied.any():
+            num = np.r_[events.ti_num, events.tj_num]
+            den = np.r_[events.ti_den, events.tj_den]
+            starts = np.flatnonzero(np.diff(np.r_[0, tied.astype(np.int64)]) == 1)
+            for start in starts.tolist():
+                stop = start + 1
+                while stop < len(tied) and tied[stop]:
+                    stop += 1
+                members = order[start : stop + 1].tolist()
+                order[start : stop + 1] = _order_at_one_point(num, den, members)
     inc_seg, inc_t, inc_event = inc_seg[order], inc_t[order], inc_event[order]
     inc_cable, inc_s = inc_cable[order], inc_s[order]
     inc_arc = seg.arc0[inc_seg] + inc_t * seg.length[inc_seg]
@@ -671,6 +891,8 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
     # float precision, so they can only be one stacked crossing. Every cluster is exact without
     # merging; an unmerged cluster leaves exact ones behind (labels >= n_events).
     all_exact = merge_radius <= TOUCH_TOLERANCE
+    if perturb and all_exact:  # no merging: the perturbed input's crossings are all apart
+        cluster = np.arange(n_events, dtype=np.int64)
     while True:  # each round unmerges at least one inexact cluster, so this ends
         if len(inc_s):
             inc_cluster = cluster[inc_event]
@@ -700,14 +922,30 @@ def _detect(seg: _Segments, merge_radius: float) -> _Detection:
             inexact = kept if all_exact else kept[cluster[kept] < n_events]
             improper = [] if all_exact else _exit_orders(
                 seg, events, cluster, inexact, run_i, run_j, inc_cable[first], inc_s[first],
-                inc_s[last], merge_radius, exits,
+                inc_s[last], merge_radius, exits, perturb,
             )  # fmt: skip
         if not improper:
             break
         # leave those clusters unmerged: each of their pairwise crossings is its own crossing,
         # except that crossings at one point stay together (an exact cluster)
         members = np.flatnonzero(np.isin(cluster, np.array(improper, dtype=np.int64)))
-        cluster[members] = n_events + members[_clusters(events.point[members], 0.0)]
+        if perturb:  # in the perturbed input, crossings at one point are apart
+            cluster[members] = n_events + members
+        else:
+            cluster[members] = n_events + members[_clusters(events.point[members], 0.0)]
+    if perturb:
+        # a crossing of two collinear segments (a perturbed overlap): its planar map from the
+        # perturbed directions, as the tangents of the segments tie
+        sizes = np.bincount(cluster[kept], minlength=2 * n_events)
+        for e in kept[(events.turn[kept] != 0) & (sizes[cluster[kept]] == 1)].tolist():
+            ri, rj = int(run_i[e]), int(run_j[e])
+            left = events.turn[e] > 0  # j's direction lies counter-clockwise of i's
+            exits[int(cluster[e])] = [
+                (ri, 1),
+                (rj, 1 if left else 0),
+                (ri, 0),
+                (rj, 0 if left else 1),
+            ]
     kept = kept[np.argsort(cluster[kept], kind="stable")]
     label = cluster[kept]
     starts = np.flatnonzero(np.r_[True, label[1:] != label[:-1]]) if len(kept) else kept
@@ -972,6 +1210,7 @@ def from_polylines(
     names: Sequence[str] | None = None,
     bounds: tuple[float, float, float, float] | None = None,
     height_tolerance: float = HEIGHT_TOLERANCE,
+    degenerate: Degenerate = "raise",
 ) -> Configuration:
     """Build a configuration from 3D cable centrelines, stacking each crossing by height.
 
@@ -990,6 +1229,12 @@ def from_polylines(
     height_tolerance : float, default 1e-6
         Two passes whose heights at their crossing (z interpolated linearly along each segment)
         differ by at most this are an error rather than a guess.
+    degenerate : {"raise", "perturb"}, default "raise"
+        What to do with touching geometry (a point on a segment, collinear overlaps, strands
+        through one point, near-touches within :data:`TOUCH_TOLERANCE`): ``"raise"`` refuses it
+        with the rules listed in Notes; ``"perturb"`` decides it by a fixed symbolic
+        perturbation of the input (Notes, **Symbolic perturbation**), as perception output on
+        integer pixel coordinates needs. Any other value raises ``[degenerate-mode]``.
 
     Returns
     -------
@@ -1038,7 +1283,48 @@ def from_polylines(
       ``[height-tolerance]`` a negative, non-finite or non-numeric `height_tolerance`;
     * ``[merge-radius]`` a negative, non-finite or non-numeric `merge_radius`;
       ``[bounds-format]`` bounds that are not four numbers (inverted bounds fail the model's own
-      ``[bounds-order]``).
+      ``[bounds-order]``);
+    * ``[degenerate-mode]`` a `degenerate` other than ``"raise"`` or ``"perturb"``.
+
+    With ``degenerate="perturb"`` the touching rules (``[collinear-overlap]``,
+    ``[vertex-on-segment]`` and ``[concurrent-crossings]`` for strands through one point) do not
+    apply; the input rules (shape, two points, finite coordinates, zero-length segments,
+    coordinate range) and the stacking rules still do.
+
+    **Symbolic perturbation** (``degenerate="perturb"``). Number the points in cable order, then
+    along each cable (point ``k`` of cable ``c`` is number ``n = k`` plus the earlier cables'
+    point counts), and move point ``n`` on the table to ``p_n + eps * w_n``, where ``w_n`` is a
+    fixed direction with coordinates in ``[-1/2, 1/2)`` from an integer hash of ``n`` (splitmix64;
+    the same bits on every platform). Every orientation test -- on which side of a segment's
+    line a point lies -- is the sign of ``o0 + o1 eps + o2 eps**2``; ``o0`` counts as 0 when the
+    three points' triangle is thinner than :data:`TOUCH_TOLERANCE` (a near-touch is an exact
+    touch), and a zero is then decided by the first non-zero of ``o1``, ``o2``: the sign for
+    every small enough ``eps > 0``. So a point on another segment crosses it or not as the moved
+    input does, collinear overlapping segments cross where (and as often as) their moved copies
+    cross, a cable folding straight back turns by an infinitesimal angle, and strands through one
+    point cross pairwise as the moved strands do. Crossings at one point of a segment are ordered
+    along it as in the moved input (their parameters compared as ratios of polynomials in
+    ``eps``), and a crossing of two collinear segments takes its planar map from their moved
+    directions. In the moved input, pairwise crossings at one point are apart, so strands through
+    one point are one stacked crossing only by the merging rule (``merge_radius > 0``), never
+    with ``merge_radius=0``; where they form no stack, each pairwise crossing is its own crossing
+    (crossings may then share a position in the geometry).
+
+    Guarantee: when the touches are exact (the points lie on the lines up to float rounding, as
+    on a pixel grid) and ``merge_radius = 0``, the result is the configuration that
+    ``degenerate="raise"`` builds from the moved input for every small enough ``eps > 0``. With
+    merging, the same holds except that a cluster whose merge test ties in the unmoved input (two
+    of its strands leaving its disc through one point, or a polyline point or crossing within
+    :data:`TOUCH_TOLERANCE` of the disc's rim) is left unmerged; merging never changes the knot,
+    so the result is still a valid diagram of the moved input's cables. Near-touches within
+    :data:`TOUCH_TOLERANCE` are decided as exact touches: the result is then that of a
+    perturbation of at most about :data:`TOUCH_TOLERANCE` per point, provided the near-touches,
+    moved onto their lines, are consistent with one another (as they are when each point touches
+    at most one line). Not guaranteed: a coefficient ``o1`` that cancels to within rounding of
+    zero without being zero (which a hash direction makes vanishingly rare) may be decided by
+    ``o2``. The merging rule's own errors are as with ``"raise"``: a self-crossing run shorter
+    than `merge_radius` that is no genuine isolated kink can still raise
+    ``[concurrent-crossings]``, and ``[merge-ambiguous]`` and ``[equal-heights]`` apply.
 
     **Merging.** Two pairwise crossings closer than `merge_radius` (strictly) are joined; the
     connected groups of this relation are the *clusters* (union-find). Walking a cable from end 0,
@@ -1098,11 +1384,29 @@ def from_polylines(
     >>> twist.planar_map["x0"]
     (HalfEdge(depth=0, side=1), HalfEdge(depth=1, side=1), HalfEdge(depth=0, side=0),
      HalfEdge(depth=1, side=0))
+
+    Pixel coordinates touch: here "b" has a vertex exactly on "a" and goes on across it, and
+    "c" touches "a" at a vertex and turns back. By default that is an error; "perturb" decides
+    each touch as an infinitesimally moved input would (b crosses a once, c not at all).
+
+    >>> a = [(0.0, 0.0, 0.0), (4.0, 0.0, 0.0)]
+    >>> b = [(1.0, -1.0, 1.0), (1.0, 0.0, 1.0), (2.0, 1.0, 1.0)]
+    >>> c = [(2.5, 1.0, 2.0), (3.0, 0.0, 2.0), (3.5, 1.0, 2.0)]
+    >>> from_polylines([a, b, c], names=["a", "b", "c"])
+    Traceback (most recent call last):
+    ...
+    knotgraph.exceptions.GeometryError: cable 'b' point 1 (1, 0) lies on cable 'a' segment 0: \
+the cables touch rather than cross (within 1e-09 m); move the point off the segment \
+[rule: vertex-on-segment]
+    >>> touching = from_polylines([a, b, c], names=["a", "b", "c"], degenerate="perturb")
+    >>> [len(cable.passes) for cable in touching.cables]
+    [1, 1, 0]
     """
     radius = _check_radius(merge_radius)
+    mode = _check_degenerate(degenerate)
     labels, arrays = _read_polylines(polylines, 3, names)
     seg = _segments(labels, [np.ascontiguousarray(a[:, :2]) for a in arrays])
-    det = _detect(seg, radius)
+    det = _detect(seg, radius, mode)
     stacks = _order_by_height(
         det,
         [a[:, 2] for a in arrays],
@@ -1162,7 +1466,9 @@ def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> li
                 f"{where} matches no detected crossing within {match_radius:g} m{closest}",
                 "stack-without-crossing",
             )
-        c = int(near[np.argmin(dist[near])])
+        closest = near[dist[near] == dist[near].min()]
+        free = [int(k) for k in closest if int(k) not in owner]  # crossings at one point
+        c = free[0] if free else int(closest[0])  # (perturb) are matched in detection order
         if c in owner:
             raise _fail(
                 f"{where} and stack {owner[c]} both match the crossing detected at "
@@ -1226,6 +1532,7 @@ def from_stacked_polylines(
     bounds: tuple[float, float, float, float] | None = None,
     merge_radius: float = DEFAULT_MERGE_RADIUS,
     match_radius: float | None = None,
+    degenerate: Degenerate = "raise",
 ) -> Configuration:
     """Build a configuration from 2D cable centrelines and an explicit stack at each crossing.
 
@@ -1254,6 +1561,10 @@ def from_stacked_polylines(
     match_radius : float, optional
         How far (metres) a stack's location may lie from its detected crossing; defaults to
         `merge_radius` (and to 1e-6 if that is 0).
+    degenerate : {"raise", "perturb"}, default "raise"
+        As for :func:`from_polylines`. With ``"perturb"`` several crossings may share one
+        location; stacks given at that location are matched to them in order of detection
+        (a callable `stacks` is told each one's passes).
 
     Returns
     -------
@@ -1302,8 +1613,9 @@ def from_stacked_polylines(
         match = radius if radius > 0 else 1e-6
     else:
         match = _non_negative(match_radius, "match_radius", "merge-radius")
+    mode = _check_degenerate(degenerate)
     labels, arrays = _read_polylines(polylines2d, 2, names)
-    det = _detect(_segments(labels, arrays), radius)
+    det = _detect(_segments(labels, arrays), radius, mode)
     if callable(stacks):
         stacks = _call_stacks(det, stacks)
     return _assemble(det, _order_by_stacks(det, stacks, match), bounds)
