@@ -11,8 +11,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from functools import cached_property
+from itertools import chain
 from typing import Annotated, Any, Literal, NamedTuple, NoReturn, Self, TypeVar
 
+import numpy as np
+import numpy.typing as npt
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -277,7 +280,7 @@ class Configuration(BaseModel):
 
     @model_validator(mode="after")
     def _check(self) -> Configuration:
-        _check_configuration(self)
+        _check_configuration(self, typed=True)
         return self
 
     # pydantic wraps a ValueError raised by a validator into its ValidationError; at the top level
@@ -438,7 +441,16 @@ def _fail(
     raise cls(message, rule=rule)
 
 
-def _check_configuration(config: Configuration) -> None:
+def _check_configuration(config: Configuration, *, typed: bool = False) -> None:
+    """Check every rule of the model; raise the first broken one.
+
+    With `typed` (the fields have the exact types the schema validates: ``str`` names, ``int``
+    depths and sides, tuples), the rules are first checked all at once in numpy
+    (:func:`_valid_fast`); only if that finds a broken rule (or cannot decide) are they checked
+    again one by one below, which names the first broken rule exactly as before.
+    """
+    if typed and _valid_fast(config):
+        return
     _check_names(config)
     depths = _check_stacks(config)
     if config.planar_map is not None:
@@ -756,3 +768,239 @@ def _components(config: Configuration) -> list[int]:
         for ref in stack[1:]:
             parent[find(config._cable_index[ref.cable])] = first
     return [find(i) for i in range(len(config.cables))]
+
+
+# -- the same rules, checked all at once --------------------------------------------------------
+
+_IntArray = npt.NDArray[np.int64]
+_FloatArray = npt.NDArray[np.float64]
+
+
+def _offsets(counts: _IntArray) -> _IntArray:
+    """Exclusive prefix sums: where each group starts in the concatenation."""
+    out = np.zeros(len(counts), dtype=np.int64)
+    np.cumsum(counts[:-1], out=out[1:])
+    return out
+
+
+def _coordinates_ok(values: _FloatArray) -> bool:
+    """Whether every coordinate passes :func:`check_coordinates`."""
+    return bool(np.isfinite(values).all()) and bool((np.abs(values) <= COORDINATE_LIMIT).all())
+
+
+def _valid_fast(config: Configuration) -> bool:
+    """Whether every rule of :func:`_check_configuration` holds, decided with numpy.
+
+    For correctly typed fields it accepts exactly what the one-by-one checks accept, in time
+    linear in the size of the configuration (plus a logarithmic factor for tracing the faces).
+    It returns ``False`` on any broken rule -- the one-by-one checks then name it -- and also
+    where it cannot decide cheaply (an integer beyond int64, a polyline end at the very edge of
+    :data:`VERTEX_TOLERANCE`), so a ``False`` costs time, never correctness.
+    """
+    try:
+        return _valid_fast_unguarded(config)
+    except (OverflowError, TypeError, ValueError, KeyError, IndexError):
+        return False
+
+
+def _valid_fast_unguarded(config: Configuration) -> bool:
+    cables = config.cables
+    names = [cable.name for cable in cables]
+    if not all(names) or not _is_text("".join(names)) or len(set(names)) != len(names):
+        return False
+    n_cables = len(cables)
+    per_cable = np.fromiter((len(c.passes) for c in cables), dtype=np.int64, count=n_cables)
+    n_passes = int(per_cable.sum())
+    flat = list(chain.from_iterable(cable.passes for cable in cables))
+    crossing_names = [p[0] for p in flat]
+    order = dict.fromkeys(crossing_names)  # crossing names by first appearance
+    if not all(order) or not _is_text("".join(order)):
+        return False
+    index = {name: i for i, name in enumerate(order)}
+    cid = np.fromiter(map(index.__getitem__, crossing_names), dtype=np.int64, count=n_passes)
+    depth = np.fromiter((p[1] for p in flat), dtype=np.int64, count=n_passes)
+    if n_passes and int(depth.min()) < 0:
+        return False
+    # strict stacks: per crossing the depths are 0..k-1 with k >= 2
+    n_crossings = len(order)
+    counts = np.bincount(cid, minlength=n_crossings).astype(np.int64)
+    if n_crossings and int(counts.min()) < 2:
+        return False
+    if (depth >= counts[cid]).any():
+        return False
+    stack_start = _offsets(counts)
+    pass_at = np.full(n_passes, -1, dtype=np.int64)  # stack slot -> pass (cable order)
+    pass_at[stack_start[cid] + depth] = np.arange(n_passes)
+    if (pass_at < 0).any():  # a slot held twice leaves another empty
+        return False
+    pass_cable = np.repeat(np.arange(n_cables), per_cable)
+    planar_map = config.planar_map
+    if planar_map is not None and not _planar_map_ok(
+        planar_map, order, cid, depth, counts, stack_start, pass_at, pass_cable, per_cable
+    ):
+        return False
+    geometry = config.geometry
+    if geometry is None:
+        return True
+    return _geometry_ok(geometry, order, index, cid, per_cable)
+
+
+def _planar_map_ok(
+    planar_map: Mapping[str, tuple[HalfEdge, ...]],
+    order: Mapping[str, None],
+    cid: _IntArray,
+    depth: _IntArray,
+    counts: _IntArray,
+    stack_start: _IntArray,
+    pass_at: _IntArray,
+    pass_cable: _IntArray,
+    per_cable: _IntArray,
+) -> bool:
+    """The rotation rules and the genus rule of :func:`_check_planar_map` / :func:`_check_genus`."""
+    if planar_map.keys() != order.keys():
+        return False
+    rotations = [planar_map[name] for name in order]
+    n_crossings = len(rotations)
+    lengths = np.fromiter(map(len, rotations), dtype=np.int64, count=n_crossings)
+    if (lengths != 2 * counts).any():
+        return False
+    n_halves = int(lengths.sum())
+    halves = np.fromiter(
+        chain.from_iterable(chain.from_iterable(rotations)), dtype=np.int64, count=2 * n_halves
+    ).reshape(n_halves, 2)
+    hd, hs = halves[:, 0], halves[:, 1]
+    hc = np.repeat(np.arange(n_crossings), lengths)
+    k = counts[hc]
+    start = 2 * stack_start  # where each rotation starts in `halves`
+    if ((hs != 0) & (hs != 1)).any() or (hd < 0).any() or (hd >= k).any():
+        return False
+    at = np.full(n_halves, -1, dtype=np.int64)  # half-edge key -> position in `halves`
+    at[start[hc] + 2 * hd + hs] = np.arange(n_halves)
+    if (at < 0).any():  # 2k entries, one of them twice: another half-edge is missing
+        return False
+    first = np.flatnonzero(np.arange(n_halves) - start[hc] < k)
+    if (hd[first] != hd[first + k[first]]).any():
+        return False
+    # Genus. A dart is (cable, segment, direction), numbered 2 * (segment's index over all
+    # cables) + direction; pass g of cable c lies between segments g + c and g + c + 1.
+    n_cables = len(per_cable)
+    n_passes = len(cid)
+    n_darts = 2 * (n_passes + n_cables)
+    nxt = np.empty(n_darts, dtype=np.int64)
+    base = 2 * (_offsets(per_cable) + np.arange(n_cables))  # dart (c, 0, towards end 0)
+    nxt[base] = base + 1  # turn back at end 0
+    nxt[base + 2 * per_cable + 1] = base + 2 * per_cable  # turn back at end 1
+    gc = np.arange(n_passes) + pass_cable
+    rot_start = start[cid]
+    rot_len = 2 * counts[cid]
+    for side in (0, 1):  # arrive at pass g by its half-edge `side`, leave by the next one
+        here = at[rot_start + 2 * depth + side]
+        after = rot_start + (here - rot_start + 1) % rot_len
+        g2 = pass_at[stack_start[cid] + hd[after]]
+        nxt[2 * gc + 1 + side] = 2 * (g2 + pass_cable[g2]) + 3 * hs[after]
+    faces = _cycle_roots(nxt)
+    component = _cable_components(n_cables, pass_cable, pass_cable[pass_at[stack_start[cid]]])
+    dart_cable = np.repeat(np.arange(n_cables), 2 * (per_cable + 1))
+    count_faces = np.bincount(component[dart_cable[faces]], minlength=n_cables)
+    vertices = np.bincount(component, minlength=n_cables) * 2
+    vertices += np.bincount(component[pass_cable[pass_at[stack_start]]], minlength=n_cables)
+    edges = np.bincount(component, weights=per_cable + 1, minlength=n_cables).astype(np.int64)
+    present = np.unique(component)
+    return bool((vertices[present] - edges[present] + count_faces[present] == 2).all())
+
+
+def _cycle_roots(nxt: _IntArray) -> _IntArray:
+    """The smallest element of each cycle of the permutation `nxt` (pointer doubling)."""
+    label = np.arange(len(nxt))
+    step = nxt.copy()
+    while True:  # label[i] = min over i, nxt(i), ... (a window that doubles each round)
+        merged = np.minimum(label, label[step])
+        if np.array_equal(merged, label):  # no window grew its minimum: each is its cycle's
+            break
+        label = merged
+        step = step[step]
+    return np.flatnonzero(label == np.arange(len(nxt)))
+
+
+def _cable_components(n_cables: int, a: _IntArray, b: _IntArray) -> _IntArray:
+    """Per cable, a label of its connected piece, cables `a[i]` and `b[i]` being joined."""
+    parent = list(range(n_cables))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for pair in np.unique(a * n_cables + b).tolist():
+        parent[find(pair // n_cables)] = find(pair % n_cables)
+    return np.array([find(i) for i in range(n_cables)], dtype=np.int64)
+
+
+def _points(points: Any, count: int) -> _FloatArray:
+    """Points (x, y) as a (count, 2) float array."""
+    flat = np.fromiter(chain.from_iterable(points), dtype=np.float64, count=2 * count)
+    return flat.reshape(count, 2)
+
+
+def _geometry_ok(
+    geometry: Geometry,
+    order: Mapping[str, None],
+    index: Mapping[str, int],
+    cid: _IntArray,
+    per_cable: _IntArray,
+) -> bool:
+    """The rules of :func:`_check_geometry` and :func:`_check_edges`."""
+    n_cables = len(per_cable)
+    if len(geometry.ends) != n_cables:
+        return False
+    if not geometry.crossings.keys() <= order.keys():
+        return False
+    placed = _points(geometry.crossings.values(), len(geometry.crossings))
+    ends = _points(chain.from_iterable(geometry.ends), 2 * n_cables).reshape(n_cables, 2, 2)
+    if not (_coordinates_ok(placed) and _coordinates_ok(ends)):
+        return False
+    if geometry.bounds is not None:
+        b = geometry.bounds
+        if not _coordinates_ok(np.array(tuple(b), dtype=np.float64)):
+            return False
+        if not (b.xmin < b.xmax and b.ymin < b.ymax):
+            return False
+    if geometry.edges is None:
+        return True
+    edges = geometry.edges
+    if len(edges) != n_cables:
+        return False
+    lines_per_cable = np.fromiter(map(len, edges), dtype=np.int64, count=n_cables)
+    if (lines_per_cable != per_cable + 1).any():
+        return False
+    lines = list(chain.from_iterable(edges))
+    present = np.fromiter((line is not None for line in lines), dtype=np.bool_, count=len(lines))
+    known = [line for line in lines if line is not None]
+    sizes = np.fromiter(map(len, known), dtype=np.int64, count=len(known))
+    if (sizes < 2).any():
+        return False
+    points = _points(chain.from_iterable(known), int(sizes.sum()))
+    if not _coordinates_ok(points):
+        return False
+    # the vertex each line starts and ends at: a cable end or a placed crossing (NaN: unplaced)
+    crossing_at = np.full((len(order), 2), np.nan)
+    crossing_at[[index[name] for name in geometry.crossings]] = placed
+    line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
+    segment = np.arange(len(lines)) - np.repeat(_offsets(per_cable + 1), per_cable + 1)
+    pass_of_line = np.arange(len(lines)) - line_cable  # the pass a line ends at (if any)
+    last = segment == per_cable[line_cable]
+    start_vertex = ends[line_cable, 0].copy()
+    inner = np.flatnonzero(segment > 0)
+    start_vertex[inner] = crossing_at[cid[pass_of_line[inner] - 1]]
+    end_vertex = ends[line_cable, 1].copy()
+    before = np.flatnonzero(~last)
+    end_vertex[before] = crossing_at[cid[pass_of_line[before]]]
+    first_point = points[_offsets(sizes)]
+    last_point = points[_offsets(sizes) + sizes - 1]
+    limit = VERTEX_TOLERANCE * (1 - 1e-9)  # nearer the edge, the exact check decides
+    for vertex, point in ((start_vertex[present], first_point), (end_vertex[present], last_point)):
+        gap = np.hypot(*(vertex - point).T)
+        if (gap > limit).any():  # NaN (an unplaced crossing) compares False: not checked
+            return False
+    return True
