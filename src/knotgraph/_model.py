@@ -1004,3 +1004,21 @@ def _geometry_ok(
         if (gap > limit).any():  # NaN (an unplaced crossing) compares False: not checked
             return False
     return True
+
+
+def _construct_typed(
+    cables: tuple[Cable, ...],
+    planar_map: Mapping[str, tuple[HalfEdge, ...]] | None,
+    geometry: Geometry | None,
+) -> Configuration:
+    """A configuration from parts whose types the caller guarantees, every rule checked.
+
+    For builders that make each value with its exact type (``str`` names, ``int`` depths and
+    sides, tuples of :class:`Pass` / :class:`HalfEdge` / float points, :class:`Cable` and
+    :class:`Geometry` made with ``model_construct``): pydantic's per-value type checks are
+    skipped, while every rule of the model (:func:`_check_configuration`) is checked as by the
+    public constructor, and a broken one raises the same error.
+    """
+    config = Configuration.model_construct(cables=cables, planar_map=planar_map, geometry=geometry)
+    _check_configuration(config, typed=True)
+    return config

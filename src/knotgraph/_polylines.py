@@ -20,10 +20,12 @@ The rules for degenerate geometry and for merging are documented in :func:`from_
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 import numbers
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from itertools import chain
 from typing import Any, Literal, TypeAlias
 
 import numpy as np
@@ -35,11 +37,13 @@ from knotgraph._model import (
     Bounds,
     Cable,
     Configuration,
+    FrozenDict,
     Geometry,
     HalfEdge,
     Pass,
     Point,
     Polyline,
+    _construct_typed,
     check_coordinates,
 )
 from knotgraph.exceptions import GeometryError
@@ -767,83 +771,103 @@ def _rotation(runs: Sequence[int], tangent_angle: Sequence[float]) -> tuple[Half
     return tuple(first + second)
 
 
+def _rotations(stacks: list[list[int]], tangent_angle: FloatArray) -> list[tuple[HalfEdge, ...]]:
+    """Per crossing, the counter-clockwise half-edges of passes (top to bottom) `stacks[c]`.
+
+    :func:`_rotation` for every crossing at once: each pass contributes the half-edge whose
+    direction lies in ``[0, pi)`` (its side towards end 1 when the tangent does), sorted by that
+    angle (ties by depth), followed by the opposite half-edges in the same order.
+    """
+    sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=len(stacks))
+    total = int(sizes.sum())
+    runs = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=total)
+    cluster = np.repeat(np.arange(len(stacks)), sizes)
+    start = np.zeros(len(stacks), dtype=np.int64)
+    np.cumsum(sizes[:-1], out=start[1:])
+    depth = np.arange(total) - start[cluster]
+    phi = tangent_angle[runs]
+    towards_one = (phi >= 0.0) & (phi < math.pi)
+    key = np.where(towards_one, phi, np.where(phi < 0, phi + math.pi, 0.0))
+    order = np.lexsort((depth, key, cluster))  # cluster, then angle, then depth
+    code = 2 * depth[order] + towards_one[order]  # half-edge (depth, side) as 2 * depth + side
+    slot = 2 * start[cluster] + depth  # the j-th smallest of cluster c goes to 2 start_c + j
+    out = np.empty(2 * total, dtype=np.int64)
+    out[slot] = code
+    out[slot + sizes[cluster]] = code ^ 1  # the opposite half-edge, k places on
+    k_max = int(sizes.max()) if total else 0
+    table = [HalfEdge(d, s) for d in range(k_max) for s in (0, 1)]  # shared: tuples are immutable
+    halves = list(map(table.__getitem__, out.tolist()))
+    bounds = [*(2 * start).tolist(), 2 * total]
+    return [tuple(halves[a:b]) for a, b in itertools.pairwise(bounds)]
+
+
 def _assemble(
     det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
 ) -> Configuration:
     """Build the configuration; ``stacks[c]`` lists cluster ``c``'s runs top to bottom."""
     seg = det.seg
     n_runs = len(det.run_cable)
+    n_clusters = len(stacks)
+    sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=n_clusters)
+    stacked = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=int(sizes.sum()))
     run_cluster = np.full(n_runs, -1, dtype=np.int64)
     run_depth = np.zeros(n_runs, dtype=np.int64)
-    for c, stack in enumerate(stacks):
-        run_cluster[stack] = c
-        run_depth[stack] = np.arange(len(stack))
+    run_cluster[stacked] = np.repeat(np.arange(n_clusters), sizes)
+    run_depth[stacked] = np.arange(len(stacked)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
     passes = np.flatnonzero(run_cluster >= 0)  # in cable / arc order
     # crossing names by first appearance
     _, first_seen = np.unique(run_cluster[passes], return_index=True)
-    rank = np.empty(len(stacks), dtype=np.int64)
-    rank[np.argsort(first_seen, kind="stable")] = np.arange(len(stacks))
-    crossing_name = [f"x{int(rank[c])}" for c in range(len(stacks))]
+    rank = np.empty(n_clusters, dtype=np.int64)
+    rank[np.argsort(first_seen, kind="stable")] = np.arange(n_clusters)
+    crossing_name = [f"x{r}" for r in rank.tolist()]
 
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
-    tangent: list[float] = np.arctan2(d[:, 1], d[:, 0]).tolist() if n_runs else []
-    planar_map = {}
-    for c, stack in enumerate(stacks):
-        order = det.cluster_exits[c]
-        if order is None:
-            planar_map[crossing_name[c]] = _rotation(stack, tangent)
-        else:
-            depth = {r: d for d, r in enumerate(stack)}
-            planar_map[crossing_name[c]] = tuple(
-                HalfEdge(depth[r], 1 if side else 0) for r, side in order
-            )
-    point_list: list[Point] = [(float(x), float(y)) for x, y in det.cluster_point.tolist()]
-    crossings = {crossing_name[c]: point_list[c] for c in np.argsort(rank).tolist()}
+    tangent: FloatArray = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
+    rotations = _rotations(stacks, tangent)
+    for c, order in enumerate(det.cluster_exits):
+        if order is not None:
+            depth = {r: d for d, r in enumerate(stacks[c])}
+            rotations[c] = tuple(HalfEdge(depth[r], 1 if side else 0) for r, side in order)
+    planar_map = FrozenDict(zip(crossing_name, rotations, strict=True))
+    point_list: list[Point] = list(map(tuple, det.cluster_point.tolist()))
+    crossings = FrozenDict((crossing_name[c], point_list[c]) for c in np.argsort(rank).tolist())
 
     cables: list[Cable] = []
     ends: list[tuple[Point, Point]] = []
     edges: list[tuple[Polyline | None, ...]] = []
-    by_cable: list[list[int]] = [[] for _ in seg.names]
-    cable_of = det.run_cable.tolist()
-    for r in passes.tolist():
-        by_cable[cable_of[r]].append(r)
-    cluster_of, depth_of = run_cluster.tolist(), run_depth.tolist()
-    s_in_of, s_out_of = det.run_s_in.tolist(), det.run_s_out.tolist()
+    passes = passes[np.argsort(det.run_cable[passes], kind="stable")]  # by cable (no-op)
+    pass_cable = det.run_cable[passes]
+    cut = np.searchsorted(pass_cable, np.arange(len(seg.names) + 1)).tolist()
+    pass_name = list(map(crossing_name.__getitem__, run_cluster[passes].tolist()))
+    pass_depth = run_depth[passes].tolist()
+    pass_point = list(map(point_list.__getitem__, run_cluster[passes].tolist()))
+    # a run enters after input point floor(s_in) and leaves before point floor(s_out) + 1
+    pass_lo = (np.floor(det.run_s_out[passes]).astype(np.int64) + 1).tolist()
+    pass_hi = np.ceil(det.run_s_in[passes]).astype(np.int64).tolist()
     for index, (name, xy) in enumerate(zip(seg.names, seg.xy, strict=True)):
         vertices: list[Point] = list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True))
-        runs = by_cable[index]
-        cable_passes = tuple(Pass(crossing_name[cluster_of[r]], depth_of[r]) for r in runs)
+        a, b = cut[index], cut[index + 1]
+        cable_passes = tuple(map(Pass, pass_name[a:b], pass_depth[a:b]))
         cables.append(Cable.model_construct(name=name, passes=cable_passes))
         ends.append((vertices[0], vertices[-1]))
         lines: list[Polyline | None] = []
-        prev_point, prev_s = vertices[0], 0.0
-        for r in runs:
-            s_in, s_out = s_in_of[r], s_out_of[r]
-            point = point_list[cluster_of[r]]
-            lo, hi = math.floor(prev_s) + 1, math.ceil(s_in)
+        prev_point, lo = vertices[0], 1
+        for point, hi, next_lo in zip(pass_point[a:b], pass_hi[a:b], pass_lo[a:b], strict=True):
             lines.append((prev_point, *vertices[lo:hi], point))
-            prev_point, prev_s = point, s_out
-        lo = math.floor(prev_s) + 1
+            prev_point, lo = point, next_lo
         last = len(vertices) - 1
         lines.append((prev_point, *vertices[lo:last], vertices[last]))
         edges.append(tuple(lines))
-    # Everything but the edge polylines goes through the normal validator (stacks, names, planar
-    # map, ends, crossing positions, bounds). The polylines are correct by construction -- each
-    # starts and ends exactly at its vertices and holds input points already checked finite -- and
-    # checking their 1e5 points one by one in Python would cost more than finding the crossings,
-    # so the final configuration is assembled from the validated parts with model_construct.
-    skeleton = Geometry(
+    # Every value is made here with its exact type (str names, int depths and sides, float
+    # points, tuples), so pydantic's per-value type checks are skipped; every rule of the model
+    # is still checked (all at once, see _model._valid_fast), edge polylines included.
+    geometry = Geometry.model_construct(
         ends=tuple(ends),
         crossings=crossings,
+        edges=tuple(edges),
         bounds=None if bounds is None else _bounds(bounds),
     )
-    config = Configuration(cables=tuple(cables), planar_map=planar_map, geometry=skeleton)
-    geometry = Geometry.model_construct(
-        ends=skeleton.ends, crossings=skeleton.crossings, edges=tuple(edges), bounds=skeleton.bounds
-    )
-    return Configuration.model_construct(
-        cables=config.cables, planar_map=config.planar_map, geometry=geometry
-    )
+    return _construct_typed(tuple(cables), planar_map, geometry)
 
 
 def _bounds(bounds: Any) -> Bounds:
