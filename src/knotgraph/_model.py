@@ -12,6 +12,7 @@ import math
 from collections.abc import Iterator, Mapping
 from functools import cached_property
 from itertools import chain
+from operator import itemgetter
 from typing import Annotated, Any, Literal, NamedTuple, NoReturn, Self, TypeVar
 
 import numpy as np
@@ -441,15 +442,19 @@ def _fail(
     raise cls(message, rule=rule)
 
 
-def _check_configuration(config: Configuration, *, typed: bool = False) -> None:
+def _check_configuration(
+    config: Configuration, *, typed: bool = False, edges_by_construction: bool = False
+) -> None:
     """Check every rule of the model; raise the first broken one.
 
     With `typed` (the fields have the exact types the schema validates: ``str`` names, ``int``
     depths and sides, tuples), the rules are first checked all at once in numpy
     (:func:`_valid_fast`); only if that finds a broken rule (or cannot decide) are they checked
     again one by one below, which names the first broken rule exactly as before.
+    `edges_by_construction` (only with `typed`) leaves the edge polylines out of the numpy
+    check, for a builder that makes each polyline from checked points, ending at its vertices.
     """
-    if typed and _valid_fast(config):
+    if typed and _valid_fast(config, check_edges=not edges_by_construction):
         return
     _check_names(config)
     depths = _check_stacks(config)
@@ -788,22 +793,23 @@ def _coordinates_ok(values: _FloatArray) -> bool:
     return bool(np.isfinite(values).all()) and bool((np.abs(values) <= COORDINATE_LIMIT).all())
 
 
-def _valid_fast(config: Configuration) -> bool:
+def _valid_fast(config: Configuration, *, check_edges: bool = True) -> bool:
     """Whether every rule of :func:`_check_configuration` holds, decided with numpy.
 
     For correctly typed fields it accepts exactly what the one-by-one checks accept, in time
     linear in the size of the configuration (plus a logarithmic factor for tracing the faces).
     It returns ``False`` on any broken rule -- the one-by-one checks then name it -- and also
     where it cannot decide cheaply (an integer beyond int64, a polyline end at the very edge of
-    :data:`VERTEX_TOLERANCE`), so a ``False`` costs time, never correctness.
+    :data:`VERTEX_TOLERANCE`), so a ``False`` costs time, never correctness. Without
+    `check_edges` the edge polylines are not checked.
     """
     try:
-        return _valid_fast_unguarded(config)
+        return _valid_fast_unguarded(config, check_edges)
     except (OverflowError, TypeError, ValueError, KeyError, IndexError):
         return False
 
 
-def _valid_fast_unguarded(config: Configuration) -> bool:
+def _valid_fast_unguarded(config: Configuration, check_edges: bool) -> bool:
     cables = config.cables
     names = [cable.name for cable in cables]
     if not all(names) or not _is_text("".join(names)) or len(set(names)) != len(names):
@@ -812,13 +818,13 @@ def _valid_fast_unguarded(config: Configuration) -> bool:
     per_cable = np.fromiter((len(c.passes) for c in cables), dtype=np.int64, count=n_cables)
     n_passes = int(per_cable.sum())
     flat = list(chain.from_iterable(cable.passes for cable in cables))
-    crossing_names = [p[0] for p in flat]
+    crossing_names = list(map(itemgetter(0), flat))
     order = dict.fromkeys(crossing_names)  # crossing names by first appearance
     if not all(order) or not _is_text("".join(order)):
         return False
     index = {name: i for i, name in enumerate(order)}
     cid = np.fromiter(map(index.__getitem__, crossing_names), dtype=np.int64, count=n_passes)
-    depth = np.fromiter((p[1] for p in flat), dtype=np.int64, count=n_passes)
+    depth = np.fromiter(map(itemgetter(1), flat), dtype=np.int64, count=n_passes)
     if n_passes and int(depth.min()) < 0:
         return False
     # strict stacks: per crossing the depths are 0..k-1 with k >= 2
@@ -842,7 +848,7 @@ def _valid_fast_unguarded(config: Configuration) -> bool:
     geometry = config.geometry
     if geometry is None:
         return True
-    return _geometry_ok(geometry, order, index, cid, per_cable)
+    return _geometry_ok(geometry, order, index, cid, per_cable, check_edges)
 
 
 def _planar_map_ok(
@@ -865,14 +871,18 @@ def _planar_map_ok(
     if (lengths != 2 * counts).any():
         return False
     n_halves = int(lengths.sum())
+    # each half-edge as its code 2 depth + side, looked up (a half-edge beyond the table is a
+    # KeyError: undecided here, refused by the one-by-one checks)
+    k_max = int(counts.max()) if n_crossings else 0
+    code = {HalfEdge(d, s): 2 * d + s for d in range(k_max) for s in (0, 1)}
     halves = np.fromiter(
-        chain.from_iterable(chain.from_iterable(rotations)), dtype=np.int64, count=2 * n_halves
-    ).reshape(n_halves, 2)
-    hd, hs = halves[:, 0], halves[:, 1]
+        map(code.__getitem__, chain.from_iterable(rotations)), dtype=np.int64, count=n_halves
+    )
+    hd, hs = halves >> 1, halves & 1
     hc = np.repeat(np.arange(n_crossings), lengths)
     k = counts[hc]
     start = 2 * stack_start  # where each rotation starts in `halves`
-    if ((hs != 0) & (hs != 1)).any() or (hd < 0).any() or (hd >= k).any():
+    if (hd >= k).any():
         return False
     at = np.full(n_halves, -1, dtype=np.int64)  # half-edge key -> position in `halves`
     at[start[hc] + 2 * hd + hs] = np.arange(n_halves)
@@ -949,8 +959,9 @@ def _geometry_ok(
     index: Mapping[str, int],
     cid: _IntArray,
     per_cable: _IntArray,
+    check_edges: bool,
 ) -> bool:
-    """The rules of :func:`_check_geometry` and :func:`_check_edges`."""
+    """The rules of :func:`_check_geometry` and (with `check_edges`) :func:`_check_edges`."""
     n_cables = len(per_cable)
     if len(geometry.ends) != n_cables:
         return False
@@ -966,7 +977,7 @@ def _geometry_ok(
             return False
         if not (b.xmin < b.xmax and b.ymin < b.ymax):
             return False
-    if geometry.edges is None:
+    if geometry.edges is None or not check_edges:
         return True
     edges = geometry.edges
     if len(edges) != n_cables:
@@ -1010,6 +1021,8 @@ def _construct_typed(
     cables: tuple[Cable, ...],
     planar_map: Mapping[str, tuple[HalfEdge, ...]] | None,
     geometry: Geometry | None,
+    *,
+    edges_by_construction: bool = False,
 ) -> Configuration:
     """A configuration from parts whose types the caller guarantees, every rule checked.
 
@@ -1017,8 +1030,10 @@ def _construct_typed(
     sides, tuples of :class:`Pass` / :class:`HalfEdge` / float points, :class:`Cable` and
     :class:`Geometry` made with ``model_construct``): pydantic's per-value type checks are
     skipped, while every rule of the model (:func:`_check_configuration`) is checked as by the
-    public constructor, and a broken one raises the same error.
+    public constructor, and a broken one raises the same error -- except, with
+    `edges_by_construction`, the edge polylines' rules, which the caller then guarantees (each
+    polyline made of checked points, starting and ending exactly at its vertices).
     """
     config = Configuration.model_construct(cables=cables, planar_map=planar_map, geometry=geometry)
-    _check_configuration(config, typed=True)
+    _check_configuration(config, typed=True, edges_by_construction=edges_by_construction)
     return config

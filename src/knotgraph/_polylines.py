@@ -19,14 +19,16 @@ The rules for degenerate geometry and for merging are documented in :func:`from_
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import gc
 import heapq
-import itertools
 import math
 import numbers
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from itertools import chain
-from typing import Any, Literal, TypeAlias
+from typing import Any, Literal, TypeAlias, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -72,6 +74,7 @@ HEIGHT_TOLERANCE = 1e-6
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 IntArray: TypeAlias = npt.NDArray[np.int64]
 BoolArray: TypeAlias = npt.NDArray[np.bool_]
+_T = TypeVar("_T")
 
 StackEntry: TypeAlias = str | tuple[str, int]
 """One pass in a stack: a cable name, or ``(cable name, occurrence)`` with occurrence 0 for the
@@ -796,15 +799,57 @@ def _rotations(stacks: list[list[int]], tangent_angle: FloatArray) -> list[tuple
     out[slot + sizes[cluster]] = code ^ 1  # the opposite half-edge, k places on
     k_max = int(sizes.max()) if total else 0
     table = [HalfEdge(d, s) for d in range(k_max) for s in (0, 1)]  # shared: tuples are immutable
-    halves = list(map(table.__getitem__, out.tolist()))
-    bounds = [*(2 * start).tolist(), 2 * total]
-    return [tuple(halves[a:b]) for a, b in itertools.pairwise(bounds)]
+    return _gather(table, out, 2 * sizes)
+
+
+def _gather(items: Sequence[_T], flat: IntArray, lengths: IntArray) -> list[tuple[_T, ...]]:
+    """Per ``i``, the tuple of ``items[f]`` for the next ``lengths[i]`` indices ``f`` of `flat`.
+
+    Built a length at a time (``zip`` of columns), not a tuple at a time: fewer Python steps,
+    and there are at most ``sqrt(2 len(flat))`` distinct lengths.
+    """
+    starts = np.zeros(len(lengths), dtype=np.int64)
+    np.cumsum(lengths[:-1], out=starts[1:])
+    result: list[tuple[_T, ...]] = [()] * len(lengths)
+    if not len(lengths):
+        return result
+    for k in np.flatnonzero(np.bincount(lengths)).tolist():
+        which = np.flatnonzero(lengths == k)
+        rows = flat[starts[which, None] + np.arange(k)]
+        columns = [list(map(items.__getitem__, column)) for column in rows.T.tolist()]
+        for i, row in zip(which.tolist(), zip(*columns, strict=True), strict=True):
+            result[i] = row
+    return result
+
+
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector, if it runs, for the duration; then resume it.
+
+    Assembling a configuration makes a million or so small tuples, none in a reference cycle
+    (reference counting frees them all); each full collection the allocations trigger walks
+    every object of the process, which cost about a third of the assembly at 1e5 points.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _assemble(
     det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
 ) -> Configuration:
     """Build the configuration; ``stacks[c]`` lists cluster ``c``'s runs top to bottom."""
+    with _gc_paused():
+        return _assemble_unpaused(det, stacks, bounds)
+
+
+def _assemble_unpaused(
+    det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
+) -> Configuration:
     seg = det.seg
     n_runs = len(det.run_cable)
     n_clusters = len(stacks)
@@ -832,42 +877,71 @@ def _assemble(
     point_list: list[Point] = list(map(tuple, det.cluster_point.tolist()))
     crossings = FrozenDict((crossing_name[c], point_list[c]) for c in np.argsort(rank).tolist())
 
+    passes = passes[np.argsort(det.run_cable[passes], kind="stable")]  # by cable (no-op)
+    n_passes, n_cables = len(passes), len(seg.names)
+    per_cable = np.bincount(det.run_cable[passes], minlength=n_cables).astype(np.int64)
+    first_pass = np.zeros(n_cables, dtype=np.int64)
+    np.cumsum(per_cable[:-1], out=first_pass[1:])
+    pass_name = list(map(crossing_name.__getitem__, run_cluster[passes].tolist()))
+    pass_depth = run_depth[passes].tolist()
+    # Edge polylines. Line j of a cable runs from its pass j - 1 (or end 0) through the input
+    # points the runs leave between them (a run enters after point floor(s_in) and leaves before
+    # point floor(s_out) + 1) to its pass j (or end 1). `items` holds every input point, then
+    # every pass's crossing point; a line is a run of indices into it.
+    n_points = np.fromiter((len(xy) for xy in seg.xy), dtype=np.int64, count=n_cables)
+    point_start = np.zeros(n_cables, dtype=np.int64)
+    np.cumsum(n_points[:-1], out=point_start[1:])
+    xy_all = np.concatenate(seg.xy)
+    items: list[Point] = list(zip(xy_all[:, 0].tolist(), xy_all[:, 1].tolist(), strict=True))
+    vertex_count = len(items)
+    items += map(point_list.__getitem__, run_cluster[passes].tolist())
+    n_lines = n_passes + n_cables
+    line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
+    j = np.arange(n_lines) - (first_pass + np.arange(n_cables))[line_cable]
+    first, last = j == 0, j == per_cable[line_cable]
+    before = np.arange(n_lines) - line_cable - 1  # the pass a line starts at (when not first)
+    after = before + 1  # the pass a line ends at (when not last)
+    lo = np.ones(n_lines, dtype=np.int64)
+    lo[~first] = np.floor(det.run_s_out[passes][before[~first]]).astype(np.int64) + 1
+    hi = n_points[line_cable] - 1
+    hi[~last] = np.ceil(det.run_s_in[passes][after[~last]]).astype(np.int64)
+    inner = np.maximum(hi - lo, 0)
+    length = inner + 2
+    start = np.zeros(n_lines, dtype=np.int64)
+    np.cumsum(length[:-1], out=start[1:])
+    flat = np.empty(int(length.sum()), dtype=np.int64)
+    flat[start] = np.where(first, point_start[line_cable], vertex_count + before)
+    flat[start + length - 1] = np.where(
+        last, point_start[line_cable] + n_points[line_cable] - 1, vertex_count + after
+    )
+    step = np.arange(int(inner.sum())) - np.repeat(np.cumsum(inner) - inner, inner)
+    flat[np.repeat(start + 1, inner) + step] = np.repeat(point_start[line_cable] + lo, inner) + step
+    lines: list[Polyline] = _gather(items, flat, length)
+
     cables: list[Cable] = []
     ends: list[tuple[Point, Point]] = []
     edges: list[tuple[Polyline | None, ...]] = []
-    passes = passes[np.argsort(det.run_cable[passes], kind="stable")]  # by cable (no-op)
-    pass_cable = det.run_cable[passes]
-    cut = np.searchsorted(pass_cable, np.arange(len(seg.names) + 1)).tolist()
-    pass_name = list(map(crossing_name.__getitem__, run_cluster[passes].tolist()))
-    pass_depth = run_depth[passes].tolist()
-    pass_point = list(map(point_list.__getitem__, run_cluster[passes].tolist()))
-    # a run enters after input point floor(s_in) and leaves before point floor(s_out) + 1
-    pass_lo = (np.floor(det.run_s_out[passes]).astype(np.int64) + 1).tolist()
-    pass_hi = np.ceil(det.run_s_in[passes]).astype(np.int64).tolist()
-    for index, (name, xy) in enumerate(zip(seg.names, seg.xy, strict=True)):
-        vertices: list[Point] = list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True))
-        a, b = cut[index], cut[index + 1]
-        cable_passes = tuple(map(Pass, pass_name[a:b], pass_depth[a:b]))
+    make_pass = functools.partial(tuple.__new__, Pass)  # Pass(name, depth), without the checks
+    for index, name in enumerate(seg.names):
+        a, b = int(first_pass[index]), int(first_pass[index] + per_cable[index])
+        cable_passes = tuple(map(make_pass, zip(pass_name[a:b], pass_depth[a:b], strict=True)))
         cables.append(Cable.model_construct(name=name, passes=cable_passes))
-        ends.append((vertices[0], vertices[-1]))
-        lines: list[Polyline | None] = []
-        prev_point, lo = vertices[0], 1
-        for point, hi, next_lo in zip(pass_point[a:b], pass_hi[a:b], pass_lo[a:b], strict=True):
-            lines.append((prev_point, *vertices[lo:hi], point))
-            prev_point, lo = point, next_lo
-        last = len(vertices) - 1
-        lines.append((prev_point, *vertices[lo:last], vertices[last]))
-        edges.append(tuple(lines))
+        p0 = int(point_start[index])
+        ends.append((items[p0], items[p0 + int(n_points[index]) - 1]))
+        edges.append(tuple(lines[a + index : b + index + 1]))
     # Every value is made here with its exact type (str names, int depths and sides, float
     # points, tuples), so pydantic's per-value type checks are skipped; every rule of the model
-    # is still checked (all at once, see _model._valid_fast), edge polylines included.
+    # is still checked (all at once, see _model._valid_fast) but those of the edge polylines,
+    # which are correct by construction: each starts and ends exactly at its vertices and holds
+    # input points already checked finite and in range (tests/test_polylines.py checks built
+    # configurations against full validation).
     geometry = Geometry.model_construct(
         ends=tuple(ends),
         crossings=crossings,
         edges=tuple(edges),
         bounds=None if bounds is None else _bounds(bounds),
     )
-    return _construct_typed(tuple(cables), planar_map, geometry)
+    return _construct_typed(tuple(cables), planar_map, geometry, edges_by_construction=True)
 
 
 def _bounds(bounds: Any) -> Bounds:
@@ -902,20 +976,19 @@ def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> 
             f"{tolerance:g} m): which is on top is undecided",
             "equal-heights",
         )
-    stacks: list[list[int]] = []
-    run_i, run_j, zi_list, zj_list = (
-        det.run_i.tolist(),
-        det.run_j.tolist(),
-        zi.tolist(),
-        zj.tolist(),
+    # a cluster of one pairwise crossing: the higher run on top
+    single = np.fromiter(
+        (events[0] if len(events) == 1 else 0 for events in det.cluster_events),
+        dtype=np.int64,
+        count=len(det.cluster_events),
     )
-    for events, runs in zip(det.cluster_events, det.cluster_runs, strict=True):
-        if len(events) == 1:
-            e = events[0]
-            ri, rj = run_i[e], run_j[e]
-            stacks.append([ri, rj] if zi_list[e] > zj_list[e] else [rj, ri])
-            continue
-        stacks.append(_order_cluster(det, events, runs, zi, zj))
+    i_on_top = zi[single] > zj[single]
+    top = np.where(i_on_top, det.run_i[single], det.run_j[single]).tolist()
+    bottom = np.where(i_on_top, det.run_j[single], det.run_i[single]).tolist()
+    stacks = [[t, b] for t, b in zip(top, bottom, strict=True)]
+    for c, (events, runs) in enumerate(zip(det.cluster_events, det.cluster_runs, strict=True)):
+        if len(events) != 1:
+            stacks[c] = _order_cluster(det, events, runs, zi, zj)
     return stacks
 
 
