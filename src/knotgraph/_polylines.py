@@ -861,9 +861,11 @@ def _assemble_unpaused(
     run_depth[stacked] = np.arange(len(stacked)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
     passes = np.flatnonzero(run_cluster >= 0)  # in cable / arc order
     # crossing names by first appearance
-    _, first_seen = np.unique(run_cluster[passes], return_index=True)
+    first_seen = np.full(n_clusters, len(passes), dtype=np.int64)
+    np.minimum.at(first_seen, run_cluster[passes], np.arange(len(passes)))
+    by_rank = np.argsort(first_seen, kind="stable")
     rank = np.empty(n_clusters, dtype=np.int64)
-    rank[np.argsort(first_seen, kind="stable")] = np.arange(n_clusters)
+    rank[by_rank] = np.arange(n_clusters)
     crossing_name = [f"x{r}" for r in rank.tolist()]
 
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
@@ -875,7 +877,13 @@ def _assemble_unpaused(
             rotations[c] = tuple(HalfEdge(depth[r], 1 if side else 0) for r, side in order)
     planar_map = FrozenDict(zip(crossing_name, rotations, strict=True))
     point_list: list[Point] = list(map(tuple, det.cluster_point.tolist()))
-    crossings = FrozenDict((crossing_name[c], point_list[c]) for c in np.argsort(rank).tolist())
+    crossings = FrozenDict(
+        zip(
+            [f"x{r}" for r in range(n_clusters)],
+            map(point_list.__getitem__, by_rank.tolist()),
+            strict=True,
+        )
+    )
 
     passes = passes[np.argsort(det.run_cable[passes], kind="stable")]  # by cable (no-op)
     n_passes, n_cables = len(passes), len(seg.names)
@@ -964,6 +972,13 @@ def _describe_runs(det: _Detection, runs: Iterable[int]) -> str:
 
 def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> list[list[int]]:
     """Stack each crossing cluster by the heights of its passes (higher = top)."""
+    with _gc_paused():  # a list per crossing, none in a cycle
+        return _order_by_height_unpaused(det, z, tolerance)
+
+
+def _order_by_height_unpaused(
+    det: _Detection, z: list[FloatArray], tolerance: float
+) -> list[list[int]]:
     seg, ev = det.seg, det.events
     zi = _height(seg, z, ev.i, ev.ti)
     zj = _height(seg, z, ev.j, ev.tj)
