@@ -1189,9 +1189,10 @@ def from_polylines(
     (about the crossings plus each segment's neighbours), however the segments crowd: many
     strands through one small spot cost what their crossings cost, not the square of their
     count. Merging finds the pairs of crossings closer than `merge_radius` the same way and
-    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` Python
-    work for ``P`` passes, and validating the :class:`~knotgraph.Configuration` is the larger
-    part of the cost when there are many crossings.
+    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` work
+    for ``P`` passes, mostly making the passes, half-edges and edge polylines as Python tuples;
+    every rule of the :class:`~knotgraph.Configuration` is then checked in numpy, in
+    ``O((N + P) log P)`` (the faces of the planar map are traced by pointer doubling).
 
     Examples
     --------
