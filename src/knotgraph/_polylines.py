@@ -28,6 +28,7 @@ import numbers
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from itertools import chain
+from operator import itemgetter
 from typing import Any, Literal, TypeAlias, TypeVar
 
 import numpy as np
@@ -992,10 +993,9 @@ def _order_by_height_unpaused(
             "equal-heights",
         )
     # a cluster of one pairwise crossing: the higher run on top
+    # (the first event of every cluster: the stacks of the others are overwritten below)
     single = np.fromiter(
-        (events[0] if len(events) == 1 else 0 for events in det.cluster_events),
-        dtype=np.int64,
-        count=len(det.cluster_events),
+        map(itemgetter(0), det.cluster_events), dtype=np.int64, count=len(det.cluster_events)
     )
     i_on_top = zi[single] > zj[single]
     top = np.where(i_on_top, det.run_i[single], det.run_j[single]).tolist()
