@@ -20,13 +20,17 @@ The rules for degenerate geometry and for merging are documented in :func:`from_
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 import heapq
 import math
 import numbers
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, TypeAlias
+from itertools import chain
+from operator import itemgetter
+from typing import Any, Literal, TypeAlias, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -37,11 +41,13 @@ from knotgraph._model import (
     Bounds,
     Cable,
     Configuration,
+    FrozenDict,
     Geometry,
     HalfEdge,
     Pass,
     Point,
     Polyline,
+    _construct_typed,
     check_coordinates,
 )
 from knotgraph.exceptions import GeometryError
@@ -70,6 +76,7 @@ HEIGHT_TOLERANCE = 1e-6
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 IntArray: TypeAlias = npt.NDArray[np.int64]
 BoolArray: TypeAlias = npt.NDArray[np.bool_]
+_T = TypeVar("_T")
 
 StackEntry: TypeAlias = str | tuple[str, int]
 """One pass in a stack: a cable name, or ``(cable name, occurrence)`` with occurrence 0 for the
@@ -1005,83 +1012,182 @@ def _rotation(runs: Sequence[int], tangent_angle: Sequence[float]) -> tuple[Half
     return tuple(first + second)
 
 
+def _rotations(stacks: list[list[int]], tangent_angle: FloatArray) -> list[tuple[HalfEdge, ...]]:
+    """Per crossing, the counter-clockwise half-edges of passes (top to bottom) `stacks[c]`.
+
+    :func:`_rotation` for every crossing at once: each pass contributes the half-edge whose
+    direction lies in ``[0, pi)`` (its side towards end 1 when the tangent does), sorted by that
+    angle (ties by depth), followed by the opposite half-edges in the same order.
+    """
+    sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=len(stacks))
+    total = int(sizes.sum())
+    runs = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=total)
+    cluster = np.repeat(np.arange(len(stacks)), sizes)
+    start = np.zeros(len(stacks), dtype=np.int64)
+    np.cumsum(sizes[:-1], out=start[1:])
+    depth = np.arange(total) - start[cluster]
+    phi = tangent_angle[runs]
+    towards_one = (phi >= 0.0) & (phi < math.pi)
+    key = np.where(towards_one, phi, np.where(phi < 0, phi + math.pi, 0.0))
+    order = np.lexsort((depth, key, cluster))  # cluster, then angle, then depth
+    code = 2 * depth[order] + towards_one[order]  # half-edge (depth, side) as 2 * depth + side
+    slot = 2 * start[cluster] + depth  # the j-th smallest of cluster c goes to 2 start_c + j
+    out = np.empty(2 * total, dtype=np.int64)
+    out[slot] = code
+    out[slot + sizes[cluster]] = code ^ 1  # the opposite half-edge, k places on
+    k_max = int(sizes.max()) if total else 0
+    table = [HalfEdge(d, s) for d in range(k_max) for s in (0, 1)]  # shared: tuples are immutable
+    return _gather(table, out, 2 * sizes)
+
+
+def _gather(items: Sequence[_T], flat: IntArray, lengths: IntArray) -> list[tuple[_T, ...]]:
+    """Per ``i``, the tuple of ``items[f]`` for the next ``lengths[i]`` indices ``f`` of `flat`.
+
+    Built a length at a time (``zip`` of columns), not a tuple at a time: fewer Python steps,
+    and there are at most ``sqrt(2 len(flat))`` distinct lengths.
+    """
+    starts = np.zeros(len(lengths), dtype=np.int64)
+    np.cumsum(lengths[:-1], out=starts[1:])
+    result: list[tuple[_T, ...]] = [()] * len(lengths)
+    if not len(lengths):
+        return result
+    for k in np.flatnonzero(np.bincount(lengths)).tolist():
+        which = np.flatnonzero(lengths == k)
+        rows = flat[starts[which, None] + np.arange(k)]
+        columns = [list(map(items.__getitem__, column)) for column in rows.T.tolist()]
+        for i, row in zip(which.tolist(), zip(*columns, strict=True), strict=True):
+            result[i] = row
+    return result
+
+
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector, if it runs, for the duration; then resume it.
+
+    Assembling a configuration makes a million or so small tuples, none in a reference cycle
+    (reference counting frees them all); each full collection the allocations trigger walks
+    every object of the process, which cost about a third of the assembly at 1e5 points.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def _assemble(
     det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
 ) -> Configuration:
     """Build the configuration; ``stacks[c]`` lists cluster ``c``'s runs top to bottom."""
+    with _gc_paused():
+        return _assemble_unpaused(det, stacks, bounds)
+
+
+def _assemble_unpaused(
+    det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
+) -> Configuration:
     seg = det.seg
     n_runs = len(det.run_cable)
+    n_clusters = len(stacks)
+    sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=n_clusters)
+    stacked = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=int(sizes.sum()))
     run_cluster = np.full(n_runs, -1, dtype=np.int64)
     run_depth = np.zeros(n_runs, dtype=np.int64)
-    for c, stack in enumerate(stacks):
-        run_cluster[stack] = c
-        run_depth[stack] = np.arange(len(stack))
+    run_cluster[stacked] = np.repeat(np.arange(n_clusters), sizes)
+    run_depth[stacked] = np.arange(len(stacked)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
     passes = np.flatnonzero(run_cluster >= 0)  # in cable / arc order
     # crossing names by first appearance
-    _, first_seen = np.unique(run_cluster[passes], return_index=True)
-    rank = np.empty(len(stacks), dtype=np.int64)
-    rank[np.argsort(first_seen, kind="stable")] = np.arange(len(stacks))
-    crossing_name = [f"x{int(rank[c])}" for c in range(len(stacks))]
+    first_seen = np.full(n_clusters, len(passes), dtype=np.int64)
+    np.minimum.at(first_seen, run_cluster[passes], np.arange(len(passes)))
+    by_rank = np.argsort(first_seen, kind="stable")
+    rank = np.empty(n_clusters, dtype=np.int64)
+    rank[by_rank] = np.arange(n_clusters)
+    crossing_name = [f"x{r}" for r in rank.tolist()]
 
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
-    tangent: list[float] = np.arctan2(d[:, 1], d[:, 0]).tolist() if n_runs else []
-    planar_map = {}
-    for c, stack in enumerate(stacks):
-        order = det.cluster_exits[c]
-        if order is None:
-            planar_map[crossing_name[c]] = _rotation(stack, tangent)
-        else:
-            depth = {r: d for d, r in enumerate(stack)}
-            planar_map[crossing_name[c]] = tuple(
-                HalfEdge(depth[r], 1 if side else 0) for r, side in order
-            )
-    point_list: list[Point] = [(float(x), float(y)) for x, y in det.cluster_point.tolist()]
-    crossings = {crossing_name[c]: point_list[c] for c in np.argsort(rank).tolist()}
+    tangent: FloatArray = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
+    rotations = _rotations(stacks, tangent)
+    for c, order in enumerate(det.cluster_exits):
+        if order is not None:
+            depth = {r: d for d, r in enumerate(stacks[c])}
+            rotations[c] = tuple(HalfEdge(depth[r], 1 if side else 0) for r, side in order)
+    planar_map = FrozenDict(zip(crossing_name, rotations, strict=True))
+    point_list: list[Point] = list(map(tuple, det.cluster_point.tolist()))
+    crossings = FrozenDict(
+        zip(
+            [f"x{r}" for r in range(n_clusters)],
+            map(point_list.__getitem__, by_rank.tolist()),
+            strict=True,
+        )
+    )
+
+    passes = passes[np.argsort(det.run_cable[passes], kind="stable")]  # by cable (no-op)
+    n_passes, n_cables = len(passes), len(seg.names)
+    per_cable = np.bincount(det.run_cable[passes], minlength=n_cables).astype(np.int64)
+    first_pass = np.zeros(n_cables, dtype=np.int64)
+    np.cumsum(per_cable[:-1], out=first_pass[1:])
+    pass_name = list(map(crossing_name.__getitem__, run_cluster[passes].tolist()))
+    pass_depth = run_depth[passes].tolist()
+    # Edge polylines. Line j of a cable runs from its pass j - 1 (or end 0) through the input
+    # points the runs leave between them (a run enters after point floor(s_in) and leaves before
+    # point floor(s_out) + 1) to its pass j (or end 1). `items` holds every input point, then
+    # every pass's crossing point; a line is a run of indices into it.
+    n_points = np.fromiter((len(xy) for xy in seg.xy), dtype=np.int64, count=n_cables)
+    point_start = np.zeros(n_cables, dtype=np.int64)
+    np.cumsum(n_points[:-1], out=point_start[1:])
+    xy_all = np.concatenate(seg.xy)
+    items: list[Point] = list(zip(xy_all[:, 0].tolist(), xy_all[:, 1].tolist(), strict=True))
+    vertex_count = len(items)
+    items += map(point_list.__getitem__, run_cluster[passes].tolist())
+    n_lines = n_passes + n_cables
+    line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
+    j = np.arange(n_lines) - (first_pass + np.arange(n_cables))[line_cable]
+    first, last = j == 0, j == per_cable[line_cable]
+    before = np.arange(n_lines) - line_cable - 1  # the pass a line starts at (when not first)
+    after = before + 1  # the pass a line ends at (when not last)
+    lo = np.ones(n_lines, dtype=np.int64)
+    lo[~first] = np.floor(det.run_s_out[passes][before[~first]]).astype(np.int64) + 1
+    hi = n_points[line_cable] - 1
+    hi[~last] = np.ceil(det.run_s_in[passes][after[~last]]).astype(np.int64)
+    inner = np.maximum(hi - lo, 0)
+    length = inner + 2
+    start = np.zeros(n_lines, dtype=np.int64)
+    np.cumsum(length[:-1], out=start[1:])
+    flat = np.empty(int(length.sum()), dtype=np.int64)
+    flat[start] = np.where(first, point_start[line_cable], vertex_count + before)
+    flat[start + length - 1] = np.where(
+        last, point_start[line_cable] + n_points[line_cable] - 1, vertex_count + after
+    )
+    step = np.arange(int(inner.sum())) - np.repeat(np.cumsum(inner) - inner, inner)
+    flat[np.repeat(start + 1, inner) + step] = np.repeat(point_start[line_cable] + lo, inner) + step
+    lines: list[Polyline] = _gather(items, flat, length)
 
     cables: list[Cable] = []
     ends: list[tuple[Point, Point]] = []
     edges: list[tuple[Polyline | None, ...]] = []
-    by_cable: list[list[int]] = [[] for _ in seg.names]
-    cable_of = det.run_cable.tolist()
-    for r in passes.tolist():
-        by_cable[cable_of[r]].append(r)
-    cluster_of, depth_of = run_cluster.tolist(), run_depth.tolist()
-    s_in_of, s_out_of = det.run_s_in.tolist(), det.run_s_out.tolist()
-    for index, (name, xy) in enumerate(zip(seg.names, seg.xy, strict=True)):
-        vertices: list[Point] = list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True))
-        runs = by_cable[index]
-        cable_passes = tuple(Pass(crossing_name[cluster_of[r]], depth_of[r]) for r in runs)
+    make_pass = functools.partial(tuple.__new__, Pass)  # Pass(name, depth), without the checks
+    for index, name in enumerate(seg.names):
+        a, b = int(first_pass[index]), int(first_pass[index] + per_cable[index])
+        cable_passes = tuple(map(make_pass, zip(pass_name[a:b], pass_depth[a:b], strict=True)))
         cables.append(Cable.model_construct(name=name, passes=cable_passes))
-        ends.append((vertices[0], vertices[-1]))
-        lines: list[Polyline | None] = []
-        prev_point, prev_s = vertices[0], 0.0
-        for r in runs:
-            s_in, s_out = s_in_of[r], s_out_of[r]
-            point = point_list[cluster_of[r]]
-            lo, hi = math.floor(prev_s) + 1, math.ceil(s_in)
-            lines.append((prev_point, *vertices[lo:hi], point))
-            prev_point, prev_s = point, s_out
-        lo = math.floor(prev_s) + 1
-        last = len(vertices) - 1
-        lines.append((prev_point, *vertices[lo:last], vertices[last]))
-        edges.append(tuple(lines))
-    # Everything but the edge polylines goes through the normal validator (stacks, names, planar
-    # map, ends, crossing positions, bounds). The polylines are correct by construction -- each
-    # starts and ends exactly at its vertices and holds input points already checked finite -- and
-    # checking their 1e5 points one by one in Python would cost more than finding the crossings,
-    # so the final configuration is assembled from the validated parts with model_construct.
-    skeleton = Geometry(
+        p0 = int(point_start[index])
+        ends.append((items[p0], items[p0 + int(n_points[index]) - 1]))
+        edges.append(tuple(lines[a + index : b + index + 1]))
+    # Every value is made here with its exact type (str names, int depths and sides, float
+    # points, tuples), so pydantic's per-value type checks are skipped; every rule of the model
+    # is still checked (all at once, see _model._valid_fast) but those of the edge polylines,
+    # which are correct by construction: each starts and ends exactly at its vertices and holds
+    # input points already checked finite and in range (tests/test_polylines.py checks built
+    # configurations against full validation).
+    geometry = Geometry.model_construct(
         ends=tuple(ends),
         crossings=crossings,
+        edges=tuple(edges),
         bounds=None if bounds is None else _bounds(bounds),
     )
-    config = Configuration(cables=tuple(cables), planar_map=planar_map, geometry=skeleton)
-    geometry = Geometry.model_construct(
-        ends=skeleton.ends, crossings=skeleton.crossings, edges=tuple(edges), bounds=skeleton.bounds
-    )
-    return Configuration.model_construct(
-        cables=config.cables, planar_map=config.planar_map, geometry=geometry
-    )
+    return _construct_typed(tuple(cables), planar_map, geometry, edges_by_construction=True)
 
 
 def _bounds(bounds: Any) -> Bounds:
@@ -1104,6 +1210,13 @@ def _describe_runs(det: _Detection, runs: Iterable[int]) -> str:
 
 def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> list[list[int]]:
     """Stack each crossing cluster by the heights of its passes (higher = top)."""
+    with _gc_paused():  # a list per crossing, none in a cycle
+        return _order_by_height_unpaused(det, z, tolerance)
+
+
+def _order_by_height_unpaused(
+    det: _Detection, z: list[FloatArray], tolerance: float
+) -> list[list[int]]:
     seg, ev = det.seg, det.events
     zi = _height(seg, z, ev.i, ev.ti)
     zj = _height(seg, z, ev.j, ev.tj)
@@ -1116,20 +1229,18 @@ def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> 
             f"{tolerance:g} m): which is on top is undecided",
             "equal-heights",
         )
-    stacks: list[list[int]] = []
-    run_i, run_j, zi_list, zj_list = (
-        det.run_i.tolist(),
-        det.run_j.tolist(),
-        zi.tolist(),
-        zj.tolist(),
+    # a cluster of one pairwise crossing: the higher run on top
+    # (the first event of every cluster: the stacks of the others are overwritten below)
+    single = np.fromiter(
+        map(itemgetter(0), det.cluster_events), dtype=np.int64, count=len(det.cluster_events)
     )
-    for events, runs in zip(det.cluster_events, det.cluster_runs, strict=True):
-        if len(events) == 1:
-            e = events[0]
-            ri, rj = run_i[e], run_j[e]
-            stacks.append([ri, rj] if zi_list[e] > zj_list[e] else [rj, ri])
-            continue
-        stacks.append(_order_cluster(det, events, runs, zi, zj))
+    i_on_top = zi[single] > zj[single]
+    top = np.where(i_on_top, det.run_i[single], det.run_j[single]).tolist()
+    bottom = np.where(i_on_top, det.run_j[single], det.run_i[single]).tolist()
+    stacks = [[t, b] for t, b in zip(top, bottom, strict=True)]
+    for c, (events, runs) in enumerate(zip(det.cluster_events, det.cluster_runs, strict=True)):
+        if len(events) != 1:
+            stacks[c] = _order_cluster(det, events, runs, zi, zj)
     return stacks
 
 
@@ -1363,9 +1474,10 @@ def from_polylines(
     (about the crossings plus each segment's neighbours), however the segments crowd: many
     strands through one small spot cost what their crossings cost, not the square of their
     count. Merging finds the pairs of crossings closer than `merge_radius` the same way and
-    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` Python
-    work for ``P`` passes, and validating the :class:`~knotgraph.Configuration` is the larger
-    part of the cost when there are many crossings.
+    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` work
+    for ``P`` passes, mostly making the passes, half-edges and edge polylines as Python tuples;
+    every rule of the :class:`~knotgraph.Configuration` is then checked in numpy, in
+    ``O((N + P) log P)`` (the faces of the planar map are traced by pointer doubling).
 
     Examples
     --------
