@@ -2,6 +2,7 @@
 
 import contextlib
 import json
+import logging
 import sys
 import time
 from collections.abc import Iterator
@@ -14,12 +15,22 @@ from pydantic import ValidationError
 from knotgraph._execute import Trace, disentangle
 from knotgraph._json import from_json
 from knotgraph._model import Configuration
+from knotgraph._model import Bounds
 from knotgraph._moves import CableExtraction, Done, NodeDeletion, Reidemeister
 from knotgraph._planner import PlannerState, plan_next_move, plan_next_move_hulk
 from knotgraph._reduce import classify
 from knotgraph.exceptions import KnotGraphError
 
-__all__ = ["MAX_DPI", "MAX_INPUT_BYTES", "MAX_PIXELS", "build_app", "run"]
+__all__ = [
+    "CATALOG_BOUNDS",
+    "MAX_DPI",
+    "MAX_INPUT_BYTES",
+    "MAX_PIXELS",
+    "arm_roles",
+    "build_app",
+    "configure_logging",
+    "run",
+]
 
 AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
 
@@ -27,6 +38,10 @@ AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
 OVERHAND = {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3", 1)]}
 #: The catalogue knot the demo solves by default, when it exists.
 DEMO_KNOT = "square_knot"
+#: The workspace bounds (metres) given to catalogue knots by ``catalog show`` and ``demo``: a
+#: 20 cm square centred on the origin. The catalogue's knots lie within about 7.5 cm of it, so
+#: every side keeps at least 2.5 cm, and Reidemeister and Cable Extraction moves get actions.
+CATALOG_BOUNDS = Bounds(-0.10, -0.10, 0.10, 0.10)
 
 
 #: The largest configuration file (or standard input) the commands read, in bytes (16 MiB).
@@ -131,6 +146,47 @@ def _describe(move: AnyMove) -> str:
     return "Done: no cable left"
 
 
+def _end(ref: Any) -> str:
+    return f"end {ref.end} of cable {ref.cable}"
+
+
+def arm_roles(move: AnyMove) -> str:
+    """What each arm does in `move`, in words: which arm pulls and which holds or pins.
+
+    Examples
+    --------
+    >>> from knotgraph._moves import EndRef
+    >>> arm_roles(Reidemeister(right=EndRef("a", 1), left=EndRef("a", 0)))
+    'right arm pulls end 1 of cable a to the right; left arm pulls end 0 of cable a to the left'
+    """
+    if isinstance(move, Reidemeister):
+        return (
+            f"right arm pulls {_end(move.right)} to the right; "
+            f"left arm pulls {_end(move.left)} to the left"
+        )
+    if isinstance(move, NodeDeletion):
+        # The planner gives the pull to the arm on its side (the one further right goes to the
+        # right arm); the hold is the arm that does not move. Without an action: either arm.
+        pull, hold = "one arm", "the other"
+        if move.action is not None:
+            still = move.action.right.dx == 0 and move.action.right.dy == 0
+            pull, hold = ("left arm", "right arm") if still else ("right arm", "left arm")
+        return (
+            f"{pull} pulls cable {move.cable} (segment {move.pull_segment}) away from "
+            f"crossing {move.crossing}, drawing {_end(move.end)} back through it; "
+            f"{hold} holds crossing {move.crossing} (cable {move.hold.cable} pass "
+            f"{move.hold.index} on top)"
+        )
+    if isinstance(move, CableExtraction):
+        left = (
+            f"left arm soft-pins {_end(move.pin_end)}"
+            if move.pin_end is not None
+            else "left arm stays clear"
+        )
+        return f"right arm pulls {_end(move.grasp_end)} out of the workspace; {left}"
+    return "both arms rest"
+
+
 def _action_lines(move: AnyMove) -> list[str]:
     action = getattr(move, "action", None)
     if action is None:
@@ -160,16 +216,23 @@ def _plural(n: int, word: str) -> str:
 def _print_trace(trace: Trace) -> None:
     for step, (before, move) in enumerate(zip(trace.configurations, trace.moves, strict=True)):
         typer.echo(f"step {step + 1}: {_describe(move)}")
+        if not isinstance(move, Done):
+            typer.echo(f"    arms: {arm_roles(move)}")
         for line in _action_lines(move):
             typer.echo(line)
         if not isinstance(move, Done):
             after = trace.configurations[step + 1]
             typer.echo(f"    now: {_summary(after)}" if after.cables else "    now: scene done")
         del before
-    typer.echo(
-        f"{trace.move_count} moves: {trace.count('reidemeister')} Reidemeister, "
-        f"{trace.count('node_deletion')} Node Deletion, "
-        f"{trace.count('cable_extraction')} Cable Extraction"
+    typer.echo(f"{_plural(trace.move_count, 'move')}: {_move_counts(trace)}")
+
+
+def _move_counts(trace: Trace) -> str:
+    """``1 Reidemeister, 2 Node Deletions, 1 Cable Extraction``."""
+    return (
+        f"{trace.count('reidemeister')} Reidemeister, "
+        f"{_plural(trace.count('node_deletion'), 'Node Deletion')}, "
+        f"{_plural(trace.count('cable_extraction'), 'Cable Extraction')}"
     )
 
 
@@ -196,6 +259,31 @@ def build_app() -> typer.Typer:
     )
     catalog_app = typer.Typer(help="The built-in knot catalogue.", no_args_is_help=True)
     app.add_typer(catalog_app, name="catalog")
+
+    @app.callback()
+    def main(
+        version: Annotated[
+            bool,
+            typer.Option(
+                "--version",
+                is_eager=True,
+                callback=_print_version,
+                help="Print the version and exit.",
+            ),
+        ] = False,
+        verbose: Annotated[
+            int,
+            typer.Option(
+                "--verbose", "-v", count=True, help="Log more: -v progress, -vv planner decisions."
+            ),
+        ] = 0,
+        quiet: Annotated[
+            bool, typer.Option("--quiet", "-q", help="Log errors only; no progress.")
+        ] = False,
+    ) -> None:
+        """Plan and check IRON-MAN disentangling moves for knotted cables."""
+        del version
+        configure_logging("knotgraph", verbose, quiet)
 
     @app.command()
     def validate(file: FileArg) -> None:
@@ -226,6 +314,8 @@ def build_app() -> typer.Typer:
                 typer.echo(move.model_dump_json())
                 return
             typer.echo(_describe(move))
+            if not isinstance(move, Done):
+                typer.echo(f"    arms: {arm_roles(move)}")
             for line in _action_lines(move):
                 typer.echo(line)
 
@@ -234,6 +324,17 @@ def build_app() -> typer.Typer:
         file: FileArg,
         hulk: Annotated[bool, typer.Option(help="Use the HULK baseline.")] = False,
         as_json: JsonOpt = False,
+        draw_to: Annotated[
+            Path | None,
+            typer.Option(
+                "--draw",
+                help="Also draw the whole solution, one panel per move, to this image "
+                "(PNG, SVG or PDF by suffix).",
+            ),
+        ] = None,
+        dpi: Annotated[
+            int, typer.Option(help=f"With --draw: resolution, 1 to {MAX_DPI}.", min=1, max=MAX_DPI)
+        ] = 100,
     ) -> None:
         """Run the planner on FILE until done; print the trace step by step."""
         with _errors():
@@ -241,9 +342,12 @@ def build_app() -> typer.Typer:
             trace = disentangle(config, planner=plan_next_move_hulk if hulk else plan_next_move)
             if as_json:
                 typer.echo(trace.model_dump_json())
-                return
-            typer.echo(f"start: {_summary(config)}")
-            _print_trace(trace)
+            else:
+                typer.echo(f"start: {_summary(config)}")
+                _print_trace(trace)
+            if draw_to is not None:
+                _draw_trace(trace, draw_to, dpi)
+                typer.echo(f"wrote {draw_to}", err=as_json)
 
     @app.command()
     def draw(
@@ -292,12 +396,19 @@ def build_app() -> typer.Typer:
                 typer.echo(json.dumps(rows))
                 return
             for e in entries:
-                typer.echo(f"tier {e.tier}  {e.name:24} {e.n_cables} cables")
+                typer.echo(f"tier {e.tier}  {e.name:24} {_plural(e.n_cables, 'cable')}")
 
     @catalog_app.command("show")
     def catalog_show(
         name: Annotated[str, typer.Argument(help="The knot's name (see 'catalog list').")],
         variant: Annotated[str, typer.Option(help="'loose' or 'dense'.")] = "loose",
+        bounds: Annotated[
+            bool,
+            typer.Option(
+                help="Give the knot the default workspace bounds, a 20 cm square centred on "
+                "the origin, so that every move gets arm actions."
+            ),
+        ] = True,
         as_json: JsonOpt = False,
     ) -> None:
         """Describe one catalogue knot and how IRON-MAN solves it."""
@@ -307,6 +418,8 @@ def build_app() -> typer.Typer:
                 raise _UserError(f"variant must be 'loose' or 'dense', not {variant!r}")
             entry = catalog.get(name)
             config = entry.configuration(variant=variant)
+            if bounds:
+                config = with_bounds(config, CATALOG_BOUNDS)
             if as_json:
                 from knotgraph._json import to_json
 
@@ -319,9 +432,9 @@ def build_app() -> typer.Typer:
                 typer.echo(f"  {description}")
             typer.echo(f"  {_summary(config)}")
             typer.echo(
-                f"  IRON-MAN: {trace.move_count} moves "
-                f"({trace.count('node_deletion')} Node Deletion); "
-                f"HULK: {disentangle(config, planner=plan_next_move_hulk).move_count} moves"
+                f"  IRON-MAN: {_plural(trace.move_count, 'move')} "
+                f"({_plural(trace.count('node_deletion'), 'Node Deletion')}); "
+                f"HULK: {_plural(disentangle(config, planner=plan_next_move_hulk).move_count, 'move')}"
             )
 
     @app.command()
@@ -337,6 +450,75 @@ def build_app() -> typer.Typer:
             _demo(output, knot, sim)
 
     return app
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from knotgraph import __version__
+
+        typer.echo(f"knotgraph {__version__}")
+        raise typer.Exit(0)
+
+
+def configure_logging(prog: str, verbose: int, quiet: bool) -> None:
+    """Send the library's log records to stderr: warnings by default, ``-v`` INFO, ``-vv`` DEBUG.
+
+    Parameters
+    ----------
+    prog : str
+        The program's name, at the start of every line.
+    verbose : int
+        How many ``-v`` were given.
+    quiet : bool
+        ``-q``: errors only (wins over `verbose`).
+    """
+    level = logging.ERROR if quiet else (logging.WARNING, logging.INFO)[min(verbose, 1)]
+    if verbose >= 2 and not quiet:
+        level = logging.DEBUG
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setLevel(level)
+    handler.setFormatter(logging.Formatter(f"{prog}: %(levelname)s: %(name)s: %(message)s"))
+    for name in ("knotgraph", "knotgraph_sim"):
+        logger = logging.getLogger(name)
+        for old in [h for h in logger.handlers if getattr(h, "_knotgraph_cli", False)]:
+            logger.removeHandler(old)
+        handler._knotgraph_cli = True  # type: ignore[attr-defined]
+        logger.addHandler(handler)
+        logger.setLevel(level)
+        logger.propagate = False
+    _VERBOSITY["quiet"] = quiet
+
+
+#: What ``-q`` asked for, for the commands that show progress of their own (``demo``).
+_VERBOSITY: dict[str, bool] = {"quiet": False}
+
+
+def with_bounds(config: Configuration, bounds: Bounds) -> Configuration:
+    """`config` with workspace `bounds` (a configuration without geometry is returned as is)."""
+    if config.geometry is None:
+        return config
+    from knotgraph._json import to_json
+
+    document = json.loads(to_json(config))
+    document["geometry"]["bounds"] = list(bounds)
+    return from_json(json.dumps(document))
+
+
+def _draw_trace(trace: Trace, output: Path, dpi: int) -> None:
+    """Write the strip of `trace`'s moves, one panel each, to exactly `output`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from knotgraph import draw as kd
+
+    try:
+        strip = kd.draw_trace(trace, ncols=min(4, len(trace.moves)))
+        strip.figure.tight_layout()
+        _save(strip.figure, output, dpi)
+    finally:
+        plt.close("all")
 
 
 def _save(fig: Any, output: Path, dpi: int) -> None:
@@ -361,6 +543,26 @@ def _save(fig: Any, output: Path, dpi: int) -> None:
 def run(args: list[str]) -> int:
     """Run the command line on `args`; every error is one line on stderr. Return the status."""
     command = typer.main.get_command(build_app())
+    with _logging_restored():
+        return _run(command, args)
+
+
+@contextlib.contextmanager
+def _logging_restored() -> Iterator[None]:
+    """Put the library loggers back as they were after a command (tests run many in-process)."""
+    loggers = [logging.getLogger(name) for name in ("knotgraph", "knotgraph_sim")]
+    saved = [(lg, lg.level, lg.propagate, list(lg.handlers)) for lg in loggers]
+    try:
+        yield
+    finally:
+        for logger, level, propagate, handlers in saved:
+            logger.setLevel(level)
+            logger.propagate = propagate
+            logger.handlers[:] = handlers
+        _VERBOSITY["quiet"] = False
+
+
+def _run(command: Any, args: list[str]) -> int:
     try:
         result = command.main(args=args, prog_name="knotgraph", standalone_mode=False)
     except Exception as err:
@@ -405,7 +607,7 @@ def _demo(output: Path, knot: str | None, sim: bool) -> None:
     if catalog is not None:
         names = catalog.list_knots()
         name = knot or (DEMO_KNOT if DEMO_KNOT in names else names[0])
-        config = catalog.get(name).configuration(variant="loose")
+        config = with_bounds(catalog.get(name).configuration(variant="loose"), CATALOG_BOUNDS)
         title = f"catalogue knot {name!r}"
     elif knot is not None:
         raise _UserError("the knot catalogue (knotgraph.catalog) is not available")
@@ -437,20 +639,52 @@ def _demo(output: Path, knot: str | None, sim: bool) -> None:
     plt.close("all")
     typer.echo(f"wrote {strip_path}")
     if sim:
-        _demo_sim(output)
+        _demo_sim(output, name)
     typer.echo(f"demo finished in {time.monotonic() - started:.1f} s")
 
 
-def _demo_sim(output: Path) -> None:
+class _ProgressHandler(logging.Handler):
+    """Echo the simulator's per-action INFO records as the demo's progress lines (stderr)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        """Print ``  sim: MESSAGE``."""
+        typer.echo(f"  sim: {record.getMessage()}", err=True)
+
+
+def _demo_sim(output: Path, knot: str) -> None:
+    """Run the simulated episode of `knot`, showing each action, and print its outcome."""
     try:
         import knotgraph_sim
     except ImportError as err:  # includes MissingDependencyError (no pybullet)
         typer.echo(f"simulation skipped: {' '.join(str(err).split())}")
         return
-    episode = getattr(knotgraph_sim, "demo_episode", None)
+    episode = getattr(knotgraph_sim, "run_demo_episode", None)
     if episode is None:
-        typer.echo("simulation skipped: knotgraph_sim has no demo_episode yet")
+        typer.echo("simulation skipped: knotgraph_sim has no run_demo_episode")
         return
-    typer.echo("running the simulated episode ...")
-    gif = episode(str(output))
-    typer.echo(f"simulated episode: {gif}")
+    typer.echo(f"running the simulated episode of {knot!r} (each action below; about 30 s) ...")
+    logger = logging.getLogger("knotgraph_sim._episode")
+    handler = _ProgressHandler(logging.INFO)
+    previous = logger.level
+    if not _VERBOSITY["quiet"]:
+        logger.addHandler(handler)
+        if logger.getEffectiveLevel() > logging.INFO:
+            logger.setLevel(logging.INFO)
+    try:
+        result = episode(str(output), knot=knot)
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(previous)
+    actions = result.total_actions
+    if result.success:
+        typer.echo(f"simulated episode succeeded: {_plural(actions, 'action')}")
+    else:
+        note = f" ({' '.join(str(result.note).split())})" if result.note else ""
+        typer.echo(
+            f"simulated episode failed: failure mode {result.failure_mode}{note} after "
+            f"{_plural(actions, 'action')}"
+        )
+    if result.gif is not None:
+        typer.echo(f"wrote {result.gif}")
+    if result.strip is not None:
+        typer.echo(f"wrote {result.strip}")

@@ -17,6 +17,7 @@ from knotgraph_sim._episode import (
     KnotSpec,
     builtin_knot,
     demo_episode,
+    run_demo_episode,
     run_episode,
 )
 from knotgraph_sim._perception import GroundTruthPerception, Perception
@@ -60,6 +61,7 @@ __all__ = [
     "demo_episode",
     "loki_refine",
     "psm_urdf",
+    "run_demo_episode",
     "run_episode",
     "write_psm_urdf",
 ]

@@ -27,6 +27,7 @@ raises :class:`~knotgraph.exceptions.UnknownReferenceError`.
 
 from __future__ import annotations
 
+import logging
 import math
 import numbers
 import os
@@ -64,6 +65,8 @@ from knotgraph_sim._primitives import (
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import CABLE_COLOURS, CABLE_LENGTH, Scene
 
+_log = logging.getLogger(__name__)
+
 __all__ = [
     "BUILTIN_KNOTS",
     "Decision",
@@ -76,6 +79,7 @@ __all__ = [
     "planner_policy",
     "referee_extractions",
     "resolve_knot",
+    "run_demo_episode",
     "run_episode",
 ]
 
@@ -691,6 +695,15 @@ def run_episode(
         if scene is not None:
             scene.close()
     result.wall_time = time.perf_counter() - t_start
+    _log.info(
+        "episode %s seed %d: %s%s after %d actions, %.1f s",
+        spec.name,
+        seed,
+        "success" if result.success else "failure ",
+        "" if result.success else str(result.failure_mode),
+        result.total_actions,
+        result.wall_time,
+    )
     return result
 
 
@@ -722,6 +735,7 @@ def _episode_loop(
         """Count and record a recovery action; True (failure B) if the jaws collided."""
         result.recovery_actions += 1
         result.actions.append(_action_record(kind, rep))
+        _log.info("action %d: %s (recovery)", len(result.actions), kind.replace("_", " "))
         rec.key()
         if rep.jaw_collision:
             result.failure_mode = "B"
@@ -805,6 +819,15 @@ def _episode_loop(
         if decision.info:
             record_["info"] = decision.info
         result.actions.append(record_)
+        _log.info(
+            "action %d: %s (%d of %d moves), %d of %d cables extracted",
+            len(result.actions),
+            decision.kind.replace("_", " "),
+            result.reidemeister_actions + result.disentangling_actions,
+            limit,
+            sum(cb.extracted for cb in scene.cables),
+            len(scene.cables),
+        )
         rec.key()
         if rep.jaw_collision:
             result.failure_mode = "B"
@@ -869,7 +892,35 @@ def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> 
     (it failed before the robot was in place).
 
     Uses a Tier 1 catalogue knot when ``knotgraph.catalog`` is available, else the built-in
-    two-cable twist. The PNG strip of key frames is written beside the GIF.
+    two-cable twist. The PNG strip of key frames is written beside the GIF. See
+    :func:`run_demo_episode` for the whole result (whether the episode succeeded).
+    """
+    return str(run_demo_episode(output_dir, knot=knot, seed=seed).gif)
+
+
+def run_demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> EpisodeResult:
+    """Run one short recorded episode (12 moves at most) of `knot`; return its result.
+
+    Parameters
+    ----------
+    output_dir : str
+        Where the GIF and the PNG strip of key frames are written.
+    knot : str, optional
+        A catalogue knot or built-in scene; by default the first Tier 1 catalogue knot (the
+        built-in two-cable twist without the catalogue).
+    seed : int
+        The episode's seed.
+
+    Returns
+    -------
+    EpisodeResult
+        With ``gif`` and ``strip`` set. Each action is logged at INFO as it ends (logger
+        ``knotgraph_sim._episode``), which the ``knotgraph demo`` command shows as progress.
+
+    Raises
+    ------
+    knotgraph.exceptions.SimulationError
+        When the episode recorded no frame (it failed before the robot was in place).
     """
     name = knot
     if name is None:
@@ -887,4 +938,4 @@ def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> 
         raise SimulationError(
             f"the demo episode of {name!r} recorded nothing ({result.failure_mode}: {result.note})"
         )
-    return result.gif
+    return result
