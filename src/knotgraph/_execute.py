@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from functools import cached_property
 
 from pydantic import BaseModel, ConfigDict, model_validator
@@ -19,6 +20,8 @@ from knotgraph._planner import (
 )
 from knotgraph._reduce import is_semi_disentangled, reduce
 from knotgraph.exceptions import IllegalMoveError, UnknownReferenceError
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["Trace", "apply_move", "disentangle"]
 
@@ -255,8 +258,21 @@ def disentangle(
     builtin = {plan_next_move: False, plan_next_move_hulk: True}
     if incremental and planner in builtin and _IncrementalScene.applies_to(config):
         moves = run_incremental(config, hulk=builtin[planner], state=state, limit=limit)
-        return Trace.model_construct(start=config, moves=tuple(moves))
-    return _disentangle_from_scratch(config, planner, state, limit)
+        trace = Trace.model_construct(start=config, moves=tuple(moves))
+        how = "incrementally"
+    else:
+        trace = _disentangle_from_scratch(config, planner, state, limit)
+        how = "from scratch"
+    if _log.isEnabledFor(logging.DEBUG):
+        _log.debug(
+            "disentangled %d cables, %d crossings %s in %d moves: %s",
+            len(config.cables),
+            config.crossing_count,
+            how,
+            trace.move_count,
+            ", ".join(m.kind for m in trace.moves),
+        )
+    return trace
 
 
 def _disentangle_from_scratch(

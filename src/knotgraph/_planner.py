@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import bisect
 import itertools
+import logging
 import math
 from collections.abc import Callable, Sequence
 from typing import NamedTuple, Protocol
@@ -26,6 +27,8 @@ from knotgraph._moves import (
     Reidemeister,
 )
 from knotgraph._reduce import classify
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "Planner",
@@ -309,13 +312,25 @@ def _decide(scene: _Scene, config: Configuration | None, state: PlannerState) ->
     """The next move on `scene`; action tuples (and end positions) come from `config`."""
     names = scene.cable_names
     if not names:
+        _log.debug("no cable left: done")
         return Done()
     right = _right_end(names, config)
     if not state.reidemeister_done:
         left = _left_end(names, config, right.cable)
         action = None if config is None else _reidemeister_action(config, right, left)
+        _log.debug(
+            "Reidemeister first: v_r %s:%d, v_l %s:%d (action %s)",
+            *right,
+            *left,
+            "computed" if action is not None else "none: no geometry or bounds",
+        )
         return Reidemeister(right=right, left=left, action=action)
     target = scene.target(right)
+    _log.debug(
+        "v_r %s:%d; first pass to undo from it: %s",
+        *right,
+        "none (the cable is free)" if target is None else f"{target.cable} pass {target.index}",
+    )
     if target is None:
         # With one cable left nothing else needs holding back: no pin (not its own other end).
         lone = all(name == right.cable for name in names)

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import io
 import json
+import logging
 import math
 import os
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -50,6 +50,8 @@ from knotgraph_sim._primitives import END_INSET, Executor
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import Camera, Scene
 from knotgraph_sim.learned._render import RenderStyle, random_style, render_styled, resize_image
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "CROP_SIZE",
@@ -664,12 +666,16 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
     (root / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
     todo = [(i, cfg) for i in range(cfg.count) if i not in done and i not in skipped]
     if (done or skipped) and cfg.progress:
-        print(
-            f"generate: resuming into {root}: {len(done)} images kept, "
-            f"{len(skipped)} skipped draws, {len(todo)} to make",
-            file=sys.stderr,
+        _log.warning(
+            "generate: resuming into %s: %d images kept, %d skipped draws, %d to make",
+            root,
+            len(done),
+            len(skipped),
+            len(todo),
         )
+    _log.info("generate: %d images to make into %s", len(todo), root)
     failed: dict[int, str] = {}
+    ran = 0
     interrupted = False
     bar: Any = None
     if cfg.progress:
@@ -685,7 +691,7 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
             for (index, _), result in runner.run(_worker, todo):
                 if isinstance(result, TaskFailure):
                     failed[index] = result.reason
-                    print(f"generate: image {index} failed: {result.reason}", file=sys.stderr)
+                    _log.warning("generate: image %d failed: %s", index, result.reason)
                 elif result is None:
                     skipped.add(index)
                     sk.write(json.dumps({"index": index}) + "\n")
@@ -699,13 +705,16 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
                     fh.flush()
                 if bar is not None:
                     bar.update(1)
+                ran += 1
+                if ran % 100 == 0 or ran == len(todo):
+                    _log.info("generate: %d of %d draws finished", ran, len(todo))
         except KeyboardInterrupt:
             # Stopped early (Ctrl-C / SIGINT): keep what was made and still write the card.
             interrupted = True
     if bar is not None:
         bar.close()
     for (index, _), reason in runner.retried:
-        print(f"generate: image {index} was tried again after it {reason}", file=sys.stderr)
+        _log.warning("generate: image %d was tried again after it %s", index, reason)
     records = [done[i] for i in sorted(done)]
     text = "".join(json.dumps(rec, sort_keys=True) + "\n" for rec in records)
     _write_atomic(path, text.encode("utf-8"))
