@@ -14,8 +14,7 @@ from pydantic import ValidationError
 
 from knotgraph._execute import Trace, disentangle
 from knotgraph._json import from_json
-from knotgraph._model import Configuration
-from knotgraph._model import Bounds
+from knotgraph._model import Bounds, Configuration
 from knotgraph._moves import CableExtraction, Done, NodeDeletion, Reidemeister
 from knotgraph._planner import PlannerState, plan_next_move, plan_next_move_hulk
 from knotgraph._reduce import classify
@@ -431,10 +430,11 @@ def build_app() -> typer.Typer:
             if description:
                 typer.echo(f"  {description}")
             typer.echo(f"  {_summary(config)}")
+            hulk_moves = disentangle(config, planner=plan_next_move_hulk).move_count
             typer.echo(
                 f"  IRON-MAN: {_plural(trace.move_count, 'move')} "
                 f"({_plural(trace.count('node_deletion'), 'Node Deletion')}); "
-                f"HULK: {_plural(disentangle(config, planner=plan_next_move_hulk).move_count, 'move')}"
+                f"HULK: {_plural(hulk_moves, 'move')}"
             )
 
     @app.command()

@@ -265,7 +265,7 @@ def disentangle(
         how = "from scratch"
     if _log.isEnabledFor(logging.DEBUG):
         _log.debug(
-            "disentangled %d cables, %d crossings %s in %d moves: %s",
+            "disentangled %d cable(s), %d crossing(s) %s in %d moves: %s",
             len(config.cables),
             config.crossing_count,
             how,
