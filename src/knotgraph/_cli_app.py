@@ -18,6 +18,7 @@ from knotgraph._model import Bounds, Configuration
 from knotgraph._moves import CableExtraction, Done, NodeDeletion, Reidemeister
 from knotgraph._planner import PlannerState, plan_next_move, plan_next_move_hulk
 from knotgraph._reduce import classify
+from knotgraph.cli import VERBOSITY, configure_logging, logging_restored
 from knotgraph.exceptions import KnotGraphError
 
 __all__ = [
@@ -27,7 +28,6 @@ __all__ = [
     "MAX_PIXELS",
     "arm_roles",
     "build_app",
-    "configure_logging",
     "run",
 ]
 
@@ -460,39 +460,6 @@ def _print_version(value: bool) -> None:
         raise typer.Exit(0)
 
 
-def configure_logging(prog: str, verbose: int, quiet: bool) -> None:
-    """Send the library's log records to stderr: warnings by default, ``-v`` INFO, ``-vv`` DEBUG.
-
-    Parameters
-    ----------
-    prog : str
-        The program's name, at the start of every line.
-    verbose : int
-        How many ``-v`` were given.
-    quiet : bool
-        ``-q``: errors only (wins over `verbose`).
-    """
-    level = logging.ERROR if quiet else (logging.WARNING, logging.INFO)[min(verbose, 1)]
-    if verbose >= 2 and not quiet:
-        level = logging.DEBUG
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setLevel(level)
-    handler.setFormatter(logging.Formatter(f"{prog}: %(levelname)s: %(name)s: %(message)s"))
-    for name in ("knotgraph", "knotgraph_sim"):
-        logger = logging.getLogger(name)
-        for old in [h for h in logger.handlers if getattr(h, "_knotgraph_cli", False)]:
-            logger.removeHandler(old)
-        handler._knotgraph_cli = True  # type: ignore[attr-defined]
-        logger.addHandler(handler)
-        logger.setLevel(level)
-        logger.propagate = False
-    _VERBOSITY["quiet"] = quiet
-
-
-#: What ``-q`` asked for, for the commands that show progress of their own (``demo``).
-_VERBOSITY: dict[str, bool] = {"quiet": False}
-
-
 def with_bounds(config: Configuration, bounds: Bounds) -> Configuration:
     """`config` with workspace `bounds` (a configuration without geometry is returned as is)."""
     if config.geometry is None:
@@ -543,23 +510,8 @@ def _save(fig: Any, output: Path, dpi: int) -> None:
 def run(args: list[str]) -> int:
     """Run the command line on `args`; every error is one line on stderr. Return the status."""
     command = typer.main.get_command(build_app())
-    with _logging_restored():
+    with logging_restored():
         return _run(command, args)
-
-
-@contextlib.contextmanager
-def _logging_restored() -> Iterator[None]:
-    """Put the library loggers back as they were after a command (tests run many in-process)."""
-    loggers = [logging.getLogger(name) for name in ("knotgraph", "knotgraph_sim")]
-    saved = [(lg, lg.level, lg.propagate, list(lg.handlers)) for lg in loggers]
-    try:
-        yield
-    finally:
-        for logger, level, propagate, handlers in saved:
-            logger.setLevel(level)
-            logger.propagate = propagate
-            logger.handlers[:] = handlers
-        _VERBOSITY["quiet"] = False
 
 
 def _run(command: Any, args: list[str]) -> int:
@@ -666,7 +618,7 @@ def _demo_sim(output: Path, knot: str) -> None:
     logger = logging.getLogger("knotgraph_sim._episode")
     handler = _ProgressHandler(logging.INFO)
     previous = logger.level
-    if not _VERBOSITY["quiet"]:
+    if not VERBOSITY["quiet"]:
         logger.addHandler(handler)
         if logger.getEffectiveLevel() > logging.INFO:
             logger.setLevel(logging.INFO)

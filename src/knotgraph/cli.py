@@ -22,10 +22,22 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
-__all__ = ["main"]
+__all__ = ["VERBOSITY", "configure_logging", "logging_restored", "main", "sim_main"]
+
+#: The packages whose loggers the command lines configure.
+LOGGERS = ("knotgraph", "knotgraph_sim")
+#: What ``-q`` asked for, for commands that show progress of their own (``knotgraph demo``).
+VERBOSITY: dict[str, bool] = {"quiet": False}
+
+SIM_INSTALL_HINT = (
+    "knotgraph-sim: error: the simulator needs the optional package 'pybullet'; "
+    "install it with: pip install 'knotgraph[sim]'"
+)
 
 INSTALL_HINT = (
     "knotgraph: the command line needs the optional package 'typer'; "
@@ -60,3 +72,88 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_:
         code = exit_.code
         return code if isinstance(code, int) else (0 if code is None else 1)
+
+
+def configure_logging(prog: str, verbose: int, quiet: bool) -> None:
+    """Send knotgraph's log records to stderr: warnings by default, ``-v`` INFO, ``-vv`` DEBUG.
+
+    Each line reads ``PROG: LEVEL: LOGGER: MESSAGE``. Calling it again replaces the handler it
+    added before.
+
+    Parameters
+    ----------
+    prog : str
+        The program's name, at the start of every line.
+    verbose : int
+        How many ``-v`` were given.
+    quiet : bool
+        ``-q``: errors only (wins over `verbose`).
+    """
+    level = logging.WARNING
+    if quiet:
+        level = logging.ERROR
+    elif verbose >= 2:
+        level = logging.DEBUG
+    elif verbose == 1:
+        level = logging.INFO
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setLevel(level)
+    handler.setFormatter(logging.Formatter(f"{prog}: %(levelname)s: %(name)s: %(message)s"))
+    handler.set_name("knotgraph-cli")
+    for name in LOGGERS:
+        logger = logging.getLogger(name)
+        for old in [h for h in logger.handlers if h.get_name() == "knotgraph-cli"]:
+            logger.removeHandler(old)
+        logger.addHandler(handler)
+        logger.setLevel(level)
+        logger.propagate = False
+    VERBOSITY["quiet"] = quiet
+
+
+@contextlib.contextmanager
+def logging_restored() -> Iterator[None]:
+    """Put knotgraph's loggers back as they were when the block ends (for in-process runs)."""
+    loggers = [logging.getLogger(name) for name in LOGGERS]
+    saved = [(lg, lg.level, lg.propagate, list(lg.handlers)) for lg in loggers]
+    try:
+        yield
+    finally:
+        for logger, level, propagate, handlers in saved:
+            logger.setLevel(level)
+            logger.propagate = propagate
+            logger.handlers[:] = handlers
+        VERBOSITY["quiet"] = False
+
+
+def sim_main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``knotgraph-sim`` console script.
+
+    Runs :func:`knotgraph_sim.cli.main`; without the ``sim`` extra (PyBullet) it prints one line
+    with the install hint and returns 2, as :func:`main` does without typer.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments, without the program name.
+
+    Returns
+    -------
+    int
+        The exit status (see ``knotgraph-sim --help``).
+    """
+    from knotgraph.exceptions import MissingDependencyError
+
+    try:
+        from knotgraph_sim.cli import main as run_sim
+    except MissingDependencyError:
+        print(SIM_INSTALL_HINT, file=sys.stderr)
+        return 2
+    except ImportError as err:
+        name = err.name or "a dependency"
+        print(
+            f"knotgraph-sim: error: cannot import {name!r}; "
+            "install the simulator with: pip install 'knotgraph[sim]'",
+            file=sys.stderr,
+        )
+        return 2
+    return run_sim(list(sys.argv[1:] if argv is None else argv))

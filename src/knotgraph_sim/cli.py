@@ -26,11 +26,13 @@ import os
 import statistics
 import sys
 from collections import Counter
+from collections.abc import Callable
 from functools import partial
 from typing import Any, NoReturn
 
 from knotgraph import plan_next_move, plan_next_move_hulk
-from knotgraph.exceptions import InvalidActionError, ResultsFileError
+from knotgraph.cli import configure_logging, logging_restored
+from knotgraph.exceptions import InvalidActionError, KnotGraphError, ResultsFileError
 from knotgraph_sim._executors import (
     TaskFailure,
     add_executor_arguments,
@@ -38,7 +40,16 @@ from knotgraph_sim._executors import (
     positive_int,
 )
 
-__all__ = ["bench", "main", "read_episodes", "summarise", "wilson_interval", "write_outputs"]
+__all__ = [
+    "add_common_arguments",
+    "bench",
+    "main",
+    "read_episodes",
+    "run_guarded",
+    "summarise",
+    "wilson_interval",
+    "write_outputs",
+]
 
 PLANNERS = {"iron-man": plan_next_move, "hulk": plan_next_move_hulk}
 COLOURS = ("red-white", "white-white")
@@ -464,22 +475,86 @@ class _Parser(argparse.ArgumentParser):
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``knotgraph-sim`` console script.
 
-    Every error is one line on stderr: a usage error exits with status 2, any other (an
-    unreadable or malformed results file, an unknown knot, a failed run) with 1.
+    Every error is one line on stderr, with the exit statuses of ``knotgraph``: 2 for a usage
+    error, 1 for an error in the input or the run (an unreadable or malformed results file, an
+    unknown knot, a missing optional package, a failed simulation), 3 for an internal error (a
+    bug; the line names the exception). ``-v`` / ``-vv`` log progress / debugging records on
+    stderr, ``-q`` only errors (and no progress bar); ``--version`` prints the version.
     """
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:
-        print("knotgraph-sim: interrupted", file=sys.stderr)
-        return 130
-    except Exception as err:  # one line, not a traceback
-        text = " ".join(str(err).split()) or type(err).__name__
-        print(f"knotgraph-sim: error: {text}"[:1000], file=sys.stderr)
-        return 1
+    return run_guarded("knotgraph-sim", lambda: _main(argv))
+
+
+def run_guarded(prog: str, command: Callable[[], int]) -> int:
+    """Run `command`, turning every error into one line on stderr and an exit status.
+
+    Shared by ``knotgraph-sim`` and ``python -m knotgraph_sim.learned``; the loggers are put
+    back as they were afterwards.
+
+    Parameters
+    ----------
+    prog : str
+        The program's name, at the start of the line.
+    command : callable
+        Runs the command line and returns its status.
+
+    Returns
+    -------
+    int
+        The command's status; 1 for an error in the input or the run, 3 for an internal error,
+        130 when interrupted.
+    """
+    with logging_restored():
+        try:
+            return command()
+        except KeyboardInterrupt:
+            print(f"{prog}: interrupted", file=sys.stderr)
+            return 130
+        except (KnotGraphError, OSError, ValueError) as err:  # one line, not a traceback
+            text = " ".join(str(err).split()) or type(err).__name__
+            if isinstance(err, OSError) and err.filename is not None and err.strerror:
+                text = f"{err.filename}: {err.strerror}"
+            print(f"{prog}: error: {text}"[:1000], file=sys.stderr)
+            return 1
+        except MemoryError:
+            print(f"{prog}: error: out of memory", file=sys.stderr)
+            return 1
+        except Exception as err:  # a bug: still one line, and a status of its own
+            text = " ".join(str(err).split())
+            print(
+                f"{prog}: internal error: {type(err).__name__}: {text}"[:1000],
+                file=sys.stderr,
+            )
+            return 3
+
+
+def add_common_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--version``, ``-v/--verbose`` and ``-q/--quiet`` (as ``knotgraph`` has them).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The top-level parser.
+    """
+    from knotgraph import __version__
+
+    parser.add_argument(
+        "--version", action="version", version=f"knotgraph {__version__}", help="print the version"
+    )
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        default=0,
+        help="log more: -v progress, -vv debugging records",
+    )
+    parser.add_argument(
+        "-q", "--quiet", action="store_true", help="log errors only; no progress bar"
+    )
 
 
 def _main(argv: list[str] | None) -> int:
     parser = _Parser(prog="knotgraph-sim", description=__doc__)
+    add_common_arguments(parser)
     sub = parser.add_subparsers(dest="command", required=True)
     b = sub.add_parser("bench", help="success rates and action counts per tier and colours")
     b.add_argument("--trials", type=positive_int, default=12, help="trials per row (default 12)")
@@ -502,6 +577,7 @@ def _main(argv: list[str] | None) -> int:
     d.add_argument("--output", default="demo-output")
     d.add_argument("--knot", default=None)
     args = parser.parse_args(argv)
+    configure_logging("knotgraph-sim", args.verbose, args.quiet)
     if args.command == "bench":
         planners = ("iron-man", "hulk") if args.planner == "both" else (args.planner,)
         rows = bench(
@@ -510,7 +586,7 @@ def _main(argv: list[str] | None) -> int:
             planners=planners,
             workers=args.workers,
             output=args.output,
-            progress=not args.no_progress,
+            progress=not (args.no_progress or args.quiet),
             executor=args.executor,
             address=args.address,
             retries=args.retries,
@@ -539,9 +615,12 @@ def _main(argv: list[str] | None) -> int:
         with open(os.path.join(args.output, "bench.md"), encoding="utf-8") as fh:
             print(fh.read())
         return 0 if rows else 1
-    from knotgraph_sim._episode import demo_episode
+    from knotgraph_sim._episode import run_demo_episode
 
-    print(demo_episode(args.output, knot=args.knot))
+    result = run_demo_episode(args.output, knot=args.knot)
+    outcome = "succeeded" if result.success else f"failed (failure mode {result.failure_mode})"
+    print(f"episode of {result.knot!r} {outcome} after {result.total_actions} actions")
+    print(result.gif)
     return 0
 
 

@@ -58,7 +58,10 @@ def test_generate_on_ray_writes_the_same_files_and_labels_as_locally(
 
 
 def test_a_resumed_generate_makes_only_the_missing_images(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    caplog: pytest.LogCaptureFixture,
 ) -> None:
     out = tmp_path / "data"
     generate_dataset(GenerateConfig(out=str(out), **TINY))
@@ -79,7 +82,9 @@ def test_a_resumed_generate_makes_only_the_missing_images(
     monkeypatch.setattr(_dataset, "_worker", counting)  # one worker: runs in this process
     generate_dataset(GenerateConfig(out=str(out), **{**TINY, "progress": True}))
     assert sorted(made) == [1, 2]
-    assert "1 images kept, 0 skipped draws, 2 to make" in capsys.readouterr().err
+    # Reported through logging (knotgraph_sim.learned._dataset), not printed.
+    assert "1 images kept, 0 skipped draws, 2 to make" in caplog.text
+    assert "images kept" not in capsys.readouterr().err
     assert _files(out) == whole
     assert json.loads((out / "meta.json").read_text())["images"] == 3
 

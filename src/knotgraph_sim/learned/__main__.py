@@ -26,9 +26,11 @@ def _resolution(text: str) -> tuple[int, int]:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from knotgraph_sim.cli import _Parser, add_common_arguments
     from knotgraph_sim.learned._dataset import TRAIN_KNOTS
 
-    ap = argparse.ArgumentParser(prog="python -m knotgraph_sim.learned", description=__doc__)
+    ap = _Parser(prog="python -m knotgraph_sim.learned", description=__doc__)
+    add_common_arguments(ap)
     sub = ap.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="render and label a dataset")
@@ -258,8 +260,24 @@ def _episodes(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line."""
+    """Run the command line.
+
+    As ``knotgraph-sim``: every error is one line on stderr (status 2 for a usage error, 1 for
+    an error in the input or the run, 3 for an internal error); ``-v`` / ``-vv`` log progress /
+    debugging records, ``-q`` only errors and no progress bars; ``--version``.
+    """
+    from knotgraph_sim.cli import run_guarded
+
+    return run_guarded("python -m knotgraph_sim.learned", lambda: _main(argv))
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    from knotgraph.cli import configure_logging
+
     args = _parser().parse_args(argv)
+    configure_logging("knotgraph_sim.learned", args.verbose, args.quiet)
+    if args.quiet and hasattr(args, "no_progress"):
+        args.no_progress = True
     if args.command == "generate":
         from knotgraph_sim.learned._dataset import (
             TRAIN_KNOTS,
