@@ -819,6 +819,11 @@ def _episode_loop(
         if decision.info:
             record_["info"] = decision.info
         result.actions.append(record_)
+        rec.key()
+        if rep.jaw_collision:
+            result.failure_mode = "B"
+            break
+        dropped = referee_extractions(scene)
         _log.info(
             "action %d: %s (%d of %d moves), %d of %d cables extracted",
             len(result.actions),
@@ -828,11 +833,7 @@ def _episode_loop(
             sum(cb.extracted for cb in scene.cables),
             len(scene.cables),
         )
-        rec.key()
-        if rep.jaw_collision:
-            result.failure_mode = "B"
-            break
-        if referee_extractions(scene):
+        if dropped:
             result.failure_mode = "D"
             break
 
