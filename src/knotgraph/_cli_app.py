@@ -614,7 +614,8 @@ def _demo_sim(output: Path, knot: str) -> None:
     if episode is None:
         typer.echo("simulation skipped: knotgraph_sim has no run_demo_episode")
         return
-    typer.echo(f"running the simulated episode of {knot!r} (each action is shown as it ends) ...")
+    shown = "" if VERBOSITY["quiet"] else " (each action is shown as it ends)"
+    typer.echo(f"running the simulated episode of {knot!r}{shown} ...")
     logger = logging.getLogger("knotgraph_sim._episode")
     handler = _ProgressHandler(logging.INFO)
     previous = logger.level

@@ -4,7 +4,10 @@ Commands: ``validate FILE``, ``plan FILE``, ``solve FILE``, ``draw FILE -o OUT.p
 ``catalog list``, ``catalog show NAME`` and ``demo --output DIR``. ``FILE`` is a configuration in
 the JSON exchange format (:func:`knotgraph.from_json`; ``-`` reads standard input), UTF-8, at
 most 16 MiB (``MAX_INPUT_BYTES``). ``draw`` writes exactly ``OUT`` (PNG when it has no suffix),
-at ``--dpi`` 1 to 600 and at most 40 megapixels.
+at ``--dpi`` 1 to 600 and at most 40 megapixels. ``--version`` prints the version; ``-v`` /
+``-vv`` / ``-q`` before the command choose what the library's :mod:`logging` records show on
+standard error (INFO / DEBUG / errors only; warnings by default). :func:`sim_main` is the
+``knotgraph-sim`` entry point (one line with the install hint without the ``sim`` extra).
 
 Every error prints one line on standard error, starting ``knotgraph:``, and exits with:
 
