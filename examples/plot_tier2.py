@@ -1,0 +1,69 @@
+"""
+Tier 2: two cables, unseen in training
+======================================
+
+Tier 2 of :mod:`knotgraph.catalog`: the crown knot, the fisherman's knot and the two-cable
+overhand.
+
+For each knot we build its configuration from the catalogue's 3D centrelines
+(:func:`knotgraph.from_polylines` under the hood), classify its crossings, run IRON-MAN to the
+end with :func:`knotgraph.disentangle`, compare with the HULK baseline, and draw every step with
+:func:`knotgraph.draw.draw_trace`. Click a figure to open it at full size.
+"""
+
+import matplotlib.pyplot as plt
+
+from knotgraph import classify, disentangle, plan_next_move_hulk
+from knotgraph.catalog import get
+from knotgraph.draw import draw_configuration, draw_trace
+
+
+def show_layout(name: str) -> None:
+    """Draw knot `name` as laid out (its loose variant), crossings classified."""
+    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    draw_configuration(get(name).configuration(), ax=ax, labels=False, title=name)
+    fig.tight_layout()
+
+
+def solve(name: str) -> None:
+    """Solve knot `name` with IRON-MAN and draw each move; compare with HULK."""
+    config = get(name).configuration(variant="loose")
+    result = classify(config)
+    trace = disentangle(config)
+    hulk = disentangle(config, planner=plan_next_move_hulk)
+    print(
+        f"{name}: {len(config.cables)} cable(s), {config.crossing_count} crossings, "
+        f"non-trivial {list(result.nontrivial_crossings)}; IRON-MAN {trace.move_count} "
+        f"moves ({trace.count('node_deletion')} Node Deletion(s)), HULK {hulk.move_count} moves"
+    )
+    strip = draw_trace(trace, ncols=min(3, len(trace.moves)), panel_size=4.0)
+    strip.figure.suptitle(f"{name}: {trace.move_count} moves", fontsize=12)
+    strip.figure.tight_layout()
+
+
+# %%
+# Crown knot
+# ----------
+# ``crown_knot`` as laid out, then solved step by step.
+show_layout("crown_knot")
+
+# %%
+solve("crown_knot")
+
+# %%
+# Fishermans knot
+# ---------------
+# ``fishermans_knot`` as laid out, then solved step by step.
+show_layout("fishermans_knot")
+
+# %%
+solve("fishermans_knot")
+
+# %%
+# Two cable overhand
+# ------------------
+# ``two_cable_overhand`` as laid out, then solved step by step.
+show_layout("two_cable_overhand")
+
+# %%
+solve("two_cable_overhand")
