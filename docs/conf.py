@@ -46,7 +46,7 @@ html_static_path = ["_static"]
 html_css_files = ["custom.css"]
 html_js_files = ["fullsize.js"]
 html_theme_options = {
-    "page_width": "1100px",
+    "page_width": "1240px",
     "description": "Crossing multigraphs for planning how robots untangle cables",
     "fixed_sidebar": False,
     "font_family": "DejaVu Sans, Arial, sans-serif",

@@ -31,12 +31,11 @@ def solve(name: str) -> None:
     result = classify(config)
     trace = disentangle(config)
     hulk = disentangle(config, planner=plan_next_move_hulk)
-    print(
-        f"{name}: {len(config.cables)} cable(s), {config.crossing_count} crossings, "
-        f"non-trivial {list(result.nontrivial_crossings)}; IRON-MAN {trace.move_count} "
-        f"moves ({trace.count('node_deletion')} Node Deletion(s)), HULK {hulk.move_count} moves"
-    )
-    strip = draw_trace(trace, ncols=min(3, len(trace.moves)), panel_size=4.0)
+    print(f"{name}: {len(config.cables)} cable(s), {config.crossing_count} crossings")
+    print(f"non-trivial crossings: {list(result.nontrivial_crossings)}")
+    print(f"IRON-MAN: {trace.move_count} moves, {trace.count('node_deletion')} Node Deletion(s)")
+    print(f"HULK: {hulk.move_count} moves")
+    strip = draw_trace(trace, ncols=min(2, len(trace.moves)), panel_size=5.5)
     strip.figure.suptitle(f"{name}: {trace.move_count} moves", fontsize=12)
     strip.figure.tight_layout()
 

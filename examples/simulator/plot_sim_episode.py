@@ -31,11 +31,11 @@ except ImportError as err:  # knotgraph's MissingDependencyError is an ImportErr
 # folder.
 out = tempfile.mkdtemp(prefix="knotgraph-episode-")
 result = run_episode("two_cable_twist", seed=0, budget=8, record=out)
+outcome = "success" if result.success else f"failure {result.failure_mode}"
+print(f"{result.knot}: {outcome} after {result.total_actions} actions")
 print(
-    f"{result.knot}: {'success' if result.success else f'failure {result.failure_mode}'} after "
-    f"{result.total_actions} actions ({result.reidemeister_actions} Reidemeister, "
-    f"{result.disentangling_actions} disentangling, {result.recovery_actions} recovery) in "
-    f"{result.sim_time:.1f} s of simulated time"
+    f"{result.reidemeister_actions} Reidemeister, {result.disentangling_actions} disentangling, "
+    f"{result.recovery_actions} recovery; {result.sim_time:.1f} s simulated"
 )
 for k, action in enumerate(result.actions, start=1):
     grasped = ", ".join(
