@@ -47,6 +47,7 @@ html_css_files = ["custom.css"]
 html_js_files = ["fullsize.js"]
 html_theme_options = {
     "page_width": "1240px",
+    "body_max_width": "none",
     "description": "Crossing multigraphs for planning how robots untangle cables",
     "fixed_sidebar": False,
     "font_family": "DejaVu Sans, Arial, sans-serif",

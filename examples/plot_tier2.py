@@ -20,7 +20,7 @@ from knotgraph.draw import draw_configuration, draw_trace
 
 def show_layout(name: str) -> None:
     """Draw knot `name` as laid out (its loose variant), crossings classified."""
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    fig, ax = plt.subplots(figsize=(6.0, 4.3), dpi=160)
     draw_configuration(get(name).configuration(), ax=ax, labels=False, title=name)
     fig.tight_layout()
 
@@ -35,7 +35,7 @@ def solve(name: str) -> None:
     print(f"non-trivial crossings: {list(result.nontrivial_crossings)}")
     print(f"IRON-MAN: {trace.move_count} moves, {trace.count('node_deletion')} Node Deletion(s)")
     print(f"HULK: {hulk.move_count} moves")
-    strip = draw_trace(trace, ncols=min(2, len(trace.moves)), panel_size=5.5)
+    strip = draw_trace(trace, ncols=min(2, len(trace.moves)), panel_size=3.2, dpi=160)
     strip.figure.suptitle(f"{name}: {trace.move_count} moves", fontsize=12)
     strip.figure.tight_layout()
 
