@@ -107,6 +107,10 @@ numpydoc_xref_ignore = {
 }
 # Short names of the type lines, to their documented objects.
 numpydoc_xref_aliases = {
+    "Axes": "matplotlib.axes.Axes",
+    "Artist": "matplotlib.artist.Artist",
+    "Figure": "matplotlib.figure.Figure",
+    "ndarray": "numpy.ndarray",
     "Configuration": "knotgraph.Configuration",
     "Trace": "knotgraph.Trace",
     "Move": "knotgraph.Move",
@@ -123,7 +127,7 @@ numpydoc_xref_aliases = {
     "Workspace": "knotgraph_sim.Workspace",
     "Camera": "knotgraph_sim.Camera",
     "PhysicsParams": "knotgraph_sim.PhysicsParams",
-    # Python's glossary (intersphinx); numpy's terms stay text (no numpy inventory offline).
+    # Python's glossary (intersphinx); numpy's glossary terms stay text.
     "path-like": ":term:`python:path-like object`",
     "callable": ":term:`python:callable`",
     "mapping": ":term:`python:mapping`",
@@ -165,6 +169,10 @@ suppress_warnings = ["ref.citation"]
 _INV = Path(__file__).parent / "_inventories"
 intersphinx_mapping = {
     "python": ("https://docs.python.org/3.11", str(_INV / "python.inv")),
+    # hand-made inventories of the few objects the docs name (_inventories/make_inventories.py)
+    "numpy": ("https://numpy.org/doc/stable", str(_INV / "numpy.inv")),
+    "networkx": ("https://networkx.org/documentation/stable", str(_INV / "networkx.inv")),
+    "matplotlib": ("https://matplotlib.org/stable", str(_INV / "matplotlib.inv")),
 }
 intersphinx_timeout = 1
 intersphinx_disabled_reftypes = ["std:doc"]
