@@ -169,7 +169,7 @@ suppress_warnings = ["ref.citation"]
 _INV = Path(__file__).parent / "_inventories"
 intersphinx_mapping = {
     "python": ("https://docs.python.org/3.11", str(_INV / "python.inv")),
-    # hand-made inventories of the few objects the docs name (_inventories/make_inventories.py)
+    # hand-made inventories of the few objects the docs name: _inventories/make_inventories.py
     "numpy": ("https://numpy.org/doc/stable", str(_INV / "numpy.inv")),
     "networkx": ("https://networkx.org/documentation/stable", str(_INV / "networkx.inv")),
     "matplotlib": ("https://matplotlib.org/stable", str(_INV / "matplotlib.inv")),
