@@ -257,9 +257,7 @@ def test_knotgraph_sim_has_the_same_version_logging_and_exit_statuses(
     pytest.importorskip("pybullet")
     from knotgraph_sim import cli
 
-    with pytest.raises(SystemExit) as stop:
-        sim_main(["--version"])
-    assert stop.value.code == 0
+    assert sim_main(["--version"]) == 0  # returned, as knotgraph's main returns it
     assert capsys.readouterr().out == f"knotgraph {knotgraph.__version__}\n"
 
     def broken(path: str) -> Any:

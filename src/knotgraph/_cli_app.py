@@ -28,7 +28,9 @@ __all__ = [
     "MAX_PIXELS",
     "arm_roles",
     "build_app",
+    "print_version",
     "run",
+    "run_command",
 ]
 
 AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
@@ -266,7 +268,7 @@ def build_app() -> typer.Typer:
             typer.Option(
                 "--version",
                 is_eager=True,
-                callback=_print_version,
+                callback=print_version,
                 help="Print the version and exit.",
             ),
         ] = False,
@@ -452,7 +454,8 @@ def build_app() -> typer.Typer:
     return app
 
 
-def _print_version(value: bool) -> None:
+def print_version(value: bool) -> None:
+    """The ``--version`` callback: print ``knotgraph VERSION`` and exit 0 when `value` is set."""
     if value:
         from knotgraph import __version__
 
@@ -511,12 +514,32 @@ def run(args: list[str]) -> int:
     """Run the command line on `args`; every error is one line on stderr. Return the status."""
     command = typer.main.get_command(build_app())
     with logging_restored():
-        return _run(command, args)
+        return run_command(command, args, "knotgraph")
 
 
-def _run(command: Any, args: list[str]) -> int:
+def run_command(command: Any, args: list[str], prog: str) -> int:
+    """Run the click `command` (a typer application's) on `args`, without tracebacks.
+
+    Shared by ``knotgraph`` and ``knotgraph-sim``: a usage error is one line
+    ``PROG: usage error: ...`` and status 2 (no arguments at all: the help, when the application
+    asks for it), any other error one line and status 1 or, for a bug, 3.
+
+    Parameters
+    ----------
+    command : click.Command
+        From :func:`typer.main.get_command`.
+    args : list of str
+        The arguments, without the program name.
+    prog : str
+        The program's name, at the start of every error line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     try:
-        result = command.main(args=args, prog_name="knotgraph", standalone_mode=False)
+        result = command.main(args=args, prog_name=prog, standalone_mode=False)
     except Exception as err:
         names = {cls.__name__ for cls in type(err).__mro__}
         if "NoArgsIsHelpError" in names:  # no arguments: the help, as click prints it
@@ -524,17 +547,15 @@ def _run(command: Any, args: list[str]) -> int:
             typer.echo(ctx.get_help() if ctx is not None else "", err=True)
             return EXIT_USAGE
         if "UsageError" in names:
-            typer.echo(f"knotgraph: usage error: {_one_line(_message(err))}", err=True)
+            typer.echo(f"{prog}: usage error: {_one_line(_message(err))}", err=True)
             return EXIT_USAGE
         if "Abort" in names:
-            typer.echo("knotgraph: aborted", err=True)
+            typer.echo(f"{prog}: aborted", err=True)
             return EXIT_INPUT
         if "ClickException" in names:
-            typer.echo(f"knotgraph: error: {_one_line(_message(err))}", err=True)
+            typer.echo(f"{prog}: error: {_one_line(_message(err))}", err=True)
             return int(getattr(err, "exit_code", EXIT_INPUT))
-        typer.echo(
-            f"knotgraph: internal error: {type(err).__name__}: {_one_line(str(err))}", err=True
-        )
+        typer.echo(f"{prog}: internal error: {type(err).__name__}: {_one_line(str(err))}", err=True)
         return EXIT_INTERNAL
     return result if isinstance(result, int) else 0
 

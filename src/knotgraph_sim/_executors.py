@@ -28,14 +28,20 @@ from typing import Any, Generic, TypeVar
 from knotgraph.exceptions import InvalidActionError, MissingDependencyError
 
 __all__ = [
+    "EXECUTOR_OPTIONS",
     "Executor",
+    "ExecutorOption",
     "LocalExecutor",
     "RayExecutor",
     "TaskFailure",
     "add_executor_arguments",
+    "argparse_type",
     "executor_from_arguments",
+    "executor_from_options",
     "make_executor",
+    "non_negative_int",
     "positive_int",
+    "positive_seconds",
 ]
 
 T = TypeVar("T")
@@ -399,43 +405,174 @@ def make_executor(
     raise InvalidActionError(f"unknown executor {name!r}: use 'local' or 'ray'")
 
 
-def positive_int(text: str) -> int:
-    """An argparse type: a whole number of at least 1."""
+def positive_int(text: str | int) -> int:
+    """A whole number of at least 1, read from an option's `text`.
+
+    Raises
+    ------
+    ValueError
+        Anything else; the message says what was wanted (as the command line's usage error).
+    """
     try:
         value = int(text)
     except ValueError:
         value = 0
     if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, not {text!r}")
+        raise ValueError(f"must be a whole number of at least 1, not {text!r}")
     return value
 
 
-def _non_negative(text: str) -> int:
+def non_negative_int(text: str | int) -> int:
+    """A whole number of at least 0 (see :func:`positive_int`)."""
     try:
         value = int(text)
     except ValueError:
         value = -1
     if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a whole number of at least 0, not {text!r}")
+        raise ValueError(f"must be a whole number of at least 0, not {text!r}")
     return value
 
 
-def _seconds(text: str) -> float:
+def positive_seconds(text: str | float) -> float:
+    """A finite number of seconds above 0 (see :func:`positive_int`)."""
     try:
         value = float(text)
     except ValueError:
         value = math.nan
     if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text!r}")
+        raise ValueError(f"must be a positive number of seconds, not {text!r}")
     return value
 
 
-def add_executor_arguments(parser: argparse.ArgumentParser, task: str) -> None:
-    """Add ``--workers``, ``--executor``, ``--address``, ``--retries`` and ``--task-timeout``.
+def executor_name(text: str) -> str:
+    """``"local"`` or ``"ray"`` (see :func:`positive_int`)."""
+    if text not in ("local", "ray"):
+        raise ValueError(f"must be 'local' or 'ray', not {text!r}")
+    return text
 
-    The options every command that runs tasks through :func:`make_executor` shares (``knotgraph-sim
-    bench``, ``python -m knotgraph_sim.learned generate`` and ``episodes``); read them back with
-    :func:`executor_from_arguments`.
+
+@dataclass(frozen=True)
+class ExecutorOption:
+    """One of the options that choose the executor, for any command-line framework.
+
+    Attributes
+    ----------
+    flag : str
+        The option (``"--workers"``).
+    dest : str
+        The keyword of :func:`make_executor` it gives (``timeout`` for ``--task-timeout``).
+    default : int, float, str or None
+        Its value when not given.
+    check : callable
+        Turns the option's text into its value; raises :class:`ValueError` with the reason.
+    help : str
+        The help text; ``{task}`` stands for what one task is.
+    metavar : str
+        The value's name in the help.
+    """
+
+    flag: str
+    dest: str
+    default: int | float | str | None
+    check: Callable[[Any], Any]
+    help: str
+    metavar: str
+
+
+#: ``--workers``, ``--executor``, ``--address``, ``--retries`` and ``--task-timeout``: the options
+#: every command that runs tasks through :func:`make_executor` shares (``knotgraph-sim bench``,
+#: ``python -m knotgraph_sim.learned generate`` and ``episodes``). Both command-line frameworks
+#: build their options from this table and their executor with :func:`executor_from_options`.
+EXECUTOR_OPTIONS: tuple[ExecutorOption, ...] = (
+    ExecutorOption("--workers", "workers", 1, positive_int, "parallel processes (default 1)", "N"),
+    ExecutorOption(
+        "--executor",
+        "name",
+        "local",
+        executor_name,
+        "where each {task} runs: 'local', a local process pool (default), or 'ray', a Ray task",
+        "local|ray",
+    ),
+    ExecutorOption(
+        "--address", "address", None, str, "a Ray cluster to join (--executor ray)", "ADDRESS"
+    ),
+    ExecutorOption(
+        "--retries", "retries", 2, non_negative_int, "retries of a failed {task} (default 2)", "N"
+    ),
+    ExecutorOption(
+        "--task-timeout", "timeout", None, positive_seconds, "seconds one {task} may run", "S"
+    ),
+)
+
+
+def executor_from_options(
+    name: str = "local",
+    *,
+    workers: int | str = 1,
+    address: str | None = None,
+    retries: int | str = 2,
+    timeout: float | str | None = None,
+) -> Executor[Any]:
+    """The executor that the :data:`EXECUTOR_OPTIONS` values ask for, each checked by its option.
+
+    Parameters
+    ----------
+    name, workers, address, retries, timeout
+        The options' values (as text or already read): see :func:`make_executor`.
+
+    Returns
+    -------
+    Executor
+
+    Raises
+    ------
+    knotgraph.exceptions.InvalidActionError
+        A value its option's check refuses (the message names the option), or as
+        :func:`make_executor`.
+    knotgraph.exceptions.MissingDependencyError
+        As :func:`make_executor`.
+    """
+    given: dict[str, Any] = {"name": name, "workers": workers, "address": address}
+    given.update(retries=retries, timeout=timeout)
+    values: dict[str, Any] = {}
+    for option in EXECUTOR_OPTIONS:
+        value = given[option.dest]
+        try:
+            values[option.dest] = None if value is None else option.check(value)
+        except ValueError as err:
+            raise InvalidActionError(f"{option.flag}: {err}") from None
+    return make_executor(values.pop("name"), **values)
+
+
+def argparse_type(check: Callable[[str], Any]) -> Callable[[str], Any]:
+    """An argparse ``type`` from an option's `check`: its :class:`ValueError` is the message.
+
+    Parameters
+    ----------
+    check : callable
+        Such as :func:`positive_int`.
+
+    Returns
+    -------
+    callable
+        `check`, raising :class:`argparse.ArgumentTypeError` instead.
+    """
+
+    def read(text: str) -> Any:
+        try:
+            return check(text)
+        except ValueError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    read.__name__ = check.__name__
+    return read
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser, task: str) -> None:
+    """Add the :data:`EXECUTOR_OPTIONS` to an argparse `parser`.
+
+    Read them back with :func:`executor_from_arguments`. (``knotgraph-sim``, a typer
+    application, builds its options from the same table.)
 
     Parameters
     ----------
@@ -444,25 +581,19 @@ def add_executor_arguments(parser: argparse.ArgumentParser, task: str) -> None:
     task : str
         What one task is, for the help texts (``"episode"``, ``"image"``).
     """
-    parser.add_argument(
-        "--workers", type=positive_int, default=1, help="parallel processes (default 1)"
-    )
-    parser.add_argument(
-        "--executor",
-        choices=["local", "ray"],
-        default="local",
-        help=f"where each {task} runs: a local process pool (default) or a Ray task",
-    )
-    parser.add_argument("--address", default=None, help="a Ray cluster to join (--executor ray)")
-    parser.add_argument(
-        "--retries",
-        type=_non_negative,
-        default=2,
-        help=f"retries of a failed {task} (default 2)",
-    )
-    parser.add_argument(
-        "--task-timeout", type=_seconds, default=None, help=f"seconds one {task} may run"
-    )
+    for option in EXECUTOR_OPTIONS:
+        parser.add_argument(
+            option.flag,
+            dest=_dest(option),
+            type=argparse_type(option.check),
+            default=option.default,
+            metavar=option.metavar,
+            help=option.help.format(task=task),
+        )
+
+
+def _dest(option: ExecutorOption) -> str:
+    return option.flag.removeprefix("--").replace("-", "_")
 
 
 def executor_from_arguments(args: argparse.Namespace) -> Executor[Any]:
@@ -473,10 +604,5 @@ def executor_from_arguments(args: argparse.Namespace) -> Executor[Any]:
     knotgraph.exceptions.InvalidActionError, knotgraph.exceptions.MissingDependencyError
         As :func:`make_executor`.
     """
-    return make_executor(
-        args.executor,
-        workers=args.workers,
-        address=args.address,
-        retries=args.retries,
-        timeout=args.task_timeout,
-    )
+    values = {option.dest: getattr(args, _dest(option)) for option in EXECUTOR_OPTIONS}
+    return executor_from_options(values.pop("name"), **values)

@@ -31,20 +31,20 @@ from functools import partial
 from typing import Any, NoReturn
 
 from knotgraph import plan_next_move, plan_next_move_hulk
-from knotgraph.cli import configure_logging, logging_restored
+from knotgraph.cli import logging_restored
 from knotgraph.exceptions import InvalidActionError, KnotGraphError, ResultsFileError
-from knotgraph_sim._executors import (
-    TaskFailure,
-    add_executor_arguments,
-    make_executor,
-    positive_int,
-)
+from knotgraph_sim._executors import TaskFailure, executor_from_options
 
 __all__ = [
     "add_common_arguments",
     "bench",
+    "bench_command",
+    "demo_command",
+    "guarded",
     "main",
+    "parse_tiers",
     "read_episodes",
+    "report_command",
     "run_guarded",
     "summarise",
     "wilson_interval",
@@ -284,7 +284,7 @@ def bench(
         )
     if budget is not None and budget < 1:
         raise InvalidActionError(f"bench: budget must be at least 1, not {budget}")
-    runner = make_executor(
+    runner = executor_from_options(
         executor, workers=workers, address=address, retries=retries, timeout=task_timeout
     )
     jobs = _jobs(trials, tiers, planners)
@@ -465,7 +465,10 @@ def _plot(rows: list[dict[str, Any]], path: str) -> None:
 
 
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose usage errors are one line on stderr (exit status 2)."""
+    """An argument parser whose usage errors are one line on stderr (exit status 2).
+
+    For ``python -m knotgraph_sim.learned``, which is built with argparse.
+    """
 
     def error(self, message: str) -> NoReturn:
         """Print ``PROG: error: MESSAGE`` on one line and exit with status 2."""
@@ -473,15 +476,38 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``knotgraph-sim`` console script.
+    """Entry point of the ``knotgraph-sim`` console script (a typer application).
 
     Every error is one line on stderr, with the exit statuses of ``knotgraph``: 2 for a usage
-    error, 1 for an error in the input or the run (an unreadable or malformed results file, an
-    unknown knot, a missing optional package, a failed simulation), 3 for an internal error (a
-    bug; the line names the exception). ``-v`` / ``-vv`` log progress / debugging records on
-    stderr, ``-q`` only errors (and no progress bar); ``--version`` prints the version.
+    error (``knotgraph-sim: usage error: ...``: an unknown command or option, a bad option value,
+    no command at all), 1 for an error in the input or the run (an unreadable or malformed
+    results file, an unknown knot, a missing optional package, a failed simulation), 3 for an
+    internal error (a bug; the line names the exception). ``-v`` / ``-vv`` log progress /
+    debugging records on stderr, ``-q`` only errors (and no progress bar); ``--version`` prints
+    the version.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments, without the program name (``sys.argv[1:]`` by default).
+
+    Returns
+    -------
+    int
+        The exit status.
     """
-    return run_guarded("knotgraph-sim", lambda: _main(argv))
+    try:
+        from knotgraph_sim._cli_app import run
+    except ImportError as err:
+        if err.name != "typer":
+            raise
+        print(
+            "knotgraph-sim: error: the command line needs the optional package 'typer'; "
+            "install it with: pip install 'knotgraph[sim]'",
+            file=sys.stderr,
+        )
+        return 2
+    return run(list(sys.argv[1:] if argv is None else argv))
 
 
 def run_guarded(prog: str, command: Callable[[], int]) -> int:
@@ -504,27 +530,42 @@ def run_guarded(prog: str, command: Callable[[], int]) -> int:
         130 when interrupted.
     """
     with logging_restored():
-        try:
-            return command()
-        except KeyboardInterrupt:
-            print(f"{prog}: interrupted", file=sys.stderr)
-            return 130
-        except (KnotGraphError, OSError, ValueError) as err:  # one line, not a traceback
-            text = " ".join(str(err).split()) or type(err).__name__
-            if isinstance(err, OSError) and err.filename is not None and err.strerror:
-                text = f"{err.filename}: {err.strerror}"
-            print(f"{prog}: error: {text}"[:1000], file=sys.stderr)
-            return 1
-        except MemoryError:
-            print(f"{prog}: error: out of memory", file=sys.stderr)
-            return 1
-        except Exception as err:  # a bug: still one line, and a status of its own
-            text = " ".join(str(err).split())
-            print(
-                f"{prog}: internal error: {type(err).__name__}: {text}"[:1000],
-                file=sys.stderr,
-            )
-            return 3
+        return guarded(prog, command)
+
+
+def guarded(prog: str, command: Callable[[], int]) -> int:
+    """Run `command` as :func:`run_guarded` does, leaving the loggers as they are.
+
+    Parameters
+    ----------
+    prog : str
+        The program's name, at the start of the line.
+    command : callable
+        Runs (part of) the command line and returns its status.
+
+    Returns
+    -------
+    int
+        As :func:`run_guarded`.
+    """
+    try:
+        return command()
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except (KnotGraphError, OSError, ValueError) as err:  # one line, not a traceback
+        text = " ".join(str(err).split()) or type(err).__name__
+        if isinstance(err, OSError) and err.filename is not None and err.strerror:
+            text = f"{err.filename}: {err.strerror}"
+        print(f"{prog}: error: {text}"[:1000], file=sys.stderr)
+        return 1
+    except MemoryError:
+        print(f"{prog}: error: out of memory", file=sys.stderr)
+        return 1
+    except Exception as err:  # a bug: still one line, and a status of its own
+        text = " ".join(str(err).split())
+        print(f"{prog}: internal error: {type(err).__name__}: {text}"[:1000], file=sys.stderr)
+        return 3
 
 
 def add_common_arguments(parser: argparse.ArgumentParser) -> None:
@@ -552,72 +593,97 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _main(argv: list[str] | None) -> int:
-    parser = _Parser(prog="knotgraph-sim", description=__doc__)
-    add_common_arguments(parser)
-    sub = parser.add_subparsers(dest="command", required=True)
-    b = sub.add_parser("bench", help="success rates and action counts per tier and colours")
-    b.add_argument("--trials", type=positive_int, default=12, help="trials per row (default 12)")
-    b.add_argument("--tiers", type=int, nargs="+", default=[1, 2, 3])
-    b.add_argument("--planner", choices=["iron-man", "hulk", "both"], default="both")
-    b.add_argument("--output", default="bench-output")
-    b.add_argument("--no-progress", action="store_true")
-    add_executor_arguments(b, "episode")
-    b.add_argument(
-        "--budget",
-        type=positive_int,
-        default=None,
-        help="planner moves per episode (default: tier's)",
+def parse_tiers(values: list[str] | tuple[str, ...] | None) -> tuple[int, ...]:
+    """The tiers of ``--tiers 1,2,3`` (repeatable: ``--tiers 1 --tiers 2``); default 1, 2, 3.
+
+    Parameters
+    ----------
+    values : list of str, optional
+        Each ``--tiers`` value: whole numbers separated by commas.
+
+    Returns
+    -------
+    tuple of int
+        The tiers in the order given, each once.
+
+    Raises
+    ------
+    ValueError
+        A value that is not whole numbers separated by commas.
+
+    Examples
+    --------
+    >>> parse_tiers(["1,3", "2", "3"])
+    (1, 3, 2)
+    """
+    if not values:
+        return (1, 2, 3)
+    tiers: list[int] = []
+    for value in values:
+        parts = [p.strip() for p in value.split(",")]
+        try:
+            numbers = [int(p) for p in parts]
+        except ValueError:
+            raise ValueError(
+                f"must be whole numbers separated by commas (--tiers 1,2,3), not {value!r}"
+            ) from None
+        tiers.extend(numbers)
+    return tuple(dict.fromkeys(tiers))
+
+
+def bench_command(
+    *,
+    trials: int,
+    tiers: tuple[int, ...],
+    planner: str,
+    output: str,
+    progress: bool,
+    budget: int | None,
+    executor: dict[str, Any],
+) -> int:
+    """``knotgraph-sim bench``: run :func:`bench`, print ``bench.md``; the exit status."""
+    planners = ("iron-man", "hulk") if planner == "both" else (planner,)
+    rows = bench(
+        trials=trials,
+        tiers=tiers,
+        planners=planners,
+        output=output,
+        progress=progress,
+        budget=budget,
+        **executor,
     )
-    r = sub.add_parser(
-        "report", help="bench.json / .md / .png from a bench output's episodes.jsonl"
+    with open(os.path.join(output, "bench.md"), encoding="utf-8") as fh:
+        print(fh.read())
+    return 0 if rows else 1
+
+
+def report_command(output: str) -> int:
+    """``knotgraph-sim report DIR``: the outputs rebuilt from ``DIR/episodes.jsonl``."""
+    path = os.path.join(output, "episodes.jsonl")
+    records, cut = read_episodes(path)
+    if cut is not None:
+        _warn(f"{path} line {cut[0]} is cut short (an episode still being written); left out")
+    results = list(_latest(records).values())
+    if not results:
+        print(f"knotgraph-sim: error: {path} holds no finished episode", file=sys.stderr)
+        return 1
+    found = {(r["planner_name"], r["tier"]) for r in results}
+    rows = write_outputs(
+        results,
+        output,
+        tiers=tuple(sorted({t for _, t in found})),
+        planners=tuple(p for p in PLANNERS if any(p == q for q, _ in found)),
     )
-    r.add_argument("output", help="a bench output folder (its episodes.jsonl is read)")
-    d = sub.add_parser("demo", help="one recorded episode (GIF + PNG strip)")
-    d.add_argument("--output", default="demo-output")
-    d.add_argument("--knot", default=None)
-    args = parser.parse_args(argv)
-    configure_logging("knotgraph-sim", args.verbose, args.quiet)
-    if args.command == "bench":
-        planners = ("iron-man", "hulk") if args.planner == "both" else (args.planner,)
-        rows = bench(
-            trials=args.trials,
-            tiers=tuple(args.tiers),
-            planners=planners,
-            workers=args.workers,
-            output=args.output,
-            progress=not (args.no_progress or args.quiet),
-            executor=args.executor,
-            address=args.address,
-            retries=args.retries,
-            task_timeout=args.task_timeout,
-            budget=args.budget,
-        )
-        with open(os.path.join(args.output, "bench.md"), encoding="utf-8") as fh:
-            print(fh.read())
-        return 0 if rows else 1
-    if args.command == "report":
-        path = os.path.join(args.output, "episodes.jsonl")
-        records, cut = read_episodes(path)
-        if cut is not None:
-            _warn(f"{path} line {cut[0]} is cut short (an episode still being written); left out")
-        results = list(_latest(records).values())
-        if not results:
-            print(f"knotgraph-sim: error: {path} holds no finished episode", file=sys.stderr)
-            return 1
-        found = {(r["planner_name"], r["tier"]) for r in results}
-        rows = write_outputs(
-            results,
-            args.output,
-            tiers=tuple(sorted({t for _, t in found})),
-            planners=tuple(p for p in PLANNERS if any(p == q for q, _ in found)),
-        )
-        with open(os.path.join(args.output, "bench.md"), encoding="utf-8") as fh:
-            print(fh.read())
-        return 0 if rows else 1
+    with open(os.path.join(output, "bench.md"), encoding="utf-8") as fh:
+        print(fh.read())
+    return 0 if rows else 1
+
+
+def demo_command(output: str, knot: str | None) -> int:
+    """``knotgraph-sim demo``: one recorded episode; print its outcome and the GIF's path."""
     from knotgraph_sim._episode import run_demo_episode
 
-    result = run_demo_episode(args.output, knot=args.knot)
+    result = run_demo_episode(output, knot=knot)
     outcome = "succeeded" if result.success else f"failed (failure mode {result.failure_mode})"
     print(f"episode of {result.knot!r} {outcome} after {result.total_actions} actions")
     print(result.gif)

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from knotgraph.exceptions import InvalidActionError
-from knotgraph_sim._executors import add_executor_arguments, positive_int
+from knotgraph_sim._executors import add_executor_arguments, argparse_type, positive_int
 
 
 def _resolution(text: str) -> tuple[int, int]:
@@ -35,7 +35,7 @@ def _parser() -> argparse.ArgumentParser:
 
     g = sub.add_parser("generate", help="render and label a dataset")
     g.add_argument("--out", required=True)
-    g.add_argument("--count", type=positive_int, default=100)
+    g.add_argument("--count", type=argparse_type(positive_int), default=100)
     g.add_argument("--knots", default=None, help="comma-separated catalogue names")
     g.add_argument("--unseen", action="store_true", help="use the held-out knot types")
     g.add_argument("--split", default="train")
