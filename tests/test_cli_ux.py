@@ -268,3 +268,154 @@ def test_knotgraph_sim_has_the_same_version_logging_and_exit_statuses(
     err = capsys.readouterr().err
     assert err == "knotgraph-sim: internal error: RuntimeError: a bug\n"
     assert logging.getLogger("knotgraph_sim").handlers == []  # put back
+
+
+def _sim(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
+    pytest.importorskip("pybullet")
+    from knotgraph_sim import cli
+
+    code = cli.main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _shape(err: str, prog: str) -> str:
+    """`err` with the program's name replaced, after checking that it is one line."""
+    assert err.endswith("\n") and err.count("\n") == 1, err
+    assert err.startswith(f"{prog}: "), err
+    return "PROG" + err[len(prog) :]
+
+
+def test_both_command_lines_answer_alike(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    # --version: the same line, status 0, nothing on stderr.
+    assert run(capsys, "--version") == _sim(capsys, "--version")
+    # An unknown option: the same one-line usage error, status 2.
+    code, out, err = run(capsys, "--no-such-option")
+    sim_code, sim_out, sim_err = _sim(capsys, "--no-such-option")
+    assert (code, out) == (sim_code, sim_out) == (2, "")
+    assert _shape(err, "knotgraph") == _shape(sim_err, "knotgraph-sim")
+    assert "usage error: No such option: --no-such-option" in err
+    # A missing input file: one line 'PROG: error: PATH: No such file or directory', status 1.
+    missing = tmp_path / "missing"
+    code, out, err = run(capsys, "validate", str(missing / "episodes.jsonl"))
+    sim_code, sim_out, sim_err = _sim(capsys, "report", str(missing))
+    assert (code, out) == (sim_code, sim_out) == (1, "")
+    assert _shape(err, "knotgraph") == _shape(sim_err, "knotgraph-sim")
+    # A bad input file: one line 'PROG: error: PATH...', status 1, no traceback.
+    (tmp_path / "episodes.jsonl").write_text("not json\n{}\n")
+    (tmp_path / "bad.json").write_text("not json\n")
+    code, out, err = run(capsys, "validate", str(tmp_path / "bad.json"))
+    sim_code, sim_out, sim_err = _sim(capsys, "report", str(tmp_path))
+    assert (code, out) == (sim_code, sim_out) == (1, "")
+    assert _shape(err, "knotgraph").startswith("PROG: error: ")
+    assert _shape(sim_err, "knotgraph-sim").startswith(f"PROG: error: {tmp_path}")
+    assert "Traceback" not in err + sim_err
+
+
+def test_knotgraph_sim_without_a_command_is_a_one_line_usage_error(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    for args in ([], ["-v"]):
+        assert _sim(capsys, *args) == (2, "", "knotgraph-sim: usage error: Missing command.\n")
+
+
+@pytest.fixture
+def bench_calls(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
+    """What ``knotgraph-sim bench`` passes to :func:`knotgraph_sim.cli.bench` (nothing runs)."""
+    pytest.importorskip("pybullet")
+    from knotgraph_sim import cli
+
+    calls: list[dict[str, Any]] = []
+
+    def fake_bench(**kwargs: Any) -> list[dict[str, Any]]:
+        calls.append(kwargs)
+        os.makedirs(kwargs["output"], exist_ok=True)
+        Path(kwargs["output"], "bench.md").write_text("| table |\n")
+        return [{"row": 1}]
+
+    monkeypatch.setattr(cli, "bench", fake_bench)
+    return calls
+
+
+def test_bench_tiers_are_comma_separated_or_repeated(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, bench_calls: list[dict[str, Any]]
+) -> None:
+    out = str(tmp_path / "b")
+    assert _sim(capsys, "bench", "--output", out)[0] == 0
+    assert _sim(capsys, "bench", "--tiers", "1,3", "--tiers", "2", "--output", out)[0] == 0
+    assert _sim(capsys, "bench", "--tiers", "2", "--output", out)[0] == 0
+    assert [c["tiers"] for c in bench_calls] == [(1, 2, 3), (1, 3, 2), (2,)]
+    # The old argparse form never silently runs tier 1 alone: a one-line usage error.
+    code, _, err = _sim(capsys, "bench", "--tiers", "1", "2", "3", "--output", out)
+    assert code == 2 and "unexpected extra argument" in _shape(err, "knotgraph-sim"), err
+    code, _, err = _sim(capsys, "bench", "--tiers", "1,x", "--output", out)
+    assert code == 2 and "'--tiers'" in _shape(err, "knotgraph-sim"), err
+    assert len(bench_calls) == 3
+
+
+def test_bench_passes_every_option_on(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, bench_calls: list[dict[str, Any]]
+) -> None:
+    out = str(tmp_path / "b")
+    args = ["--trials", "3", "--planner", "hulk", "--workers", "2", "--retries", "0"]
+    args += ["--task-timeout", "5", "--budget", "4", "--output", out]
+    code, stdout, _ = _sim(capsys, "bench", *args)
+    assert code == 0 and stdout == "| table |\n\n"
+    assert bench_calls[-1] == {
+        "trials": 3,
+        "tiers": (1, 2, 3),
+        "planners": ("hulk",),
+        "output": out,
+        "progress": True,
+        "budget": 4,
+        "executor": "local",
+        "workers": 2,
+        "address": None,
+        "retries": 0,
+        "task_timeout": 5.0,
+    }
+    assert _sim(capsys, "-q", "bench", "--output", out)[0] == 0
+    assert bench_calls[-1]["progress"] is False and bench_calls[-1]["planners"] == (
+        "iron-man",
+        "hulk",
+    )
+    assert _sim(capsys, "bench", "--no-progress", "--output", out)[0] == 0
+    assert bench_calls[-1]["progress"] is False
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "reason"),
+    [
+        ("--workers", "0", "must be a whole number of at least 1, not '0'"),
+        ("--retries", "-1", "must be a whole number of at least 0, not '-1'"),
+        ("--task-timeout", "inf", "must be a positive number of seconds, not 'inf'"),
+        ("--executor", "dask", "must be 'local' or 'ray', not 'dask'"),
+    ],
+)
+def test_both_simulator_command_lines_check_executor_options_alike(
+    capsys: pytest.CaptureFixture[str], option: str, value: str, reason: str
+) -> None:
+    code, _, err = _sim(capsys, "bench", option, value)
+    assert code == 2 and _shape(err, "knotgraph-sim").endswith(f"'{option}': {reason}\n"), err
+    from knotgraph_sim.learned.__main__ import main as learned_main
+
+    with pytest.raises(SystemExit) as stop:  # argparse exits
+        learned_main(["episodes", option, value])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.endswith(f"argument {option}: {reason}\n"), err
+
+
+def test_executor_from_options_checks_each_value_as_its_option_does() -> None:
+    pytest.importorskip("pybullet")
+    from knotgraph.exceptions import InvalidActionError
+    from knotgraph_sim._executors import LocalExecutor, executor_from_options
+
+    runner = executor_from_options("local", workers="3", retries="0", timeout="2.5")
+    assert isinstance(runner, LocalExecutor)
+    assert (runner.workers, runner.retries, runner.timeout) == (3, 0, 2.5)
+    with pytest.raises(InvalidActionError, match="--workers: must be a whole number of at least 1"):
+        executor_from_options("local", workers=0)
+    with pytest.raises(InvalidActionError, match="--executor: must be 'local' or 'ray'"):
+        executor_from_options("dask")
