@@ -1,4 +1,8 @@
-"""``knotgraph-sim``: the simulator's command line (``bench``, ``demo``).
+"""``knotgraph-sim``: the simulator's command line (``bench``, ``report``, ``demo``).
+
+The typer application is :mod:`knotgraph_sim._cli_app`; this module holds the commands' work.
+``bench --tiers`` takes tiers separated by commas (``--tiers 1,2,3``, the default) and may be
+repeated (``--tiers 1 --tiers 3``); ``--tiers 1 2`` is a usage error (see :func:`parse_tiers`).
 
 ``knotgraph-sim bench`` runs N trials per (tier, colour setting, planner) row with ground-truth
 perception and writes ``bench.json``, ``bench.md`` (a table in the paper's layout) and
@@ -8,7 +12,8 @@ a run cut short; a last line cut short mid-write is reported on stderr and left 
 ``bench`` again into the same folder resumes: the episodes already in ``episodes.jsonl`` are
 kept and only the missing ones run (a cut-short last line is dropped from the file and its
 episode runs again); records there that this run does not ask for stay in the file but not in
-its table. Every error is one line on stderr with a non-zero exit status (2 for a usage error).
+its table. Every error is one line on stderr with a non-zero exit status (2 for a usage error,
+also for no command at all).
 
 ``--executor ray`` runs each episode as a Ray task (``--address`` joins an existing cluster;
 without it a local Ray instance is started); the local process pool is the default. Both
