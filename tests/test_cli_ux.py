@@ -419,3 +419,21 @@ def test_executor_from_options_checks_each_value_as_its_option_does() -> None:
         executor_from_options("local", workers=0)
     with pytest.raises(InvalidActionError, match="--executor: must be 'local' or 'ray'"):
         executor_from_options("dask")
+
+
+def test_knotgraph_sim_without_typer_is_one_line_with_the_install_hint() -> None:
+    pytest.importorskip("pybullet")
+    code = (
+        "import sys; sys.modules['typer'] = None\n"
+        "from knotgraph.cli import sim_main\n"
+        "raise SystemExit(sim_main(['bench']))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=_env(), check=False
+    )
+    lines = [x for x in done.stderr.splitlines() if not x.startswith("pybullet build time")]
+    assert done.returncode == 2 and done.stdout == ""
+    assert lines == [
+        "knotgraph-sim: error: the command line needs the optional package 'typer'; "
+        "install it with: pip install 'knotgraph[sim]'"
+    ]

@@ -646,7 +646,23 @@ def bench_command(
     budget: int | None,
     executor: dict[str, Any],
 ) -> int:
-    """``knotgraph-sim bench``: run :func:`bench`, print ``bench.md``; the exit status."""
+    """``knotgraph-sim bench``: run :func:`bench` and print its ``bench.md``.
+
+    Parameters
+    ----------
+    trials, tiers, output, progress, budget
+        As :func:`bench`.
+    planner : {"iron-man", "hulk", "both"}
+        The planners to run.
+    executor : dict
+        :func:`bench`'s ``executor``, ``workers``, ``address``, ``retries`` and
+        ``task_timeout``.
+
+    Returns
+    -------
+    int
+        The exit status: 0, or 1 when the table has no row (no knot in the tiers).
+    """
     planners = ("iron-man", "hulk") if planner == "both" else (planner,)
     rows = bench(
         trials=trials,
@@ -663,7 +679,18 @@ def bench_command(
 
 
 def report_command(output: str) -> int:
-    """``knotgraph-sim report DIR``: the outputs rebuilt from ``DIR/episodes.jsonl``."""
+    """``knotgraph-sim report DIR``: the outputs rebuilt from ``DIR/episodes.jsonl``.
+
+    Parameters
+    ----------
+    output : str
+        The bench output folder.
+
+    Returns
+    -------
+    int
+        The exit status: 0, or 1 when the file holds no finished episode.
+    """
     path = os.path.join(output, "episodes.jsonl")
     records, cut = read_episodes(path)
     if cut is not None:
@@ -685,7 +712,20 @@ def report_command(output: str) -> int:
 
 
 def demo_command(output: str, knot: str | None) -> int:
-    """``knotgraph-sim demo``: one recorded episode; print its outcome and the GIF's path."""
+    """``knotgraph-sim demo``: one recorded episode; print its outcome and the GIF's path.
+
+    Parameters
+    ----------
+    output : str
+        The folder for the GIF and the strip.
+    knot : str, optional
+        A catalogue knot (the demo's default without one).
+
+    Returns
+    -------
+    int
+        The exit status, 0 (a failed episode is reported, not an error).
+    """
     from knotgraph_sim._episode import run_demo_episode
 
     result = run_demo_episode(output, knot=knot)
