@@ -181,7 +181,8 @@ intersphinx_disabled_reftypes = ["std:doc"]
 def _cli_help(target: str, name: str, out: Path) -> None:
     """Write ``NAME --help`` and ``NAME COMMAND --help`` of `target` (a ``main(argv)``) to `out`.
 
-    The commands are read from the top-level usage line (``{a,b,c}``). Run in a subprocess so a
+    The commands are read from the top-level usage line (argparse's ``{a,b,c}``) or from typer's
+    Commands box; finding none is an error, not a page without them. Run in a subprocess so a
     parser that exits, or a CLI framework that prints to the terminal, cannot end the build.
     """
     code = (
@@ -208,9 +209,16 @@ def _cli_help(target: str, name: str, out: Path) -> None:
     import re
 
     top = run()
-    found = re.search(r"\{([\w,-]+)\}", top)
+    found = re.search(r"\{([\w,-]+)\}", top)  # argparse: usage: prog {a,b,c}
+    if found:
+        commands = found.group(1).split(",")
+    else:  # typer: the first word of each row of the Commands box
+        box = top[top.index("Commands") :] if "Commands" in top else ""
+        commands = re.findall(r"^│ ([a-z][\w-]*)\s{2,}", box, flags=re.MULTILINE)
+    if not commands:
+        raise RuntimeError(f"no commands found in the help of {name}")
     parts = [f"$ {name} --help", top]
-    for command in found.group(1).split(",") if found else []:
+    for command in commands:
         parts += ["", f"$ {name} {command} --help", run(command)]
     out.parent.mkdir(parents=True, exist_ok=True)
     text = "\n".join(parts).rstrip() + "\n"
