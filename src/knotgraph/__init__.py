@@ -1,5 +1,7 @@
 """knotgraph: crossing multigraphs with depth labels for planning cable disentangling."""
 
+import sys as _sys
+
 from knotgraph._builders import from_pass_sequences
 from knotgraph._canonical import canonical_form, canonical_key
 from knotgraph._closure import (
@@ -63,6 +65,14 @@ from knotgraph._reduce import (
 from knotgraph.exceptions import KnotGraphError
 
 __version__ = "0.1.0"
+
+# ``st.from_type(Configuration)``: hypothesis's entry point registers the strategy only when
+# knotgraph is already imported (so that ``import hypothesis`` stays cheap); when hypothesis
+# came first, knotgraph registers it here (see knotgraph._hypothesis_plugin).
+if "hypothesis.strategies" in _sys.modules:
+    from knotgraph._hypothesis_plugin import register as _register_hypothesis_strategy
+
+    _register_hypothesis_strategy()
 
 __all__ = [
     "ArmAction",

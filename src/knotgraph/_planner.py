@@ -199,8 +199,7 @@ def plan_next_move(config: Configuration, *, state: PlannerState | None = None) 
 
     References
     ----------
-    .. [1] Viswanath, V., et al. "Learning to Efficiently Plan Robust Frame-to-Frame Disentangling
-       of Multiple Cables" (IRON-MAN), 2022.
+    .. [1] V. Viswanath et al., "Disentangling Dense Multi-Cable Knots", IROS 2021 (IRON-MAN).
 
     Examples
     --------

@@ -618,3 +618,22 @@ def test_the_committed_checkpoint_is_a_weights_only_file() -> None:
 
     blob = torch.load(COMMITTED, map_location="cpu", weights_only=True)
     assert set(blob) >= {"config", "keypoint", "grasp"}
+
+
+def test_a_tampered_copy_of_the_shipped_checkpoint_is_refused(tmp_path: Path) -> None:
+    import shutil
+
+    from knotgraph.exceptions import CheckpointError
+    from knotgraph_sim.learned import load_checkpoint
+
+    shipped = Path(__file__).parents[2] / "models" / "learned-perception"
+    name = "resnet18-ws200x144.pt"
+    copy = tmp_path / name
+    shutil.copyfile(shipped / name, copy)
+    shutil.copyfile(shipped / (name + ".sha256"), tmp_path / (name + ".sha256"))
+    load_checkpoint(copy)  # the untouched copy matches its recorded hash
+    data = bytearray(copy.read_bytes())
+    data[len(data) // 2] ^= 0x01  # one bit in the middle of the tensors: torch would load it
+    copy.write_bytes(bytes(data))
+    with pytest.raises(CheckpointError, match="does not match the SHA-256"):
+        load_checkpoint(copy)

@@ -23,6 +23,7 @@ the extraction guard's test; :meth:`LearnedPerception.unchanged` and
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -182,11 +183,63 @@ def _to_batch(images: list[AnyArray]) -> torch.Tensor:
 CONFIG_KEYS = ("backbone", "width", "crop", "resolution")
 
 
+#: Suffix of the file next to a checkpoint that records its SHA-256 (``sha256sum`` format).
+SHA256_SUFFIX = ".sha256"
+
+
+def checkpoint_sha256(path: str | Path) -> str:
+    """The SHA-256 of a checkpoint file, as lowercase hex.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "empty.pt"; _ = f.write_bytes(b"")
+    >>> checkpoint_sha256(f)[:16]
+    'e3b0c44298fc1c14'
+    """
+    import hashlib
+
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def write_checkpoint_sha256(path: str | Path) -> Path:
+    """Record `path`'s SHA-256 next to it (``PATH.sha256``, readable by ``sha256sum -c``)."""
+    path = Path(path)
+    record = path.with_name(path.name + SHA256_SUFFIX)
+    record.write_text(f"{checkpoint_sha256(path)}  {path.name}\n", encoding="utf-8")
+    return record
+
+
+def _check_recorded_sha256(path: Path) -> None:
+    record = path.with_name(path.name + SHA256_SUFFIX)
+    if not record.is_file():
+        return
+    fields = record.read_text(encoding="utf-8").split()
+    expected = fields[0].lower() if fields else ""
+    if not re.fullmatch(r"[0-9a-f]{64}", expected):
+        raise CheckpointError(f"checkpoint hash file {str(record)!r} holds no SHA-256")
+    actual = checkpoint_sha256(path)
+    if actual != expected:
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} does not match the SHA-256 recorded in {record.name!r} "
+            f"(file {actual[:12]}..., recorded {expected[:12]}...): it was changed or is "
+            f"incomplete; download it again or delete the hash file if you changed it on purpose"
+        )
+
+
 def read_checkpoint(path: str | Path, device: str = "cpu") -> dict[str, Any]:
     """The raw contents of a checkpoint file, read safely (``torch.load(weights_only=True)``).
 
     Only tensors and plain containers and scalars are unpickled: a file whose pickle would
-    import or call anything (run code) is refused before any of it runs.
+    import or call anything (run code) is refused before any of it runs. Where a file
+    ``PATH.sha256`` lies next to the checkpoint (as for the shipped
+    ``models/learned-perception/resnet18-ws200x144.pt``, and for every checkpoint
+    :func:`~knotgraph_sim.learned.train` writes), the file's SHA-256 is checked against it
+    first.
 
     Parameters
     ----------
@@ -203,13 +256,15 @@ def read_checkpoint(path: str | Path, device: str = "cpu") -> dict[str, Any]:
     Raises
     ------
     knotgraph.exceptions.CheckpointError
-        The file is not weights-only, is corrupt or cut short, or is not a dict holding the
-        two state dicts.
+        The file is not weights-only, is corrupt or cut short, is not a dict holding the
+        two state dicts, or does not match the SHA-256 recorded next to it.
     OSError
         The file cannot be opened.
     """
     import pickle
 
+    if Path(path).is_file():
+        _check_recorded_sha256(Path(path))
     try:
         blob = torch.load(str(path), map_location=device, weights_only=True)
     except pickle.UnpicklingError as err:

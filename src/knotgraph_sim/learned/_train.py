@@ -22,6 +22,7 @@ from knotgraph_sim.learned._infer import (
     LearnedPerception,
     _to_batch,
     read_checkpoint,
+    write_checkpoint_sha256,
     roi_input,
     to_input,
 )
@@ -363,6 +364,7 @@ def _save(
         "record": record,
     }
     torch.save(blob, str(path))
+    write_checkpoint_sha256(path)
 
 
 # -- evaluation -------------------------------------------------------------------------------
