@@ -23,7 +23,7 @@ def _site(tmp_path: Path) -> dict[str, str]:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     info = tmp_path / f"knotgraph-{project['version']}.dist-info"
     info.mkdir()
-    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: knotgraph\nVersion: 0.1.0\n")
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: knotgraph\nVersion: 0.1.0\n")
     lines = [f"{k} = {v}" for k, v in project["entry-points"]["hypothesis"].items()]
     (info / "entry_points.txt").write_text("[hypothesis]\n" + "\n".join(lines) + "\n")
     env = {k: v for k, v in os.environ.items() if k != "HYPOTHESIS_NO_PLUGINS"}

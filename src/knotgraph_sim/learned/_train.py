@@ -22,9 +22,9 @@ from knotgraph_sim.learned._infer import (
     LearnedPerception,
     _to_batch,
     read_checkpoint,
-    write_checkpoint_sha256,
     roi_input,
     to_input,
+    write_checkpoint_sha256,
 )
 from knotgraph_sim.learned._models import GraspNet, KeypointNet, gaussian_targets
 from knotgraph_sim.learned._render import resize_image
