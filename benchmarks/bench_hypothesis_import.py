@@ -75,7 +75,8 @@ def main() -> None:
                 results[name].append(_time(env, 1))
     base = statistics.median(results["without knotgraph's"])
     print(
-        f"import hypothesis, median of {args.runs} fresh processes (python {sys.version.split()[0]})"
+        f"import hypothesis, median of {args.runs} fresh processes"
+        f" (python {sys.version.split()[0]})"
     )
     for name, values in results.items():
         med = statistics.median(values)

@@ -8,7 +8,7 @@ from pydantic import BaseModel, ConfigDict, model_validator
 
 from knotgraph._diagram import _Diagram
 from knotgraph._incremental import _IncrementalScene, run_incremental
-from knotgraph._model import Configuration
+from knotgraph._model import Configuration, _full_repr
 from knotgraph._moves import CableExtraction, Done, EndRef, Move, NodeDeletion, Reidemeister
 from knotgraph._planner import (
     AnyMove,
@@ -183,6 +183,18 @@ class Trace(BaseModel):
     def count(self, kind: str) -> int:
         """How many moves of `kind` (e.g. ``"node_deletion"``) the trace holds."""
         return sum(m.kind == kind for m in self.moves)
+
+    def __repr__(self) -> str:
+        """One line: the move counts by kind and the start's counts."""
+        kinds = dict.fromkeys(m.kind for m in self.moves if not isinstance(m, Done))
+        counts = ", ".join(f"{self.count(k)} {k}" for k in kinds)
+        start = repr(self.start).removeprefix("<Configuration: ").split(";")[0].rstrip(">")
+        moves = f"{self.move_count} move" + ("" if self.move_count == 1 else "s")
+        return f"<Trace: {moves} ({counts or 'none'}) from {start}>"
+
+    def __str__(self) -> str:
+        """Every field, nested models included."""
+        return _full_repr(self)
 
 
 def disentangle(

@@ -191,6 +191,16 @@ class Cable(BaseModel):
     name: StrictStr
     passes: Ordered[Pass] = ()
 
+    def __repr__(self) -> str:
+        """Field by field up to 2 passes; else one line of passes (the first 8)."""
+        if len(self.passes) <= 2:
+            return super().__repr__()
+        return f"<Cable {self.name!r}: {len(self.passes)} passes {_pass_list(self.passes)}>"
+
+    def __str__(self) -> str:
+        """Every field, nested models included (the repr before the one-line summaries)."""
+        return _full_repr(self)
+
 
 class Geometry(BaseModel):
     """Optional workspace geometry of a configuration.
@@ -224,6 +234,22 @@ class Geometry(BaseModel):
     def model_post_init(self, context: Any, /) -> None:
         """Freeze the mapping (also after :meth:`model_construct`)."""
         self.__dict__["crossings"] = _freeze(self.__dict__.get("crossings", FrozenDict()))
+
+    def __repr__(self) -> str:
+        """One line of counts; ``str()`` and :meth:`model_dump` give the coordinates."""
+        parts = [f"ends of {_plural(len(self.ends), 'cable')}"]
+        parts.append(_plural(len(self.crossings), "crossing position"))
+        if self.edges is not None:
+            lines = [line for cable in self.edges for line in cable if line is not None]
+            points = sum(len(line) for line in lines)
+            parts.append(f"{_plural(len(lines), 'edge polyline')} ({points} points)")
+        if self.bounds is not None:
+            parts.append("bounds ({:g}, {:g}, {:g}, {:g})".format(*self.bounds))
+        return f"<Geometry: {', '.join(parts)}>"
+
+    def __str__(self) -> str:
+        """Every field, nested models included (the repr before the one-line summaries)."""
+        return _full_repr(self)
 
     def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False) -> Self:
         """Copy, keeping the mapping read-only (an `update` is not validated)."""
@@ -274,6 +300,36 @@ class Configuration(BaseModel):
     def model_post_init(self, context: Any, /) -> None:
         """Freeze the planar map (also after :meth:`model_construct`)."""
         self.__dict__["planar_map"] = _freeze(self.__dict__.get("planar_map"))
+
+    def __repr__(self) -> str:
+        """One line: counts, what is known, and the passes of a small configuration.
+
+        ``str()`` and :meth:`model_dump` give every field.
+
+        Examples
+        --------
+        >>> from knotgraph import from_pass_sequences
+        >>> from_pass_sequences({"a": [("x", 0), ("y", 1)], "b": [("x", 1), ("y", 0)]})
+        <Configuration: 2 cables, 2 crossings, no planar map, no geometry; a: x/0 y/1; b: x/1 y/0>
+        """
+        stacked = sum(len(s) > 2 for s in self._stacks.values())
+        crossings = _plural(self.crossing_count, "crossing")
+        if stacked:
+            crossings += f" ({stacked} stacked)"
+        parts = [_plural(len(self.cables), "cable"), crossings]
+        parts.append("no planar map" if self.planar_map is None else "planar map")
+        parts.append("no geometry" if self.geometry is None else "geometry")
+        text = ", ".join(parts)
+        if self.pass_count <= _CABLE_REPR_PASSES and len(self.cables) <= 4:
+            text += "".join(
+                f"; {c.name}: {_pass_list(c.passes)}" if c.passes else f"; {c.name}: -"
+                for c in self.cables
+            )
+        return f"<Configuration: {text}>"
+
+    def __str__(self) -> str:
+        """Every field, nested models included (the repr before the one-line summaries)."""
+        return _full_repr(self)
 
     @model_validator(mode="after")
     def _check(self) -> Configuration:
@@ -414,6 +470,32 @@ class Configuration(BaseModel):
         if update:
             _check_configuration(copied)
         return copied
+
+
+#: A configuration's repr lists its passes up to this many; a cable's repr lists half of it.
+_CABLE_REPR_PASSES = 12
+
+
+def _full_repr(value: Any) -> str:
+    """pydantic's field-by-field repr all the way down (the summary reprs stop at one line)."""
+    if isinstance(value, BaseModel):
+        args = ", ".join(f"{k}={_full_repr(v)}" for k, v in value.__repr_args__() if k)
+        return f"{type(value).__name__}({args})"
+    if isinstance(value, tuple) and not hasattr(value, "_fields"):
+        inner = ", ".join(_full_repr(v) for v in value)
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k!r}: {_full_repr(v)}" for k, v in value.items()) + "}"
+    return repr(value)
+
+
+def _plural(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
+def _pass_list(passes: tuple[Pass, ...]) -> str:
+    shown = " ".join(f"{p.crossing}/{p.depth}" for p in passes[: _CABLE_REPR_PASSES // 2])
+    return shown + (" ..." if len(passes) > _CABLE_REPR_PASSES // 2 else "")
 
 
 #: Instance attributes derived from the fields and cached (by cached_property or classify).

@@ -71,6 +71,10 @@ class Reidemeister(BaseModel):
     left: EndRef
     action: BimanualAction | None = None
 
+    def __repr__(self) -> str:
+        """One line; ``str()`` and ``model_dump()`` give the action's numbers."""
+        return f"<Reidemeister: right {_end(self.right)}, left {_end(self.left)}{_act(self)}>"
+
 
 class NodeDeletion(BaseModel):
     """Draw cable `cable`'s free end `end` back through `crossing`, undoing pass `target`.
@@ -90,6 +94,13 @@ class NodeDeletion(BaseModel):
     pull_segment: int
     action: BimanualAction | None = None
 
+    def __repr__(self) -> str:
+        """One line; ``str()`` and ``model_dump()`` give the action's numbers."""
+        return (
+            f"<NodeDeletion: {_end(self.end)} back through {self.crossing!r}, undoing "
+            f"{_ref(self.target)}, holding {_ref(self.hold)}{_act(self)}>"
+        )
+
 
 class CableExtraction(BaseModel):
     """Grasp `grasp_end` (v_r), soft-pin `pin_end` (v_l), pull the cable to the termination point.
@@ -104,12 +115,32 @@ class CableExtraction(BaseModel):
     pin_end: EndRef | None = None
     action: BimanualAction | None = None
 
+    def __repr__(self) -> str:
+        """One line; ``str()`` and ``model_dump()`` give the action's numbers."""
+        pin = "" if self.pin_end is None else f", pin {_end(self.pin_end)}"
+        return f"<CableExtraction: {self.cable!r}, grasp {_end(self.grasp_end)}{pin}{_act(self)}>"
+
 
 class Done(BaseModel):
     """Nothing left to do: no cable is left in the workspace."""
 
     model_config = _FROZEN
     kind: Literal["done"] = "done"
+
+    def __repr__(self) -> str:
+        return "<Done>"
+
+
+def _end(end: EndRef) -> str:
+    return f"{end.cable!r} end {end.end}"
+
+
+def _ref(ref: PassRef) -> str:
+    return f"{ref.cable!r}[{ref.index}]"
+
+
+def _act(move: Reidemeister | NodeDeletion | CableExtraction) -> str:
+    return "" if move.action is None else ", with arm actions"
 
 
 Move = Annotated[Reidemeister | NodeDeletion | CableExtraction | Done, Field(discriminator="kind")]
@@ -125,6 +156,6 @@ def move_from_json(text: str | bytes) -> Reidemeister | NodeDeletion | CableExtr
     --------
     >>> from knotgraph import Done, move_from_json
     >>> move_from_json(Done().model_dump_json())
-    Done(kind='done')
+    <Done>
     """
     return _MOVE_ADAPTER.validate_json(text)
