@@ -66,3 +66,25 @@ def test_from_type_configuration_works_in_both_import_orders(tmp_path: Path, ord
         _site(tmp_path),
     )
     assert out.split() == ["True", "Configuration"]
+
+
+def test_strategies_without_hypothesis_is_a_precise_import_error() -> None:
+    code = (
+        "import sys\n"
+        "class Refuse:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.partition('.')[0] == 'hypothesis':\n"
+        "            raise ModuleNotFoundError(f'No module named {name!r}', name=name)\n"
+        "sys.meta_path.insert(0, Refuse())\n"
+        "from knotgraph.exceptions import KnotGraphError, MissingDependencyError\n"
+        "try:\n"
+        "    import knotgraph.strategies\n"
+        "except ImportError as err:\n"
+        "    assert isinstance(err, KnotGraphError) and isinstance(err, MissingDependencyError)\n"
+        "    print(err)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "HYPOTHESIS_NO_PLUGINS"}
+    env["PYTHONPATH"] = str(ROOT / "src")
+    out = _run(code, env)
+    assert "knotgraph.strategies needs the optional package 'hypothesis'" in out
+    assert "pip install 'knotgraph[testing]'" in out

@@ -27,15 +27,23 @@ Examples
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-from hypothesis import assume
-from hypothesis import strategies as st
-from hypothesis.strategies import DrawFn, SearchStrategy
+from knotgraph.exceptions import GeometryError, MissingDependencyError
+
+try:
+    from hypothesis import assume
+    from hypothesis import strategies as st
+    from hypothesis.strategies import DrawFn, SearchStrategy
+except ImportError as _err:  # pragma: no cover - exercised in a subprocess (tests)
+    if (_err.name or "").partition(".")[0] != "hypothesis":
+        raise
+    raise MissingDependencyError("knotgraph.strategies", "testing", "hypothesis") from _err
 
 from knotgraph._builders import from_pass_sequences
+from knotgraph._hypothesis_plugin import register as _register
 from knotgraph._model import Configuration
-from knotgraph.exceptions import GeometryError
 
 __all__ = ["configurations", "geometric_configurations", "pass_sequence_configurations"]
 
@@ -69,15 +77,24 @@ def pass_sequence_configurations(
 
     @st.composite
     def build(draw: DrawFn) -> Configuration:
-        n = draw(st.integers(*cables))
+        # Each pass is dealt a cable and a sort key as it is drawn, and the cable count follows
+        # the highest cable dealt to (plus some without passes). The draws' shape does not
+        # depend on their values, so shrinking a pass's cable to 0 shrinks the cable count and
+        # a key to 0 the shuffle, without upsetting later draws; nothing is filtered.
         m = draw(st.integers(*crossings))
-        sequences: list[list[tuple[str, int]]] = [[] for _ in range(n)]
+        dealt: list[tuple[int, int, str, int]] = []
         for x in range(m):
             k = draw(st.integers(2, max_stack))
             for depth in range(k):
-                cable = draw(st.integers(0, n - 1))
-                sequences[cable].append((f"x{x}", depth))
-        shuffled = [draw(st.permutations(seq)) for seq in sequences]
+                cable = draw(st.integers(0, cables[1] - 1))
+                key = draw(st.integers(0, 255))
+                dealt.append((cable, key, f"x{x}", depth))
+        used = max((d[0] for d in dealt), default=-1) + 1
+        n = max(cables[0], used)
+        n += draw(st.integers(0, cables[1] - n))
+        shuffled: list[list[tuple[str, int]]] = [[] for _ in range(n)]
+        for cable, _, crossing, depth in sorted(dealt, key=lambda d: (d[0], d[1])):
+            shuffled[cable].append((crossing, depth))
         kwargs: dict[str, Any] = {}
         if with_positions:
             coords = st.floats(0.0, 0.3, allow_nan=False).map(lambda v: round(v, 4))
@@ -99,9 +116,17 @@ def geometric_configurations(
 ) -> SearchStrategy[Configuration]:
     """Configurations from random 3D polylines, realisable on a table.
 
-    Each cable is a random polyline in a 0.2 m x 0.2 m workspace (heights 0–3 cm); the diagram
-    comes from :func:`~knotgraph.from_polylines`. A larger `merge_radius` produces stacked
-    crossings more often. Examples whose geometry is degenerate are rejected.
+    Each cable is a random walk on the table: it starts at a point of a millimetre grid in a
+    0.2 m x 0.2 m square and takes steps of 5 mm to 15 cm in whole degrees; its vertex heights
+    are 0-3 cm in whole millimetres, plus 0.1 mm per vertex drawn before it, so that no two
+    vertices share a height. The
+    diagram comes from :func:`~knotgraph.from_polylines`, with the walks' bounding box grown by
+    5 cm as workspace bounds. A larger `merge_radius` produces stacked crossings more often.
+
+    Values are built to be valid rather than filtered: steps are never shorter than 5 mm and
+    heights never tie at a vertex, so only coincidences (a vertex exactly on another segment,
+    equal interpolated heights) are rejected, rarely (``docs/testing.rst`` gives the rate).
+    Shrinking moves towards one cable, few points, short steps due east and cable 0 lowest.
 
     Parameters
     ----------
@@ -122,16 +147,30 @@ def geometric_configurations(
         from knotgraph._polylines import from_polylines
 
         n = draw(st.integers(*cables))
-        xy = st.floats(0.0, 0.2, allow_nan=False, allow_infinity=False)
-        z = st.floats(0.0, 0.03, allow_nan=False, allow_infinity=False)
-        lines = []
+        walks: list[list[tuple[float, float]]] = []
         for _ in range(n):
             count = draw(st.integers(*points))
-            lines.append(draw(st.lists(st.tuples(xy, xy, z), min_size=count, max_size=count)))
+            x = draw(st.integers(0, 200)) / 1000
+            y = draw(st.integers(0, 200)) / 1000
+            walk = [(x, y)]
+            for _ in range(count - 1):
+                angle = math.radians(draw(st.integers(0, 359)))
+                length = draw(st.integers(5, 150)) / 1000
+                x, y = x + length * math.cos(angle), y + length * math.sin(angle)
+                walk.append((x, y))
+            walks.append(walk)
+        # Heights in whole millimetres plus a tenth of a millimetre per vertex drawn before,
+        # so that no two vertices share a height, whatever the millimetres shrink to.
+        index = iter(range(sum(len(w) for w in walks)))
+        lines = [
+            [(px, py, draw(st.integers(0, 30)) / 1000 + next(index) * 1e-4) for px, py in w]
+            for w in walks
+        ]
+        xs = [p[0] for w in walks for p in w]
+        ys = [p[1] for w in walks for p in w]
+        bounds = (min(xs) - 0.05, min(ys) - 0.05, max(xs) + 0.05, max(ys) + 0.05)
         try:
-            return from_polylines(
-                lines, merge_radius=merge_radius, bounds=(-0.05, -0.05, 0.25, 0.25)
-            )
+            return from_polylines(lines, merge_radius=merge_radius, bounds=bounds)
         except GeometryError:
             assume(False)
             raise  # unreachable: assume(False) rejects the example
@@ -172,3 +211,8 @@ def configurations(
     if geometry is False:
         return combinatorial
     return st.one_of(combinatorial, geometric)
+
+
+# Registered here too, so that st.from_type(Configuration) works without the entry point
+# (HYPOTHESIS_NO_PLUGINS, or a source checkout that is not installed).
+_register()
