@@ -42,7 +42,8 @@ def _size(c: Configuration) -> str:
     points = 0
     if c.geometry is not None and c.geometry.edges is not None:
         points = sum(len(e) for cable in c.geometry.edges for e in cable if e is not None)
-    return f"{len(c.cables)} cables, {c.crossing_count} crossings, {points} polyline points"
+    cables = f"{len(c.cables)} cable" + ("" if len(c.cables) == 1 else "s")
+    return f"{cables}, {c.crossing_count} crossings, {points} polyline points"
 
 
 def shrink(strategy: Any, run_seed: int) -> tuple[float, float, Configuration]:
