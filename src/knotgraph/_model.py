@@ -322,7 +322,9 @@ class Configuration(BaseModel):
         text = ", ".join(parts)
         if self.pass_count <= _CABLE_REPR_PASSES and len(self.cables) <= 4:
             text += "".join(
-                f"; {c.name}: {_pass_list(c.passes)}" if c.passes else f"; {c.name}: -"
+                f"; {c.name}: {_pass_list(c.passes, _CABLE_REPR_PASSES)}"
+                if c.passes
+                else f"; {c.name}: -"
                 for c in self.cables
             )
         return f"<Configuration: {text}>"
@@ -493,9 +495,9 @@ def _plural(n: int, noun: str) -> str:
     return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
 
 
-def _pass_list(passes: tuple[Pass, ...]) -> str:
-    shown = " ".join(f"{p.crossing}/{p.depth}" for p in passes[: _CABLE_REPR_PASSES // 2])
-    return shown + (" ..." if len(passes) > _CABLE_REPR_PASSES // 2 else "")
+def _pass_list(passes: tuple[Pass, ...], limit: int = _CABLE_REPR_PASSES // 2) -> str:
+    shown = " ".join(f"{p.crossing}/{p.depth}" for p in passes[:limit])
+    return shown + (" ..." if len(passes) > limit else "")
 
 
 #: Instance attributes derived from the fields and cached (by cached_property or classify).
