@@ -24,6 +24,7 @@ from knotgraph_sim.learned._infer import (
     read_checkpoint,
     roi_input,
     to_input,
+    write_checkpoint_sha256,
 )
 from knotgraph_sim.learned._models import GraspNet, KeypointNet, gaussian_targets
 from knotgraph_sim.learned._render import resize_image
@@ -363,6 +364,7 @@ def _save(
         "record": record,
     }
     torch.save(blob, str(path))
+    write_checkpoint_sha256(path)
 
 
 # -- evaluation -------------------------------------------------------------------------------
