@@ -720,15 +720,32 @@ def _exit_orders(
     for e in kept[counts[labels - labels.min()] > 1].tolist():
         members.setdefault(int(cluster[e]), []).append(e)
     improper = []
+    discs = []
+    for evs in members.values():
+        centre = events.point[evs].mean(axis=0)
+        discs.append(
+            (centre, float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius)
+        )
+    # what each disc's tests need to look at, from one query per kind: only what lies in the
+    # disc's bounding box can be in the disc or cross its rim (testing everything for every
+    # cluster cost clusters x segments)
+    near_segments = _in_discs(
+        shapely.box(*np.minimum(seg.start, seg.end).T, *np.maximum(seg.start, seg.end).T),
+        discs,
+        TOUCH_TOLERANCE,
+    )
+    near_events = _in_discs(shapely.points(events.point), discs, TOUCH_TOLERANCE)
     # (with perturb) every polyline point and crossing, for the rim-tie test
     rim_points = np.concatenate([*seg.xy, events.point]) if perturb else np.zeros((0, 2))
-    for c, evs in members.items():
-        centre = events.point[evs].mean(axis=0)
-        radius = float(np.hypot(*(events.point[evs] - centre).T).max()) + merge_radius
+    near_rim = _in_discs(shapely.points(rim_points), discs, TOUCH_TOLERANCE) if perturb else []
+    for k_disc, (c, evs) in enumerate(members.items()):
+        centre, radius = discs[k_disc]
         runs = sorted({int(run_i[e]) for e in evs} | {int(run_j[e]) for e in evs})
-        if not _disc_is_clean(seg, events, evs, centre, radius, len(runs)) or (
-            perturb and _on_rim(rim_points, centre, radius)
-        ):
+        clean = _disc_is_clean(
+            seg, events, evs, centre, radius, len(runs), near_segments[k_disc],
+            near_events[k_disc],
+        )  # fmt: skip
+        if not clean or (perturb and _on_rim(rim_points[near_rim[k_disc]], centre, radius)):
             improper.append(c)
             continue
         ends = []
@@ -755,6 +772,22 @@ def _on_rim(points: FloatArray, centre: FloatArray, radius: float) -> bool:
     return bool(np.any(np.abs(distance - radius) <= TOUCH_TOLERANCE))
 
 
+def _in_discs(
+    geometries: npt.NDArray[Any], discs: Sequence[tuple[FloatArray, float]], pad: float
+) -> list[IntArray]:
+    """Per disc ``(centre, radius)``, the indices of `geometries` whose boxes meet the disc's
+    bounding box grown by `pad` (ascending): a superset of what meets the disc."""
+    if not discs:
+        return []
+    lo = np.array([c - r - pad for c, r in discs])
+    hi = np.array([c + r + pad for c, r in discs])
+    disc, found = shapely.STRtree(geometries).query(shapely.box(*lo.T, *hi.T))
+    order = np.lexsort((found, disc))
+    disc, found = disc[order], found[order].astype(np.int64)
+    bounds = np.searchsorted(disc, np.arange(len(discs) + 1))
+    return [found[bounds[k] : bounds[k + 1]] for k in range(len(discs))]
+
+
 def _disc_is_clean(
     seg: _Segments,
     events: _Events,
@@ -762,23 +795,25 @@ def _disc_is_clean(
     centre: FloatArray,
     radius: float,
     k: int,
+    near_segments: IntArray,
+    near_events: IntArray,
 ) -> bool:
     """Whether the disc holds only the cluster: its k runs cross the rim 2k times, nothing else.
 
     Collapsing a cluster to its centre moves the runs inside the disc; any other strand or
     crossing in there (a hairpin's far arm, a crossing just outside the cluster, a cable end)
-    would be swept over and the merged planar map would not be the drawing's.
+    would be swept over and the merged planar map would not be the drawing's. `near_segments`
+    and `near_events` hold at least every segment and crossing that meets the disc.
     """
-    others = np.ones(len(events.point), dtype=bool)
-    others[members] = False
+    others = near_events[~np.isin(near_events, members)]
     if np.any(np.hypot(*(events.point[others] - centre).T) <= radius):
         return False
     for line in seg.xy:
         if min(math.dist(line[0], centre), math.dist(line[-1], centre)) <= radius:
             return False
     # Rim crossings of every segment: roots in [0, 1] of |a + t (b - a) - centre|^2 = radius^2.
-    d = seg.end - seg.start
-    f = seg.start - centre
+    d = seg.end[near_segments] - seg.start[near_segments]
+    f = seg.start[near_segments] - centre
     a = np.einsum("ij,ij->i", d, d)
     b = 2 * np.einsum("ij,ij->i", f, d)
     c = np.einsum("ij,ij->i", f, f) - radius * radius
