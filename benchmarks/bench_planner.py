@@ -2,7 +2,8 @@
 
 Diagrams: random closed knot diagrams from ``spherogram.random_link`` (one component, not
 simplified) inflated with ``Link.backtrack`` (random R1 / R2 moves that add crossings), then cut
-open at edge 0 into one cable through :func:`knotgraph.from_pd`. On each diagram:
+open at edge 0 (open edges 1 and n + 1) into one cable through :func:`knotgraph.from_pd`. On
+each diagram:
 
 - ``plan_next_move`` latency on a fresh configuration (classification included; least of
   repeats, each on a new copy so nothing is cached);
@@ -54,12 +55,13 @@ def open_pd(link: Any) -> OpenPD:
         labels = []
         for position, label in enumerate(x):
             incoming = position == 0 or (position in (1, 3) and label == over_in)
-            # Closed edge 0 becomes open edge 0 where it enters a crossing, edge n where it
-            # leaves one: the cut lies in the middle of edge 0.
-            labels.append(n if label == 0 and not incoming else label)
+            # Closed edge e becomes open edge e + 1 (open codes number from 1); closed edge 0
+            # becomes open edge 1 where it enters a crossing, edge n + 1 where it leaves one:
+            # the cut lies in the middle of edge 0.
+            labels.append(n + 1 if label == 0 and not incoming else label + 1)
         del under_in, under_out
         crossings.append(tuple(labels))
-    return OpenPD(cables=((0, n),), crossings=tuple(crossings))
+    return OpenPD(cables=((1, n + 1),), crossings=tuple(crossings))
 
 
 def make_link(crossings: int, seed: int) -> Any:

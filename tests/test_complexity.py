@@ -376,6 +376,6 @@ def test_from_pd_checks_a_huge_declared_cable_before_allocating() -> None:
     # 40 bytes of code declaring one cable of 10**8 passes (and a trillion, for good measure).
     for size in (10**8, 10**12):
         with pytest.raises(NotPlanarError) as info:
-            from_pd(OpenPD(cables=((0, size),), crossings=((0, 1, 1, 2),)))
+            from_pd(OpenPD(cables=((1, size),), crossings=((1, 2, 2, 3),)))
         assert info.value.rule in {"pd-edge-use", "pd-opposite-edges"}
         assert f"({size})" in str(info.value) or "edge" in str(info.value)

@@ -128,4 +128,4 @@ def test_deep_symmetry_stays_within_the_documented_work(
 def test_state_sum_and_huge_codes_are_refused_before_work(crossings: int, declared: int) -> None:
     pd = [(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)] * (crossings // 3 + 1)
     _allowed(lambda: jones_polynomial(pd[:crossings]) if crossings > 16 else None)
-    _allowed(lambda: from_pd(OpenPD(cables=((0, declared),), crossings=((0, 1, 1, 2),))))
+    _allowed(lambda: from_pd(OpenPD(cables=((1, declared + 1),), crossings=((1, 2, 2, 3),))))

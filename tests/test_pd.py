@@ -17,6 +17,7 @@ from knotgraph import (
     canonical_form,
     from_pass_sequences,
     from_pd,
+    from_zero_based_pd,
     to_pd,
 )
 from knotgraph.exceptions import NotPlanarError
@@ -43,7 +44,7 @@ def test_round_trip_up_to_canonical_form(config: Configuration) -> None:
 @given(configurations(planar=True))
 def test_pd_shape(config: Configuration) -> None:
     pd = to_pd(config)
-    first = 0
+    first = 1  # numbered from 1, as a closed KnotInfo PD code
     for (lo, hi), cable in zip(pd.cables, config.cables, strict=True):
         assert lo == first
         assert hi - lo == len(cable.passes)
@@ -68,9 +69,9 @@ def test_pd_shape(config: Configuration) -> None:
 
 def test_twist_pd_by_hand() -> None:
     pd = to_pd(TWIST)
-    # edges: a = 0, 1, 2; b = 3, 4, 5. At x (a over b): b enters on edge 3 (under, incoming),
-    # then counter-clockwise a's outgoing edge 1, b's outgoing edge 4, a's incoming edge 0.
-    assert pd == OpenPD(cables=((0, 2), (3, 5)), crossings=((3, 1, 4, 0), (1, 4, 2, 5)))
+    # edges: a = 1, 2, 3; b = 4, 5, 6. At x (a over b): b enters on edge 4 (under, incoming),
+    # then counter-clockwise a's outgoing edge 2, b's outgoing edge 5, a's incoming edge 1.
+    assert pd == OpenPD(cables=((1, 3), (4, 6)), crossings=((4, 2, 5, 1), (2, 5, 3, 6)))
 
 
 def test_stacked_crossing_records_depths() -> None:
@@ -79,9 +80,9 @@ def test_stacked_crossing_records_depths() -> None:
         planar_map={"s": [(0, 0), (2, 0), (1, 1), (0, 1), (2, 1), (1, 0)]},
     )
     pd = to_pd(stacked)
-    # edges a = 0, 1; b = 2, 3; c = 4, 5. Start at the bottom pass (c, depth 2) incoming:
-    # edge 4; then counter-clockwise b out (3), a out (1), c out (5), b in (2), a in (0).
-    assert pd.crossings == ((4, 3, 1, 5, 2, 0),)
+    # edges a = 1, 2; b = 3, 4; c = 5, 6. Start at the bottom pass (c, depth 2) incoming:
+    # edge 5; then counter-clockwise b out (4), a out (2), c out (6), b in (3), a in (1).
+    assert pd.crossings == ((5, 4, 2, 6, 3, 1),)
     assert pd.depths == ((2, 1, 0),)
     assert canonical_form(from_pd(pd)) == canonical_form(stacked)
 
@@ -92,21 +93,23 @@ def test_needs_a_planar_map() -> None:
     assert info.value.rule == "pd-needs-planar-map"
 
 
-GOOD = {"cables": ((0, 2), (3, 5)), "crossings": ((3, 1, 4, 0), (1, 4, 2, 5))}
+GOOD = {"cables": ((1, 3), (4, 6)), "crossings": ((4, 2, 5, 1), (2, 5, 3, 6))}
 
 
 @pytest.mark.parametrize(
     ("change", "rule", "named"),
     [
-        ({"cables": ((0, 2), (4, 6))}, "pd-edge-ranges", "cable 1"),
-        ({"cables": ((0, 2), (3, 2))}, "pd-edge-ranges", "cable 1"),
-        ({"crossings": ((3, 1, 4), (1, 4, 2, 5))}, "pd-crossing-size", "crossing 0"),
-        ({"crossings": ((3, 1, 4, 0), (1, 4, 2, 9))}, "pd-edge-use", "edge 9"),
-        ({"crossings": ((3, 1, 5, 0), (1, 4, 2, 4))}, "pd-opposite-edges", "crossing 0"),
-        ({"crossings": ((2, 1, 3, 0), (1, 4, 2, 5))}, "pd-opposite-edges", "crossing 0"),
-        ({"crossings": ((4, 1, 3, 0), (1, 3, 2, 5))}, "pd-bottom-incoming", "crossing 0"),
-        ({"crossings": ((3, 1, 4, 0), (3, 4, 4, 5))}, "pd-edge-use", "edge 3 enters two"),
-        ({"crossings": ((3, 1, 4, 0),)}, "pd-edge-use", "edge 1"),
+        ({"cables": ((1, 3), (5, 7))}, "pd-edge-ranges", "cable 1"),
+        ({"cables": ((1, 3), (4, 3))}, "pd-edge-ranges", "cable 1"),
+        ({"cables": ((2, 4), (5, 7))}, "pd-edge-ranges", "cable 0"),
+        ({"crossings": ((4, 2, 5), (2, 5, 3, 6))}, "pd-crossing-size", "crossing 0"),
+        ({"crossings": ((4, 2, 5, 1), (2, 5, 3, 10))}, "pd-edge-use", "edge 10"),
+        ({"crossings": ((4, 2, 5, 0), (2, 5, 3, 6))}, "pd-edge-use", "edge 0"),
+        ({"crossings": ((4, 2, 6, 1), (2, 5, 3, 5))}, "pd-opposite-edges", "crossing 0"),
+        ({"crossings": ((3, 2, 4, 1), (2, 5, 3, 6))}, "pd-opposite-edges", "crossing 0"),
+        ({"crossings": ((5, 2, 4, 1), (2, 4, 3, 6))}, "pd-bottom-incoming", "crossing 0"),
+        ({"crossings": ((4, 2, 5, 1), (4, 5, 5, 6))}, "pd-edge-use", "edge 4 enters two"),
+        ({"crossings": ((4, 2, 5, 1),)}, "pd-edge-use", "edge 2"),
         ({"depths": ((1, 0),)}, "pd-depths", "2 crossings"),
         ({"depths": ((0, 1), ())}, "pd-depths", "crossing 0"),
         ({"cable_names": ("a",)}, "pd-cable-names", "1 cable names"),
@@ -118,6 +121,21 @@ def test_inconsistent_codes_name_the_culprit(change: dict[str, Any], rule: str, 
         from_pd(pd)
     assert info.value.rule == rule
     assert named in str(info.value)
+
+
+def test_old_zero_based_codes_are_refused_never_misread() -> None:
+    """A code in the convention of knotgraph <= 0.1.0 (edges from 0) names that convention; the
+    converter reads it as it was meant."""
+    old = OpenPD(cables=((0, 2), (3, 5)), crossings=((3, 1, 4, 0), (1, 4, 2, 5)))
+    with pytest.raises(NotPlanarError) as info:
+        from_pd(old)
+    assert info.value.rule == "pd-zero-based"
+    assert "numbers them from 0" in str(info.value) and "from_zero_based_pd" in str(info.value)
+    assert from_zero_based_pd(old) == OpenPD(**GOOD)
+    assert canonical_form(from_pd(from_zero_based_pd(old))) == canonical_form(TWIST)
+    with pytest.raises(NotPlanarError) as info:
+        from_zero_based_pd(OpenPD(**GOOD))
+    assert info.value.rule == "pd-edge-ranges"
 
 
 def test_duplicate_cable_names_are_a_model_error() -> None:
@@ -159,22 +177,24 @@ needs_spherogram = pytest.mark.skipif(
 
 
 def _cut_open(closed: list[tuple[int, ...]]) -> OpenPD:
-    """Cut a one-component closed PD code (edges 0..2n-1 along the orientation) on edge 0."""
+    """Cut a one-component closed PD code (edges 0..2n-1 along the orientation) on edge 0;
+    the open code numbers from 1, so closed edge e is open edge e + 1."""
     n_edges = 2 * len(closed)
     crossings = []
     for labels in closed:
-        labels = list(labels)
+        labels = [e + 1 for e in labels]
         # edge 0 leaves the crossing where edge n_edges-1 enters: there it becomes edge n_edges
         for p in range(4):
-            if labels[p] == 0 and labels[(p + 2) % 4] == n_edges - 1:
-                labels[p] = n_edges
+            if labels[p] == 1 and labels[(p + 2) % 4] == n_edges:
+                labels[p] = n_edges + 1
         crossings.append(tuple(labels))
-    return OpenPD(cables=((0, n_edges),), crossings=tuple(crossings))
+    return OpenPD(cables=((1, n_edges + 1),), crossings=tuple(crossings))
 
 
 def _close_up(pd: OpenPD) -> list[tuple[int, ...]]:
+    """Join the cable's ends, numbering from 0 as spherogram does."""
     (first, last), *_ = pd.cables
-    return [tuple(first if e == last else e for e in labels) for labels in pd.crossings]
+    return [tuple((first if e == last else e) - 1 for e in labels) for labels in pd.crossings]
 
 
 def _writhe(config: Configuration) -> int:

@@ -44,7 +44,7 @@ from knotgraph._moves import (
     Reidemeister,
     move_from_json,
 )
-from knotgraph._pd import OpenPD, from_pd, to_pd
+from knotgraph._pd import OpenPD, from_pd, from_zero_based_pd, to_pd
 from knotgraph._planner import (
     Planner,
     PlannerState,
@@ -119,6 +119,7 @@ __all__ = [
     "from_pd",
     "from_polylines",
     "from_stacked_polylines",
+    "from_zero_based_pd",
     "is_disentangled",
     "is_semi_disentangled",
     "jones_polynomial",

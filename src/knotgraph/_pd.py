@@ -2,8 +2,9 @@
 
 The format (:class:`OpenPD`)
 ----------------------------
-- **Edges** are numbered ``0, 1, 2, ...`` consecutively along each cable from its end 0, cable 0
-  first, then cable 1, and so on: a cable with ``m`` passes owns ``m + 1`` consecutive numbers.
+- **Edges** are numbered ``1, 2, 3, ...`` (from 1, as in a closed KnotInfo PD code)
+  consecutively along each cable from its end 0, cable 0 first, then cable 1, and so on: a
+  cable with ``m`` passes owns ``m + 1`` consecutive numbers.
   ``cables`` gives each cable's range ``(first, last)``, both included. Edge ``first`` starts at
   the cable's end 0 and edge ``last`` ends at its end 1; a pass joins edge ``e`` (in) to edge
   ``e + 1`` (out).
@@ -18,6 +19,11 @@ The format (:class:`OpenPD`)
   ``k = 2`` convention ``(1, 0)``.
 - **Cable names** are optional; without them the cables are named ``"0"``, ``"1"``, ...
 
+Up to knotgraph 0.1.0 the edges were numbered from 0. :func:`from_pd` never reads such a code as
+if it were numbered from 1: a code whose first edge is 0 is refused with rule
+``pd-zero-based``, naming the old convention; :func:`from_zero_based_pd` converts it (it adds 1
+to every edge label).
+
 Unlike a closed link's PD code, an end edge appears once (or, for a cable with no passes, not at
 all) and interior edges twice; there is no wrap-around, so a pass's direction is read from its
 labels (``e`` in, ``e + 1`` out) rather than from the cyclic numbering.
@@ -31,7 +37,7 @@ Examples
 ... )
 >>> pd = to_pd(twist)
 >>> pd.cables, pd.crossings
-(((0, 2), (3, 5)), ((3, 1, 4, 0), (1, 4, 2, 5)))
+(((1, 3), (4, 6)), ((4, 2, 5, 1), (2, 5, 3, 6)))
 >>> from knotgraph import canonical_form
 >>> canonical_form(from_pd(pd)) == canonical_form(twist)
 True
@@ -46,7 +52,7 @@ from pydantic import BaseModel, ConfigDict
 from knotgraph._model import Cable, Configuration, HalfEdge, Pass
 from knotgraph.exceptions import NotPlanarError
 
-__all__ = ["OpenPD", "from_pd", "to_pd"]
+__all__ = ["OpenPD", "from_pd", "from_zero_based_pd", "to_pd"]
 
 
 class OpenPD(BaseModel):
@@ -107,7 +113,7 @@ def to_pd(config: Configuration, *, names: bool = False) -> OpenPD:
     ...     {"a": [("x", 0), ("x", 1)]}, planar_map={"x": [(0, 0), (1, 0), (0, 1), (1, 1)]}
     ... )
     >>> to_pd(kink).crossings
-    ((1, 1, 2, 0),)
+    ((2, 2, 3, 1),)
     """
     if config.planar_map is None:
         raise NotPlanarError(
@@ -117,7 +123,7 @@ def to_pd(config: Configuration, *, names: bool = False) -> OpenPD:
         )
     offsets: dict[str, int] = {}
     ranges: list[tuple[int, int]] = []
-    next_edge = 0
+    next_edge = 1
     for cable in config.cables:
         offsets[cable.name] = next_edge
         ranges.append((next_edge, next_edge + len(cable.passes)))
@@ -157,8 +163,10 @@ def from_pd(pd: OpenPD) -> Configuration:
     ------
     NotPlanarError
         If the code is inconsistent; the message names the crossing (by index) or the edge, and
-        ``rule`` is one of ``pd-edge-ranges``, ``pd-crossing-size``, ``pd-depths``,
-        ``pd-opposite-edges``, ``pd-bottom-incoming``, ``pd-edge-use``, ``pd-cable-names``.
+        ``rule`` is one of ``pd-zero-based`` (a code in the old convention, numbered from 0:
+        convert it with :func:`from_zero_based_pd`), ``pd-edge-ranges``, ``pd-crossing-size``,
+        ``pd-depths``, ``pd-opposite-edges``, ``pd-bottom-incoming``, ``pd-edge-use``,
+        ``pd-cable-names``.
     InvalidConfigurationError
         If the resulting configuration breaks a rule of the model.
 
@@ -171,22 +179,29 @@ def from_pd(pd: OpenPD) -> Configuration:
 
     Examples
     --------
-    Spherogram's PD code of a trefoil, cut open on edge 0 (its second occurrence becomes 6):
+    KnotInfo's PD code of a trefoil, cut open on edge 1 (its second occurrence becomes 7):
 
-    >>> trefoil = from_pd(OpenPD(cables=((0, 6),), crossings=((5, 2, 6, 3), (3, 0, 4, 1),
-    ...                                                         (1, 4, 2, 5))))
+    >>> trefoil = from_pd(OpenPD(cables=((1, 7),), crossings=((6, 3, 7, 4), (4, 1, 5, 2),
+    ...                                                         (2, 5, 3, 6))))
     >>> [tuple(p) for p in trefoil.cables[0].passes]
     [('x1', 0), ('x2', 1), ('x0', 0), ('x1', 1), ('x2', 0), ('x0', 1)]
     """
     names = pd.cable_names
     if names is not None and len(names) != len(pd.cables):
         raise _bad(f"{len(names)} cable names for {len(pd.cables)} cables", rule="pd-cable-names")
-    expected_first = 0
+    if pd.cables and pd.cables[0][0] == 0:
+        raise _bad(
+            f"cable 0 has edge range {tuple(pd.cables[0])}: edges are numbered from 1 (as in "
+            "a closed KnotInfo PD code); this code numbers them from 0, the convention up to "
+            "knotgraph 0.1.0 -- convert it with knotgraph.from_zero_based_pd",
+            rule="pd-zero-based",
+        )
+    expected_first = 1
     for index, (first, last) in enumerate(pd.cables):
         if first != expected_first or last < first:
             raise _bad(
                 f"cable {index} has edge range ({first}, {last}); edges must be numbered "
-                f"consecutively from 0, cable after cable (expected a range starting at "
+                f"consecutively from 1, cable after cable (expected a range starting at "
                 f"{expected_first})",
                 rule="pd-edge-ranges",
             )
@@ -196,7 +211,7 @@ def from_pd(pd: OpenPD) -> Configuration:
     firsts = [first for first, _ in pd.cables]
 
     def owner(edge: int) -> int | None:
-        if not 0 <= edge < expected_first:
+        if not 1 <= edge < expected_first:
             return None
         return bisect.bisect_right(firsts, edge) - 1
 
@@ -274,3 +289,37 @@ def from_pd(pd: OpenPD) -> Configuration:
         name = names[index] if names is not None else str(index)
         cables.append(Cable(name=name, passes=tuple(passes)))
     return Configuration(cables=tuple(cables), planar_map=rotations)
+
+
+def from_zero_based_pd(pd: OpenPD) -> OpenPD:
+    """Convert a PD-style code in the old convention (edges numbered from 0) to the current one.
+
+    Every edge label, in the cable ranges and the crossings, goes up by 1; depths and names are
+    kept. Only for codes known to be numbered from 0 (those written by knotgraph up to 0.1.0, whose
+    first range starts at 0); :func:`from_pd` refuses such codes rather than guess.
+
+    Raises
+    ------
+    NotPlanarError
+        If `pd` does not number its edges from 0 (rule ``pd-edge-ranges``).
+
+    Examples
+    --------
+    >>> old = OpenPD(cables=((0, 2),), crossings=((1, 1, 2, 0),))
+    >>> from_zero_based_pd(old).crossings
+    ((2, 2, 3, 1),)
+    >>> len(from_pd(from_zero_based_pd(old)).crossing_names)
+    1
+    """
+    if not pd.cables or pd.cables[0][0] != 0:
+        raise _bad(
+            "from_zero_based_pd converts codes whose edges are numbered from 0; this one's first "
+            f"range is {tuple(pd.cables[0]) if pd.cables else 'missing'}",
+            rule="pd-edge-ranges",
+        )
+    return OpenPD(
+        cables=tuple((a + 1, b + 1) for a, b in pd.cables),
+        crossings=tuple(tuple(e + 1 for e in labels) for labels in pd.crossings),
+        depths=pd.depths,
+        cable_names=pd.cable_names,
+    )

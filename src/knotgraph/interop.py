@@ -365,7 +365,7 @@ def cut_open(
             )
     label: dict[tuple[int, int], int] = {}
     ranges: list[tuple[int, int]] = []
-    offset = 0
+    offset = 1  # open PD edges are numbered from 1
     for edge in cuts:
         comp = oriented.components[component_of[edge]]
         start = comp.index(edge)
