@@ -260,3 +260,131 @@ def test_disentangled_configuration_closes_to_the_trivial_link() -> None:
     config = from_pass_sequences({"a": [], "b": []}, planar_map={})
     assert closure_pd(config) == []
     assert linking_matrix(config) == [[0, 0], [0, 0]]
+
+
+# -- the default closure for several cables, and the preserved invariant of each cable (#16) --
+
+
+def _times_unknot(jones: dict[Fraction, int]) -> dict[Fraction, int]:
+    """V(L + a split unknot) = -(t^(1/2) + t^(-1/2)) V(L)."""
+    out: dict[Fraction, int] = {}
+    for e, c in jones.items():
+        for shift in (Fraction(1, 2), Fraction(-1, 2)):
+            out[e + shift] = out.get(e + shift, 0) - c
+    return {e: c for e, c in out.items() if c}
+
+
+def _default_closure_jones(config: knotgraph.Configuration) -> dict[Fraction, int] | None:
+    """The Jones polynomial of the default closure (spherogram-simplified), unknots included;
+    None where the simplified diagram is still too big for the state sum."""
+    diagram = closure_diagram(config)
+    free = diagram.n_components - len({c for pair in diagram.components for c in pair})
+    pd: list[tuple[int, ...]] = []
+    if diagram.pd:
+        link = spherogram.Link(diagram.pd)
+        link.simplify("global")
+        free += link.unlinked_unknot_components
+        pd = [tuple(c) for c in link.PD_code()] if link.crossings else []
+    if len(pd) > 12:
+        return None
+    jones = jones_polynomial(pd) if pd else {Fraction(0): 1}
+    for _ in range(free):
+        jones = _times_unknot(jones)
+    return jones
+
+
+def _cable_knots(config: knotgraph.Configuration) -> tuple[tuple[int, ...], ...]:
+    return tuple(alexander_polynomial(k) for k in knotgraph.cable_closures(config))
+
+
+def _each_simplifying_move(config: knotgraph.Configuration) -> list[knotgraph.Configuration]:
+    """The configuration after each kind of simplifying move alone (to its fixpoint), after the
+    whole reduction, and after the planner's Reidemeister move when it plans one."""
+    out = [knotgraph.reduce(config, moves=[move]) for move in ("lift", "R1", "R2")]  # type: ignore[list-item]
+    out.append(knotgraph.reduce(config))
+    move = knotgraph.plan_next_move(config)
+    if isinstance(move, knotgraph.Reidemeister):
+        out.append(knotgraph.apply_move(config, move))
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(geometric_configurations(cables=(1, 3), points=(3, 8), merge_radius=0.0))
+def test_default_closure_and_cable_knots_are_kept_by_every_simplifying_move(config) -> None:  # type: ignore[no-untyped-def]
+    """The default closure ("cable" for one cable, "mirror" for several) and each cable's own
+    knot are unchanged by lifts, R1, R2, the reduction and the planner's Reidemeister move."""
+    event(f"{len(config.cables)} cables")
+    jones = _default_closure_jones(config)
+    knots = _cable_knots(config)
+    matrix = linking_matrix(config)
+    for after in _each_simplifying_move(config):
+        assert linking_matrix(after) == matrix
+        assert _cable_knots(after) == knots
+        theirs = _default_closure_jones(after)
+        if jones is not None and theirs is not None:
+            assert theirs == jones
+
+
+def test_cable_stacking_as_default_for_several_cables_would_fail() -> None:
+    """The property above fails for the old default: one liftable crossing, a Hopf link."""
+    top_first = from_pass_sequences({"a": [("x", 0)], "b": [("x", 1)]}, planar_map=X_MAP)
+    lifted = knotgraph.reduce(top_first, moves=["lift"])
+    assert linking_matrix(top_first, stacking="cable") != linking_matrix(lifted, stacking="cable")
+    assert linking_matrix(top_first) == linking_matrix(lifted) == [[0, 0], [0, 0]]
+    assert _default_closure_jones(top_first) == _default_closure_jones(lifted)
+
+
+@settings(max_examples=40, deadline=None)
+@given(geometric_configurations(cables=(2, 2), points=(3, 8), merge_radius=0.0))
+def test_mirror_closure_of_two_cables_has_zero_linking_and_conway(config) -> None:  # type: ignore[no-untyped-def]
+    """The mirror closure is the double of the tangle: its linking numbers vanish, and for an
+    even number of cables so do its Conway / Alexander polynomial and determinant (docs/model)."""
+    assert linking_matrix(config) == [[0, 0], [0, 0]]
+    pd = closure_pd(config)
+    touched = {c for pair in closure_diagram(config).components for c in pair}
+    if len(touched) == 2:
+        assert set(alexander_polynomial(pd)) <= {0}
+
+
+def _trefoil_and_free_cable() -> tuple[knotgraph.Configuration, knotgraph.Configuration]:
+    from knotgraph.interop import cut_open
+
+    trefoil = cut_open("3_1", names=["a"])
+    with_b = knotgraph.Configuration(
+        cables=(*trefoil.cables, knotgraph.Cable(name="b", passes=())),
+        planar_map=trefoil.planar_map,
+    )
+    free = from_pass_sequences({"a": [], "b": []}, planar_map={})
+    return with_b, free
+
+
+def test_cable_knots_tell_apart_what_the_mirror_linking_matrix_cannot() -> None:
+    """Worked in docs/model.rst: a trefoil cable beside a free cable, and two free cables. The
+    preserved mirror closure's linking matrix and Alexander polynomial agree (zero, split); the
+    cable knots are a trefoil and an unknot against two unknots."""
+    knotted, free = _trefoil_and_free_cable()
+    assert linking_matrix(knotted) == linking_matrix(free) == [[0, 0], [0, 0]]
+    assert knotgraph.cable_closures(free) == ([], [])
+    assert _cable_knots(knotted) == ((1, -1, 1), (1,))
+    assert _cable_knots(free) == ((1,), (1,))
+    assert len(knotgraph.cable_closures(knotted)[0]) == 12  # 3 crossings, 4 each in the closure
+    # the same on the catalogue: the fisherman's knot and the square knot
+    from knotgraph.catalog import get
+
+    fisherman, square = (get(n).configuration() for n in ("fishermans_knot", "square_knot"))
+    assert linking_matrix(fisherman) == linking_matrix(square) == [[0, 0], [0, 0]]
+    assert _cable_knots(fisherman) == ((1, -1, 1), (1, -1, 1))
+    assert _cable_knots(square) == ((1,), (1,))
+
+
+def test_no_lift_invariant_linking_number() -> None:
+    """docs/model.rst: the two one-crossing configurations differ by a crossing change between
+    the cables, yet both lift to the empty one, so no lift-invariant function changes by the
+    crossing's sign under a crossing change between two cables."""
+    a_top = from_pass_sequences({"a": [("x", 0)], "b": [("x", 1)]}, planar_map=X_MAP)
+    b_top = from_pass_sequences({"a": [("x", 1)], "b": [("x", 0)]}, planar_map=X_MAP)
+    empty = [[0, 0], [0, 0]]
+    for config in (a_top, b_top):
+        lifted = knotgraph.reduce(config, moves=["lift"])
+        assert lifted.crossing_count == 0 and linking_matrix(lifted, stacking="cable") == empty
+    assert linking_matrix(a_top, stacking="cable") != linking_matrix(b_top, stacking="cable")

@@ -290,10 +290,17 @@ def test_perturb_with_merging(cables: list[list[tuple[float, float]]]) -> None:
     assume(builds)
     # (the invariant's state sum grows fast with the crossings: only for the smaller diagrams)
     small = config.crossing_count <= 12
-    invariant = knotgraph.alexander_polynomial(knotgraph.closure_pd(config)) if small else None
+    invariant = (
+        knotgraph.alexander_polynomial(knotgraph.closure_pd(config, stacking="cable"))
+        if small
+        else None
+    )
     for _, moved in builds:
         if small:
-            assert knotgraph.alexander_polynomial(knotgraph.closure_pd(moved)) == invariant
+            assert (
+                knotgraph.alexander_polynomial(knotgraph.closure_pd(moved, stacking="cable"))
+                == invariant
+            )
         if all(len(moved.stack(x)) == 2 for x in moved.planar_map):
             assert canonical_key(moved) == canonical_key(config)
 
@@ -337,6 +344,6 @@ def test_pixel_quantised_catalogue(name: str, variant: str, pixel: float) -> Non
     config = from_polylines(quantised, degenerate="perturb")
     reference = from_polylines(curves)
     assert canonical_key(reduce(config)) == canonical_key(reduce(reference))
-    assert knotgraph.alexander_polynomial(knotgraph.closure_pd(config)) == (
-        knotgraph.alexander_polynomial(knotgraph.closure_pd(reference))
+    assert knotgraph.alexander_polynomial(knotgraph.closure_pd(config, stacking="cable")) == (
+        knotgraph.alexander_polynomial(knotgraph.closure_pd(reference, stacking="cable"))
     )

@@ -44,7 +44,7 @@ def _closure_invariants(config: Configuration) -> tuple[object, ...]:
 
 def _spherogram_invariants(config: Configuration) -> tuple[object, ...]:
     """Independently: spherogram's linking matrix and each component's knot Floer homology."""
-    pd = knotgraph.closure_pd(config)
+    pd = knotgraph.closure_pd(config, stacking="cable")
     if not pd:
         return ("unknot",)
     link = spherogram.Link(pd)

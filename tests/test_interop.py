@@ -113,12 +113,12 @@ def test_every_table_link_cut_open_and_closed_keeps_its_invariants(row: dict[str
     config = pd
     n = int(row["components"])
     assert len(config.cables) == n
-    closed = closure_pd(config)
+    closed = closure_pd(config, stacking="cable")
     alexander = alexander_polynomial(closed)
     determinant = abs(sum(c * (-1) ** i for i, c in enumerate(alexander)))
     assert determinant == int(row["determinant"])
     table = ast.literal_eval(row["linking_matrix"].replace("{", "[").replace("}", "]"))
-    ours = linking_matrix(config)
+    ours = linking_matrix(config, stacking="cable")
     assert [[abs(v) for v in r] for r in ours] == [[abs(v) for v in r] for r in table]
     assert sum(map(sum, ours)) == sum(map(sum, table))
 
@@ -128,7 +128,11 @@ def test_cut_edges_choose_where_each_cable_starts() -> None:
     a = cut_open(hopf, [2, 3], names=["a", "b"])
     b = cut_open(hopf, [4, 1], names=["b", "a"])
     assert a.cable_names == ("a", "b") and b.cable_names == ("b", "a")
-    assert linking_matrix(a) == linking_matrix(b) == [[0, 1], [1, 0]]
+    assert (
+        linking_matrix(a, stacking="cable")
+        == linking_matrix(b, stacking="cable")
+        == [[0, 1], [1, 0]]
+    )
 
 
 @pytest.mark.parametrize(

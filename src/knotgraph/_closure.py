@@ -14,6 +14,14 @@ components. This module builds it combinatorially from the planar map:
 
 Stacking rules for where two closing arcs cross (cables ``i`` at pass ``P``, ``j`` at ``Q``):
 
+``"auto"`` (the default)
+    ``"cable"`` for one cable, ``"mirror"`` for two or more: the closure preserved by every
+    simplifying move (lift, R1, R2) for the cable count at hand. Until knotgraph 0.1.0 the
+    default was ``"cable"`` whatever the cable count; for several cables that closure changes
+    under lifts (below), so pass ``stacking="cable"`` explicitly where the link obtained by
+    joining each cable's ends in cable order is meant (for example the link that
+    :func:`knotgraph.interop.cut_open` cut open).
+
 ``"cable"``
     DESIGN's stacked closure: arcs of different cables are stacked in cable order (cable 0's arc
     highest); a cable's own arc descends monotonically from end 1 to end 0, so for one cable
@@ -60,6 +68,7 @@ __all__ = [
     "NoPlanarMapError",
     "PDCode",
     "Stacking",
+    "cable_closures",
     "closure_diagram",
     "closure_pd",
     "linking_matrix",
@@ -69,10 +78,37 @@ PDCode: TypeAlias = list[tuple[int, int, int, int]]
 """A PD code: one ``(i, j, k, l)`` per crossing, ``i`` the incoming under-edge, then
 counter-clockwise; edges are numbered from 1, consecutively along each component."""
 
-Stacking: TypeAlias = Literal["cable", "mirror"]
+Stacking: TypeAlias = Literal["auto", "cable", "mirror"]
 """How closing arcs cross each other; see the module documentation."""
 
-STACKINGS: tuple[Stacking, ...] = ("cable", "mirror")
+STACKINGS: tuple[Stacking, ...] = ("auto", "cable", "mirror")
+
+
+def resolve_stacking(
+    config: Configuration, stacking: Stacking = "auto"
+) -> Literal["cable", "mirror"]:
+    """Return the stacking rule `stacking` stands for on `config` (``"auto"`` resolved).
+
+    ``"auto"`` is ``"cable"`` for one cable and ``"mirror"`` for several: the closure that
+    every simplifying move preserves for that cable count (see :doc:`/model`).
+
+    Raises
+    ------
+    ValueError
+        For an unknown rule.
+
+    Examples
+    --------
+    >>> from knotgraph import from_pass_sequences
+    >>> two = from_pass_sequences({"a": [("x", 0)], "b": [("x", 1)]})
+    >>> resolve_stacking(two), resolve_stacking(two, "cable")
+    ('mirror', 'cable')
+    """
+    if stacking not in STACKINGS:
+        raise ValueError(f"stacking must be one of {STACKINGS}, not {stacking!r}")
+    if stacking == "auto":
+        return "cable" if len(config.cables) == 1 else "mirror"
+    return stacking
 
 
 class NoPlanarMapError(KnotGraphError, ValueError):
@@ -173,7 +209,7 @@ def _resolve_stacks(
     return pairwise, events
 
 
-def _arcs_order(p: _Pairwise, stacking: Stacking) -> bool:
+def _arcs_order(p: _Pairwise, stacking: Literal["cable", "mirror"]) -> bool:
     """Whether the arc of the over-pass `p.over` is above the arc of `p.under`."""
     o, u = p.over, p.under
     if stacking == "mirror":
@@ -183,15 +219,17 @@ def _arcs_order(p: _Pairwise, stacking: Stacking) -> bool:
     return o.index > u.index  # the arc descends from end 1 to end 0
 
 
-def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> ClosureDiagram:
+def closure_diagram(config: Configuration, *, stacking: Stacking = "auto") -> ClosureDiagram:
     """Return the overpass closure of `config` as an oriented link diagram.
 
     Parameters
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror"}
-        How the closing arcs cross each other (see the module documentation).
+    stacking : {"auto", "cable", "mirror"}, default "auto"
+        How the closing arcs cross each other (see the module documentation); ``"auto"`` is
+        ``"cable"`` for one cable and ``"mirror"`` for several (until knotgraph 0.1.0 the
+        default was ``"cable"`` for any cable count).
 
     Returns
     -------
@@ -209,17 +247,18 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> C
     >>> x = from_pass_sequences(
     ...     {"a": [("x", 0)], "b": [("x", 1)]}, planar_map={"x": [(0, 0), (1, 0), (0, 1), (1, 1)]}
     ... )
-    >>> d = closure_diagram(x)
+    >>> d = closure_diagram(x, stacking="cable")
     >>> len(d.pd), d.n_components, sum(d.signs)
     (4, 2, 2)
+    >>> sum(closure_diagram(x).signs)  # two cables: the "mirror" closure by default
+    0
     """
     if config.planar_map is None:
         raise NoPlanarMapError(
             "the overpass closure needs the planar map (rotation at each crossing); this "
             "configuration has none"
         )
-    if stacking not in STACKINGS:
-        raise ValueError(f"stacking must be one of {STACKINGS}, not {stacking!r}")
+    rule = resolve_stacking(config, stacking)
     pairwise, events = _resolve_stacks(config)
     # closure crossing key: (pairwise id, version of the over-pass, version of the under-pass),
     # version 0 = the cable, 1 = its closing arc. Per key: [under in, under out, over in, over out]
@@ -246,7 +285,7 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> C
         p = pairwise[pid]
         o_dir = p.over.direction if vo == 0 else (-p.over.direction[0], -p.over.direction[1])
         u_dir = p.under.direction if vu == 0 else (-p.under.direction[0], -p.under.direction[1])
-        upper_is_over = _upper_is_over(p, vo, vu, stacking)
+        upper_is_over = _upper_is_over(p, vo, vu, rule)
         if upper_is_over:
             top, bottom = (o_in, o_out, o_dir), (u_in, u_out, u_dir)
             comps = (p.under.cable, p.over.cable)
@@ -263,7 +302,7 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> C
     return ClosureDiagram(pd, tuple(components), tuple(signs), len(config.cables))
 
 
-def _upper_is_over(p: _Pairwise, vo: int, vu: int, stacking: Stacking) -> bool:
+def _upper_is_over(p: _Pairwise, vo: int, vu: int, stacking: Literal["cable", "mirror"]) -> bool:
     """Whether the version `vo` of the over-pass is above version `vu` of the under-pass."""
     if vo == vu == 0:
         return True
@@ -289,7 +328,7 @@ def _meet(
     return result
 
 
-def closure_pd(config: Configuration, *, stacking: Stacking = "cable") -> PDCode:
+def closure_pd(config: Configuration, *, stacking: Stacking = "auto") -> PDCode:
     """Return a PD code of the overpass closure of `config` (KnotInfo / spherogram convention).
 
     Each crossing is ``(i, j, k, l)``: ``i`` the incoming under-edge, then the other three edges
@@ -301,8 +340,10 @@ def closure_pd(config: Configuration, *, stacking: Stacking = "cable") -> PDCode
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror"}
-        How the closing arcs cross each other (see the module documentation).
+    stacking : {"auto", "cable", "mirror"}, default "auto"
+        How the closing arcs cross each other (see the module documentation); ``"auto"`` is
+        ``"cable"`` for one cable and ``"mirror"`` for several (until knotgraph 0.1.0 the
+        default was ``"cable"`` for any cable count).
 
     Returns
     -------
@@ -328,15 +369,17 @@ def closure_pd(config: Configuration, *, stacking: Stacking = "cable") -> PDCode
     return closure_diagram(config, stacking=stacking).pd
 
 
-def linking_matrix(config: Configuration, *, stacking: Stacking = "cable") -> list[list[int]]:
+def linking_matrix(config: Configuration, *, stacking: Stacking = "auto") -> list[list[int]]:
     """Return the linking numbers of the components of the overpass closure.
 
     Parameters
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror"}
-        How the closing arcs cross each other (see the module documentation).
+    stacking : {"auto", "cable", "mirror"}, default "auto"
+        How the closing arcs cross each other (see the module documentation); ``"auto"`` is
+        ``"cable"`` for one cable and ``"mirror"`` for several (until knotgraph 0.1.0 the
+        default was ``"cable"`` for any cable count).
 
     Returns
     -------
@@ -346,19 +389,96 @@ def linking_matrix(config: Configuration, *, stacking: Stacking = "cable") -> li
     Examples
     --------
     One crossing, cable ``a`` on top. Lifting ``a``'s free end removes it, yet with cable order
-    stacking the closure is a Hopf link; the mirror closure is split:
+    stacking the closure is a Hopf link; the mirror closure (the default for two cables) is
+    split:
 
     >>> from knotgraph import from_pass_sequences
     >>> x = from_pass_sequences(
     ...     {"a": [("x", 0)], "b": [("x", 1)]}, planar_map={"x": [(0, 0), (1, 0), (0, 1), (1, 1)]}
     ... )
-    >>> linking_matrix(x)
+    >>> linking_matrix(x, stacking="cable")
     [[0, 1], [1, 0]]
-    >>> linking_matrix(x, stacking="mirror")
+    >>> linking_matrix(x)
     [[0, 0], [0, 0]]
+
+    The mirror closure's linking numbers are always zero (it is the double of the tangle, see
+    :doc:`/model`): for several cables no linking number is preserved by the simplifying
+    moves, and :func:`cable_closures` gives the preserved invariant that is informative.
     """
     diagram = closure_diagram(config, stacking=stacking)
     return _linking(diagram)
+
+
+def cable_closures(config: Configuration) -> tuple[PDCode, ...]:
+    """Return, per cable, the PD code of its overpass closure with every other cable deleted.
+
+    Cable ``i``'s code is the knot ``K_i`` obtained by deleting the other cables and joining
+    ``i``'s ends over everything (the ``"cable"`` closure of one cable). The tuple
+    ``(K_0, ..., K_{n-1})`` is preserved by every simplifying move (lift, R1, R2) and every R3
+    for any number of cables, and it is informative where the preserved ``"mirror"`` closure's
+    linking matrix, always zero, is not: two cables, one tied in an overhand, give a trefoil
+    and an unknot; see :doc:`/model` for the definitions and the proofs.
+
+    Parameters
+    ----------
+    config : Configuration
+        A configuration with a planar map.
+
+    Returns
+    -------
+    tuple of PD codes
+        One per cable, in cable order, edges numbered from 1 along the cable from end 0 and back
+        along its arc; ``[]`` for a cable without self-crossings (an unknot).
+
+    Raises
+    ------
+    NoPlanarMapError
+        If `config` has no planar map.
+
+    Examples
+    --------
+    An overhand in cable ``a``, lying over a straight cable ``b``:
+
+    >>> from knotgraph import alexander_polynomial, from_pass_sequences
+    >>> from knotgraph.catalog import get
+    >>> knots = cable_closures(get("fishermans_knot").configuration())
+    >>> [alexander_polynomial(k) for k in knots]
+    [(1, -1, 1), (1, -1, 1)]
+    """
+    diagram = closure_diagram(config, stacking="cable")
+    parent: dict[int, int] = {}
+
+    def find(e: int) -> int:
+        while parent.setdefault(e, e) != e:
+            parent[e] = parent[parent[e]]
+            e = parent[e]
+        return e
+
+    kept: dict[int, list[tuple[int, int, int, int]]] = {}
+    for (under, over), crossing in zip(diagram.components, diagram.pd, strict=True):
+        if under == over:
+            kept.setdefault(under, []).append(crossing)
+            continue
+        a, b, c, d = crossing  # another cable's strand goes: join the edges it separated
+        parent[find(a)] = find(c)
+        parent[find(b)] = find(d)
+    result: list[PDCode] = []
+    for cable in range(diagram.n_components):
+        crossings = kept.get(cable, [])
+        # each merged class is a cyclic run of consecutive labels; its smallest label orders it
+        smallest: dict[int, int] = {}
+        for crossing in crossings:
+            for e in crossing:
+                root = find(e)
+                smallest[root] = min(smallest.get(root, e), e)
+        rank = {root: i + 1 for i, root in enumerate(sorted(smallest, key=smallest.__getitem__))}
+        result.append(
+            [
+                (rank[find(a)], rank[find(b)], rank[find(c)], rank[find(d)])
+                for a, b, c, d in crossings
+            ]
+        )
+    return tuple(result)
 
 
 def _linking(diagram: ClosureDiagram) -> list[list[int]]:

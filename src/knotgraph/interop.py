@@ -9,7 +9,7 @@
   closure).
 * :func:`cut_open`: from a closed knot or link (PD code, spherogram ``Link``, signed Gauss code or
   KnotInfo / LinkInfo name) and one edge per component, the open configuration whose overpass
-  closure (``"cable"`` stacking) is that knot or link.
+  closure with ``"cable"`` stacking is that knot or link.
 * :func:`identify` / :func:`identify_components`: the KnotInfo names consistent with a closure's
   invariants (needs ``database_knotinfo``; uses ``knot_floer_homology`` where installed).
 
@@ -277,7 +277,7 @@ def _table_pd(name: str) -> tuple[list[tuple[int, int, int, int]], int]:
     )
 
 
-def _closed(knot: Any, stacking: Stacking = "cable") -> tuple[list[tuple[int, int, int, int]], int]:
+def _closed(knot: Any, stacking: Stacking = "auto") -> tuple[list[tuple[int, int, int, int]], int]:
     """A closed PD code and the number of unknotted components without crossings."""
     if isinstance(knot, str):
         return _table_pd(knot)
@@ -342,8 +342,12 @@ def cut_open(
 
     >>> from knotgraph import linking_matrix
     >>> hopf = cut_open([(1, 3, 2, 4), (3, 1, 4, 2)], names=["a", "b"])
-    >>> [len(c.passes) for c in hopf.cables], linking_matrix(hopf)
+    >>> [len(c.passes) for c in hopf.cables], linking_matrix(hopf, stacking="cable")
     ([2, 2], [[0, 1], [1, 0]])
+
+    The ``"cable"`` closure is the one that gives a link back; for several cables it is not
+    the default closure (``"mirror"``, the one every simplifying move preserves), and it is
+    not preserved by lifts: two ropes that were a Hopf link, once cut, come apart.
     """
     pd, unknots = _closed(knot)
     oriented = _orient(pd)
@@ -399,7 +403,7 @@ def cut_open(
 # spherogram
 
 
-def to_spherogram(config: Configuration, *, stacking: Stacking = "cable") -> Any:
+def to_spherogram(config: Configuration, *, stacking: Stacking = "auto") -> Any:
     """Return the overpass closure of `config` as a spherogram ``Link``.
 
     Cables without crossings become spherogram's ``unlinked_unknot_components``.
@@ -408,8 +412,10 @@ def to_spherogram(config: Configuration, *, stacking: Stacking = "cable") -> Any
     ----------
     config : Configuration
         A configuration with a planar map.
-    stacking : {"cable", "mirror"}
-        How the closing arcs cross (see :func:`knotgraph.closure_pd`).
+    stacking : {"auto", "cable", "mirror"}, default "auto"
+        How the closing arcs cross (see :func:`knotgraph.closure_pd`): ``"auto"`` is
+        ``"cable"`` for one cable and ``"mirror"`` for several; pass ``"cable"`` for the link
+        that :func:`cut_open` cut open.
 
     Returns
     -------
@@ -618,8 +624,9 @@ def _crossing_signs(pd: Sequence[tuple[int, int, int, int]]) -> list[int]:
     return [-1 if forward else 1 for forward in _over_directions(pd)]
 
 
-def gauss_code(knot: KnotLike | Configuration, *, stacking: Stacking = "cable") -> ClosedGauss:
-    """Return the signed Gauss code of a closed knot or link (a configuration: its closure).
+def gauss_code(knot: KnotLike | Configuration, *, stacking: Stacking = "auto") -> ClosedGauss:
+    """Return the signed Gauss code of a closed knot or link (a configuration: its closure,
+    with `stacking` as in :func:`knotgraph.closure_pd`).
 
     Crossings are numbered as in the PD code (from 1); each component is walked from its
     smallest edge label.
@@ -685,7 +692,7 @@ def pd_from_gauss(code: ClosedGauss) -> PDCode:
     return pd
 
 
-def dt_code(knot: KnotLike | Configuration, *, stacking: Stacking = "cable") -> tuple[int, ...]:
+def dt_code(knot: KnotLike | Configuration, *, stacking: Stacking = "auto") -> tuple[int, ...]:
     """Return the Dowker-Thistlethwaite code of a closed knot (a configuration: its closure).
 
     Visits are numbered ``1 .. 2n`` walking from the smallest edge label; for each odd visit, in
