@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from knotgraph import (
     alexander_polynomial,
+    cable_closures,
     canonical_form,
     closure_pd,
     from_pass_sequences,
@@ -51,7 +52,7 @@ hfk = pytest.importorskip("knot_floer_homology")
 
 KNOTS = [r for r in database_knotinfo.link_list()[2:] if int(r["crossing_number"]) <= 10]
 LINKS = [
-    r for r in database_knotinfo.link_list(proper_links=True)[1:] if int(r["crossing_number"]) <= 7
+    r for r in database_knotinfo.link_list(proper_links=True)[1:] if int(r["crossing_number"]) <= 8
 ]
 
 
@@ -107,20 +108,36 @@ def test_cut_open_then_close_is_the_same_manifold(name: str) -> None:
     assert original and set(map(str, original)) & set(map(str, closed))
 
 
+def test_link_table_is_covered() -> None:
+    assert len(LINKS) == 140
+
+
 @pytest.mark.parametrize("row", LINKS, ids=[r["name"] for r in LINKS])
 def test_every_table_link_cut_open_and_closed_keeps_its_invariants(row: dict[str, str]) -> None:
-    pd = cut_open(row["name"]).model_copy()  # built, planar map included
-    config = pd
+    """Every LinkInfo link up to 8 crossings, cut open at a random edge: the "cable" closure is
+    the table link (determinant, Alexander from the Conway polynomial, linking matrix). Reduced,
+    two ropes that were linked may come apart (Theorem 2 of docs/model.rst), so the reduction is
+    checked against what it preserves: the default (mirror) closure and each cable's knot."""
+    from knotgraph.interop import _conway_to_alexander, _normalised
+
+    text = row["pd_notation_vector"].replace("{", "[").replace("}", "]")
+    pd = [tuple(c) for c in ast.literal_eval(text)]
+    config = cut_open(pd, _random_cut(pd, row["name"]))  # type: ignore[arg-type]
     n = int(row["components"])
     assert len(config.cables) == n
     closed = closure_pd(config, stacking="cable")
     alexander = alexander_polynomial(closed)
     determinant = abs(sum(c * (-1) ** i for i, c in enumerate(alexander)))
     assert determinant == int(row["determinant"])
+    assert _normalised(alexander) == _conway_to_alexander(row["conway_polynomial"])
     table = ast.literal_eval(row["linking_matrix"].replace("{", "[").replace("}", "]"))
     ours = linking_matrix(config, stacking="cable")
     assert [[abs(v) for v in r] for r in ours] == [[abs(v) for v in r] for r in table]
     assert sum(map(sum, ours)) == sum(map(sum, table))
+    reduced = reduce(config)
+    assert linking_matrix(reduced) == linking_matrix(config) == [[0] * n for _ in range(n)]
+    knots = [alexander_polynomial(k) for k in cable_closures(config)]
+    assert [alexander_polynomial(k) for k in cable_closures(reduced)] == knots
 
 
 def test_cut_edges_choose_where_each_cable_starts() -> None:
@@ -273,9 +290,37 @@ def test_identify_the_catalogue() -> None:
     assert identify(get("overhand").configuration()) == ["3_1"]
     assert identify(get("figure_eight").configuration()) == ["4_1"]
     assert identify_components(get("fishermans_knot").configuration()) == (["3_1"], ["3_1"])
-    with pytest.raises(InvalidCodeError) as info:
-        identify(get("square_knot").configuration())
-    assert info.value.rule == "identify-one-component"
+    # several cables: the link of the "cable" closure, named in LinkInfo (a list, maybe empty)
+    square = get("square_knot").configuration()
+    assert isinstance(identify(square), list)
+    assert identify(cut_open("L4a1{1}")) == ["L4a1{1}"]
+    # the Hopf link's two orientation classes are mirror images: both, never a guess
+    assert identify(cut_open([(1, 3, 2, 4), (3, 1, 4, 2)])) == ["L2a1{0}", "L2a1{1}"]
+    # a split unknotted component is not in LinkInfo
+    assert identify(from_pass_sequences({"a": [], "b": []}, planar_map={})) == []
+
+
+LINKS_8 = [
+    r for r in database_knotinfo.link_list(proper_links=True)[1:] if int(r["crossing_number"]) <= 8
+]
+
+
+def test_identify_names_every_table_link_up_to_8_crossings() -> None:
+    """Every LinkInfo link up to 8 crossings, cut open at a random edge (seeded by its name):
+    identify's list holds its name. The ambiguous ones are orientation classes of one link with
+    the same Jones polynomial and linking matrix up to renumbering and mirror image."""
+    right, ambiguous = 0, 0
+    for row in LINKS_8:
+        pd = [
+            tuple(c)
+            for c in ast.literal_eval(row["pd_notation_vector"].replace("{", "[").replace("}", "]"))
+        ]
+        names = identify(cut_open(pd, _random_cut(pd, row["name"])))  # type: ignore[arg-type]
+        assert row["name"] in names, (row["name"], names)
+        assert {n.split("{")[0] for n in names} == {row["name"].split("{")[0]}
+        right += len(names) == 1
+        ambiguous += len(names) > 1
+    assert (len(LINKS_8), right, ambiguous) == (140, 54, 86)
 
 
 IDENTIFY = [r for r in KNOTS if int(r["crossing_number"]) <= 8]

@@ -49,6 +49,8 @@ from __future__ import annotations
 import ast
 import functools
 import importlib
+import itertools
+import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -886,36 +888,47 @@ def identify(
     *,
     jones_max_crossings: int = 14,
 ) -> list[str]:
-    """Return the KnotInfo names of the prime knots consistent with a closed knot's invariants.
+    """Return the KnotInfo / LinkInfo names consistent with a closed knot's or link's invariants.
 
-    A configuration stands for its ``"cable"`` overpass closure; one of a single cable is first
-    reduced (:func:`knotgraph.reduce`), which keeps that closure. The candidates are the table
-    knots (up to 13 crossings, up to mirror image) with the same Alexander polynomial (hence
-    determinant); where several remain, those with the same knot Floer homology (if
-    ``knot_floer_homology`` is installed), then the same Jones polynomial up to mirror image
-    (where the diagram has at most `jones_max_crossings` crossings, after spherogram's
-    simplification where spherogram is installed).
+    A configuration stands for its ``"cable"`` overpass closure: each cable's ends joined over
+    everything, the arcs stacked in cable order -- the closure that :func:`cut_open` inverts.
+    One of a single cable is first reduced (:func:`knotgraph.reduce`), which keeps that
+    closure. For several cables the ``"cable"`` closure is *not* kept by lifts (see
+    :doc:`/model`), so the configuration is named as given, without reduction.
+
+    **Knots** (one component): the candidates are the KnotInfo knots (prime, up to 13
+    crossings, up to mirror image) with the same Alexander polynomial (hence determinant); where
+    several remain, those with the same knot Floer homology (if ``knot_floer_homology`` is
+    installed), then the same Jones polynomial up to mirror image.
+
+    **Links** (several components): the candidates are the LinkInfo links (prime, non-split, up
+    to 11 crossings; each orientation class its own name, ``L4a1{0}`` and ``L4a1{1}``) with the
+    same number of components, determinant and Alexander polynomial (from LinkInfo's Conway
+    polynomial), then whose linking matrix and Jones polynomial match ours together, up to a
+    renumbering of the components and up to mirror image (mirroring negates the linking numbers
+    and sends ``t`` to ``1/t``; LinkInfo lists a link and its mirror under one name). The Jones
+    polynomial is oriented: it tells apart orientation classes whose linking numbers do not.
+    A closure with a split unknotted component (a cable without crossings) is not in LinkInfo:
+    ``[]``.
 
     Parameters
     ----------
     knot : Configuration, PD code, ClosedGauss, str or spherogram Link
-        A one-component closed diagram, or a configuration of one cable.
+        A closed diagram, or a configuration.
     jones_max_crossings : int, default 14
-        The largest diagram whose Jones polynomial (a ``2**n`` state sum) is used.
+        The largest diagram whose Jones polynomial (a ``2**n`` state sum) is used, after
+        spherogram's simplification where spherogram is installed.
 
     Returns
     -------
     list of str
-        Every consistent name, by crossing number then table order; several when the
-        invariants cannot tell the candidates apart (never a guess), ``[]`` when no table knot
-        matches (KnotInfo lists prime knots only, so a composite knot usually gives ``[]``, and
-        a knot past 13 crossings always does).
+        Every consistent name, in table order; several when the invariants cannot tell the
+        candidates apart (never a guess), ``[]`` when nothing in the tables matches (they list
+        prime knots and links only, so a composite knot usually gives ``[]``, and a knot past
+        13 or a link past 11 crossings always does).
 
     Raises
     ------
-    InvalidCodeError
-        For a diagram of several components (``"identify-one-component"``): use
-        :func:`identify_components` for each cable's knot type.
     MissingDependencyError
         Without ``database_knotinfo``.
 
@@ -924,6 +937,8 @@ def identify(
     >>> from knotgraph.catalog import get
     >>> identify(get("overhand").configuration()), identify(get("figure_eight").configuration())
     (['3_1'], ['4_1'])
+    >>> identify(cut_open("L4a1{1}"))
+    ['L4a1{1}']
     """
     if isinstance(knot, Configuration):
         if len(knot.cables) == 1:
@@ -931,23 +946,99 @@ def identify(
 
             knot = reduce(knot)
         diagram = closure_diagram(knot, stacking="cable")
-        if diagram.n_components > 1:
-            raise InvalidCodeError(
-                f"identify names knots; this closure has {diagram.n_components} components "
-                "(use identify_components)",
-                rule="identify-one-component",
-            )
         pd = _as_pd(diagram.pd)
+        visible = {c for pair in diagram.components for c in pair}
+        count, unknots = diagram.n_components, diagram.n_components - len(visible)
     else:
         pd, unknots = _closed(knot)
         count = len(_orient(pd).components) + unknots
-        if count > 1:
-            raise InvalidCodeError(
-                f"identify names knots; this diagram has {count} components "
-                "(use identify_components)",
-                rule="identify-one-component",
-            )
-    return _identify_pd(pd, jones_max_crossings)
+    if count == 1:
+        return _identify_pd(pd, jones_max_crossings)
+    if unknots:
+        return []
+    return _identify_link_pd(pd, jones_max_crossings)
+
+
+def _conway_to_alexander(text: str) -> tuple[int, ...]:
+    """Alexander coefficients (normalised) from a LinkInfo Conway polynomial in ``z``."""
+    conway = _laurent(text.replace("z", "t"))
+    powers: dict[int, int] = {}  # exponent of s = t^(1/2) in  sum c (s - 1/s)^k
+    for k, c in conway.items():
+        degree = int(k)
+        for j in range(degree + 1):
+            e = degree - 2 * j
+            powers[e] = powers.get(e, 0) + c * math.comb(degree, j) * (-1) ** j
+    if not any(powers.values()):
+        return ()
+    low, high = min(powers), max(powers)
+    return _normalised([powers.get(e, 0) for e in range(low, high + 1, 2)])
+
+
+def _linking_of(pd: PDCode) -> tuple[int, list[list[int]]]:
+    """The number of components and the linking matrix of a closed PD code."""
+    oriented = _orient(pd)
+    component_of = {e: i for i, comp in enumerate(oriented.components) for e in comp}
+    n = len(oriented.components)
+    twice = [[0] * n for _ in range(n)]
+    for (a, b, _, _), sign in zip(oriented.pd, _crossing_signs(oriented.pd), strict=True):
+        i, j = component_of[a], component_of[b]
+        if i != j:
+            twice[i][j] += sign
+            twice[j][i] += sign
+    return n, [[v // 2 for v in row] for row in twice]
+
+
+@functools.cache
+def _link_index() -> dict[tuple[int, int], list[str]]:
+    index: dict[tuple[int, int], list[str]] = {}
+    for name, row in _link_rows().items():
+        index.setdefault((int(row["components"]), int(row["determinant"])), []).append(name)
+    return index
+
+
+def _table_linking(row: dict[str, str]) -> list[list[int]]:
+    matrix: list[list[int]] = ast.literal_eval(
+        row["linking_matrix"].replace("{", "[").replace("}", "]")
+    )
+    return matrix
+
+
+def _same_up_to_renumbering(ours: list[list[int]], table: list[list[int]], sign: int) -> bool:
+    n = len(ours)
+    return any(
+        all(ours[order[i]][order[j]] == sign * table[i][j] for i in range(n) for j in range(n))
+        for order in itertools.permutations(range(n))
+    )
+
+
+def _identify_link_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
+    pd = _relabel(pd)
+    n, linking = _linking_of(pd)
+    alexander = _normalised(alexander_polynomial(pd))
+    rows = _link_rows()
+    candidates = [
+        name
+        for name in _link_index().get((n, _determinant(alexander)), [])
+        if _conway_to_alexander(rows[name]["conway_polynomial"]) == alexander
+    ]
+    jones: dict[Fraction, int] | None = None
+    if candidates:
+        small = _simplified(pd) if len(pd) > jones_max_crossings else pd
+        if len(small) <= jones_max_crossings:
+            jones = jones_polynomial(small, max_crossings=jones_max_crossings)
+    result = []
+    for name in candidates:
+        row = rows[name]
+        table_jones = {
+            e / 2: c for e, c in _laurent(row["jones_polynomial"].replace("x", "t")).items()
+        }
+        for sign in (1, -1):  # as it is, or mirrored
+            if jones is not None and {sign * e: c for e, c in jones.items()} != table_jones:
+                continue
+            if _same_up_to_renumbering(linking, _table_linking(row), sign):
+                result.append(name)
+                break
+    return result
 
 
 def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
