@@ -300,6 +300,19 @@ def test_identify_the_catalogue() -> None:
     assert identify(from_pass_sequences({"a": [], "b": []}, planar_map={})) == []
 
 
+SAMPLE_9_10 = [r for r in KNOTS if int(r["crossing_number"]) >= 9][::7]
+
+
+def test_identify_names_a_fixed_sample_of_9_and_10_crossing_knots() -> None:
+    """A deterministic sample (every 7th knot of 9 and 10 crossings) in the default suite; the
+    full sweep over all 249 knots up to 10 crossings is benchmarks/bench_identify.py."""
+    assert len(SAMPLE_9_10) == 31
+    for row in SAMPLE_9_10:
+        pd = [tuple(c) for c in ast.literal_eval(row["pd_notation"])]
+        config = reduce(cut_open(pd, _random_cut(pd, row["name"])))  # type: ignore[arg-type]
+        assert row["name"] in identify(config), row["name"]
+
+
 LINKS_8 = [
     r for r in database_knotinfo.link_list(proper_links=True)[1:] if int(r["crossing_number"]) <= 8
 ]
