@@ -8,6 +8,7 @@ from knotgraph._closure import (
     ClosureDiagram,
     NoPlanarMapError,
     PDCode,
+    cable_closures,
     closure_diagram,
     closure_pd,
     linking_matrix,
@@ -44,7 +45,7 @@ from knotgraph._moves import (
     Reidemeister,
     move_from_json,
 )
-from knotgraph._pd import OpenPD, from_pd, to_pd
+from knotgraph._pd import OpenPD, from_pd, from_zero_based_pd, to_pd
 from knotgraph._planner import (
     Planner,
     PlannerState,
@@ -105,6 +106,7 @@ __all__ = [
     "Trace",
     "alexander_polynomial",
     "apply_move",
+    "cable_closures",
     "canonical_form",
     "canonical_key",
     "classify",
@@ -119,6 +121,7 @@ __all__ = [
     "from_pd",
     "from_polylines",
     "from_stacked_polylines",
+    "from_zero_based_pd",
     "is_disentangled",
     "is_semi_disentangled",
     "jones_polynomial",
