@@ -2,6 +2,7 @@
 
 import sys as _sys
 
+from knotgraph import actions as actions  # the public module knotgraph.actions
 from knotgraph._builders import from_pass_sequences
 from knotgraph._canonical import canonical_form, canonical_key
 from knotgraph._closure import (

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, NamedTuple
 
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 
 from knotgraph._model import PassRef
 
 __all__ = [
+    "Arm",
     "ArmAction",
     "BimanualAction",
     "CableExtraction",
@@ -25,6 +26,10 @@ __all__ = [
     "Reidemeister",
     "move_from_json",
 ]
+
+
+Arm = Literal["right", "left"]
+"""One of the robot's two arms."""
 
 
 class EndRef(NamedTuple):
@@ -79,9 +84,19 @@ class Reidemeister(BaseModel):
 class NodeDeletion(BaseModel):
     """Draw cable `cable`'s free end `end` back through `crossing`, undoing pass `target`.
 
-    The right arm grasps the pull segment (the cable's segment leaving `crossing` away from
-    `end`) and pulls away from the hold point; the left arm holds the top pass `hold` there.
+    One arm holds the top pass `hold` at `crossing` (jaws across it, no motion); the other
+    grasps the pull segment (`pull_segment`: the cable's segment leaving `crossing` away from
+    `end`) and pulls straight away from the hold point. Arms go by side: whichever of the two
+    grasps lies further right (larger x; the pull on a tie) is the right arm's, and `hold_arm`
+    states which arm holds. (The paper [1]_ fixes the roles, the right arm holding and the left
+    pulling; choosing by side keeps the arms from crossing.) `hold_arm` is ``None`` exactly when
+    `action` is (no geometry), or in JSON written before the field existed.
     Graph effect: every pass of the cable from `end` up to and including `target` goes.
+
+    References
+    ----------
+    .. [1] V. Viswanath et al., "Disentangling Dense Multi-Cable Knots", IROS 2021,
+       §IV-C (Motion Primitives: Node Deletion moves).
     """
 
     model_config = _FROZEN
@@ -93,12 +108,26 @@ class NodeDeletion(BaseModel):
     hold: PassRef
     pull_segment: int
     action: BimanualAction | None = None
+    hold_arm: Arm | None = None
+
+    @model_validator(mode="after")
+    def _hold_arm_holds(self) -> NodeDeletion:
+        """The arm named as holding must not move."""
+        if self.hold_arm is not None and self.action is not None:
+            held = getattr(self.action, self.hold_arm)
+            if held.dx != 0.0 or held.dy != 0.0:
+                raise ValueError(
+                    f"hold_arm is {self.hold_arm!r}, but that arm's action moves by "
+                    f"({held.dx!r}, {held.dy!r}): the holding arm stays still"
+                )
+        return self
 
     def __repr__(self) -> str:
         """One line; ``str()`` and ``model_dump()`` give the action's numbers."""
+        holds = "" if self.hold_arm is None else f" ({self.hold_arm} arm holds)"
         return (
             f"<NodeDeletion: {_end(self.end)} back through {self.crossing!r}, undoing "
-            f"{_ref(self.target)}, holding {_ref(self.hold)}{_act(self)}>"
+            f"{_ref(self.target)}, holding {_ref(self.hold)}{_act(self)}{holds}>"
         )
 
 

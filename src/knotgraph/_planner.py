@@ -7,8 +7,6 @@ Deletion at the first non-trivial pass met walking that cable in from v_r (never
 
 from __future__ import annotations
 
-import bisect
-import itertools
 import logging
 import math
 from collections.abc import Callable, Sequence
@@ -16,9 +14,9 @@ from typing import NamedTuple, Protocol
 
 from pydantic import BaseModel, ConfigDict
 
+from knotgraph._geometry import CableArc
 from knotgraph._model import Configuration, PassRef, Point
 from knotgraph._moves import (
-    ArmAction,
     BimanualAction,
     CableExtraction,
     Done,
@@ -27,10 +25,30 @@ from knotgraph._moves import (
     Reidemeister,
 )
 from knotgraph._reduce import classify
+from knotgraph.actions import (
+    BOUND_MARGIN,
+    END_KEEP,
+    MIN_GRASP_SPACING,
+    PULL_DISTANCE,
+    PULL_GRASP_DISTANCE,
+    PULL_MARGIN,
+    Grip,
+    NodeDeletionAction,
+    cable_extraction_action,
+    node_deletion_action,
+    reidemeister_action,
+)
 
 _log = logging.getLogger(__name__)
 
 __all__ = [
+    # The action constants live in knotgraph.actions; they stay importable from here.
+    "BOUND_MARGIN",
+    "END_KEEP",
+    "MIN_GRASP_SPACING",
+    "PULL_DISTANCE",
+    "PULL_GRASP_DISTANCE",
+    "PULL_MARGIN",
     "Planner",
     "PlannerState",
     "leftmost_endpoint",
@@ -40,23 +58,6 @@ __all__ = [
 ]
 
 AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
-
-#: How far (metres, along the cable) from the crossing a Node Deletion's pull grasp goes first;
-#: it walks further (past further vertices) until it is :data:`MIN_GRASP_SPACING` from the hold.
-PULL_GRASP_DISTANCE = 0.02
-#: Smallest distance (metres) between a Node Deletion's pull grasp and its hold, both along the
-#: cable and in the plane (the two jaws' spacing); also between an extraction's grasp and pin.
-MIN_GRASP_SPACING = 0.015
-#: How much further (metres) than the arc length from the pull grasp to the free end a Node
-#: Deletion pulls, so that the free end clears the crossing.
-PULL_MARGIN = 0.02
-#: A grasp or pin on a cable stays this far (metres, along the cable) in from its ends.
-END_KEEP = 0.006
-#: Default Node Deletion pull length (metres) for callers that do not know the cable's arc
-#: length (the planner itself pulls the arc length to the free end plus :data:`PULL_MARGIN`).
-PULL_DISTANCE = 0.05
-#: Margin (metres) kept from the workspace bounds when a Reidemeister move pulls the ends apart.
-BOUND_MARGIN = 0.01
 
 
 class PlannerState(BaseModel):
@@ -342,7 +343,7 @@ def _decide(scene: _Scene, config: Configuration | None, state: PlannerState) ->
         return CableExtraction(cable=right.cable, grasp_end=right, pin_end=pin, action=action)
     crossing = scene.crossing_of(target)
     hold = scene.top_pass(crossing)
-    end, nd_action = (
+    end, nd = (
         (right, None)
         if config is None
         else _node_deletion_action(config, crossing, hold, target, right)
@@ -354,25 +355,25 @@ def _decide(scene: _Scene, config: Configuration | None, state: PlannerState) ->
         target=target,
         hold=hold,
         pull_segment=target.index if end.end == 1 else target.index + 1,
-        action=nd_action,
+        action=None if nd is None else nd.action,
+        hold_arm=None if nd is None else nd.hold_arm,
     )
 
 
 # -- action tuples ----------------------------------------------------------------------------
-
-
-def _jaw_angle(direction: Point) -> float:
-    """Jaw angle perpendicular to a cable running along `direction`, in (-pi/2, pi/2]."""
-    theta = math.atan2(direction[1], direction[0]) + math.pi / 2
-    while theta > math.pi / 2:
-        theta -= math.pi
-    while theta <= -math.pi / 2:
-        theta += math.pi
-    return theta
+# The planner turns the configuration into plain geometry (grips with jaw angles, pull length,
+# bounds) and the builders of knotgraph.actions make the tuples.
 
 
 def _sub(a: Point, b: Point) -> Point:
     return (a[0] - b[0], a[1] - b[1])
+
+
+def _direction(tail: Point, head: Point) -> Point:
+    """From `tail` to `head`; along x where they coincide (the jaw angle a zero direction
+    always had: ``atan2(0, 0) = 0``)."""
+    d = _sub(head, tail)
+    return d if d != (0.0, 0.0) else (1.0, 0.0)
 
 
 def _segment_points(config: Configuration, cable: str, segment: int) -> list[Point] | None:
@@ -392,12 +393,19 @@ def _segment_points(config: Configuration, cable: str, segment: int) -> list[Poi
 
 
 def _end_direction(config: Configuration, end: EndRef) -> Point:
-    """Direction of the cable at `end`, pointing into the cable (unit-free)."""
+    """Direction of the cable at `end`, pointing into the cable (unit-free, never zero)."""
     passes = config.cable(end.cable).passes
     line = _segment_points(config, end.cable, 0 if end.end == 0 else len(passes))
     if line is None or len(line) < 2:
         return (1.0, 0.0)
-    return _sub(line[1], line[0]) if end.end == 0 else _sub(line[-2], line[-1])
+    return _direction(line[0], line[1]) if end.end == 0 else _direction(line[-1], line[-2])
+
+
+def _end_grip(config: Configuration, end: EndRef) -> Grip:
+    """A grasp on the endpoint `end`, jaws across the cable there."""
+    point = config.end_position(end.cable, end.end)
+    assert point is not None
+    return Grip.across(point, _end_direction(config, end))
 
 
 def _reidemeister_action(
@@ -406,28 +414,7 @@ def _reidemeister_action(
     geometry = config.geometry
     if geometry is None or geometry.bounds is None:
         return None
-    b = geometry.bounds
-    r = config.end_position(right.cable, right.end)
-    lft = config.end_position(left.cable, left.end)
-    assert r is not None and lft is not None
-    return BimanualAction(
-        right=ArmAction(
-            r[0],
-            r[1],
-            _jaw_angle(_end_direction(config, right)),
-            b.xmax - BOUND_MARGIN - r[0],
-            0.0,
-            True,
-        ),
-        left=ArmAction(
-            lft[0],
-            lft[1],
-            _jaw_angle(_end_direction(config, left)),
-            b.xmin + BOUND_MARGIN - lft[0],
-            0.0,
-            True,
-        ),
-    )
+    return reidemeister_action(_end_grip(config, right), _end_grip(config, left), geometry.bounds)
 
 
 def _extraction_action(
@@ -451,16 +438,8 @@ def _extraction_action(
             return None
         b = geometry.bounds
         termination = (b.xmax + 0.05, (b.ymin + b.ymax) / 2)
-    r = config.end_position(right.cable, right.end)
-    assert r is not None
-    grasp = ArmAction(
-        r[0],
-        r[1],
-        _jaw_angle(_end_direction(config, right)),
-        termination[0] - r[0],
-        termination[1] - r[1],
-        True,
-    )
+    grasp = _end_grip(config, right)
+    r = (grasp.x, grasp.y)
     if pin is None:
         if geometry.bounds is not None:
             b = geometry.bounds
@@ -468,11 +447,11 @@ def _extraction_action(
         else:
             ends = geometry.ends[config.cable_position(right.cable)]
             rest = (min(ends[0][0], ends[1][0]) - 0.05, r[1])
-        return BimanualAction(right=grasp, left=ArmAction(rest[0], rest[1], 0.0, 0.0, 0.0, False))
-    p = config.end_position(pin.cable, pin.end)
-    assert p is not None
-    theta = _jaw_angle(_end_direction(config, pin))
-    if math.dist(r, p) < MIN_GRASP_SPACING and (line := _cable_arc(config, pin.cable)):
+        return cable_extraction_action(grasp, termination, rest=rest)
+    soft_pin = _end_grip(config, pin)
+    if math.dist(r, soft_pin[:2]) < MIN_GRASP_SPACING and (path := _cable_path(config, pin.cable)):
+        line = path.line
+        p = soft_pin[:2]
         sign = 1.0 if pin.end == 0 else -1.0
         s = 0.0 if pin.end == 0 else line.total
         half = line.total / 2
@@ -482,39 +461,19 @@ def _extraction_action(
         ):
             s += sign * 0.001
             p = line.point_at(s)
-        theta = _jaw_angle(line.tangent_at(s))
-    soft_pin = ArmAction(p[0], p[1], theta, 0.0, 0.0, False)
-    return BimanualAction(right=grasp, left=soft_pin)
+        soft_pin = Grip.across(p, line.tangent_at(s))
+    return cable_extraction_action(grasp, termination, soft_pin)
 
 
-class _CableArc(NamedTuple):
-    """A cable's whole polyline (end 0 to end 1) with cumulative arc lengths."""
+class _CablePath(NamedTuple):
+    """A cable's whole polyline (end 0 to end 1) and where its passes' vertices lie on it."""
 
-    points: list[Point]
-    arc: list[float]
+    line: CableArc
     at_pass: list[float]
     """Arc length at each pass's vertex."""
 
-    @property
-    def total(self) -> float:
-        return self.arc[-1]
 
-    def point_at(self, s: float) -> Point:
-        """The point at arc length `s` (clamped to the cable)."""
-        s = min(self.total, max(0.0, s))
-        k = min(len(self.arc) - 1, max(1, bisect.bisect_left(self.arc, s)))
-        a, b = self.points[k - 1], self.points[k]
-        span = self.arc[k] - self.arc[k - 1]
-        t = (s - self.arc[k - 1]) / span if span > 0 else 0.0
-        return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
-
-    def tangent_at(self, s: float) -> Point:
-        """The cable's direction (towards end 1) at arc length `s`."""
-        d = _sub(self.point_at(s + 0.0015), self.point_at(s - 0.0015))
-        return d if math.hypot(*d) > 0 else (1.0, 0.0)
-
-
-def _cable_arc(config: Configuration, cable: str) -> _CableArc | None:
+def _cable_path(config: Configuration, cable: str) -> _CablePath | None:
     """The cable's polyline from its segments' (straight lines where only vertices are known)."""
     passes = config.cable(cable).passes
     points: list[Point] = []
@@ -526,18 +485,14 @@ def _cable_arc(config: Configuration, cable: str) -> _CableArc | None:
         if segment > 0:
             vertices.append(len(points) - 1)
             line = line[1:]
-        points.extend((float(x), float(y)) for x, y in line)
+        points.extend(line)
     if len(points) < 2:
         return None
-    arc = [0.0]
-    for a, b in itertools.pairwise(points):
-        arc.append(arc[-1] + math.dist(a, b))
-    return _CableArc(points, arc, [arc[k] for k in vertices])
+    arc = CableArc.through(points)
+    return _CablePath(arc, [arc.arc[k] for k in vertices])
 
 
-def _spaced_grasp(
-    line: _CableArc, centre: Point, s_cross: float, sign: float
-) -> tuple[float, bool]:
+def _spaced_grasp(line: CableArc, centre: Point, s_cross: float, sign: float) -> tuple[float, bool]:
     """Arc position of a pull grasp walking from the crossing (at `s_cross`) in direction `sign`.
 
     It starts :data:`PULL_GRASP_DISTANCE` along the cable and walks on (past further vertices)
@@ -561,26 +516,18 @@ def _spaced_grasp(
     return s, ok
 
 
-def _clip_motion(x: float, d: float, lo: float, hi: float) -> float:
-    """Shorten a motion from `x` by `d` along one axis to stay inside [lo, hi] (never reversed)."""
-    if d > 0:
-        return max(0.0, min(x + d, hi) - x)
-    if d < 0:
-        return min(0.0, max(x + d, lo) - x)
-    return 0.0
-
-
 def _node_deletion_action(
     config: Configuration, crossing: str, hold: PassRef, target: PassRef, end: EndRef
-) -> tuple[EndRef, BimanualAction | None]:
+) -> tuple[EndRef, NodeDeletionAction | None]:
     """The hold and pull of a Node Deletion, and the free end the pull draws through.
 
     The hold is at the crossing, jaws across the top pass. The pull grasp lies on the target
     cable, on the side of the crossing away from the free end `end`, at least
     :data:`MIN_GRASP_SPACING` from the hold both along the cable and in the plane (see
     :func:`_spaced_grasp`); it pulls straight away from the hold by the arc length from the grasp
-    to the free end plus :data:`PULL_MARGIN`, shortened per axis to stay ``BOUND_MARGIN`` inside
-    the workspace bounds (when known), so the free end is drawn back through the crossing.
+    to the free end plus :data:`PULL_MARGIN` (:func:`~knotgraph.actions.node_deletion_action`
+    shortens it to stay ``BOUND_MARGIN`` inside the workspace bounds, when known, and gives the
+    arms by side), so the free end is drawn back through the crossing.
 
     Where the target is the cable's last pass on the pull side and the cable ends too soon there
     for the second jaw, the pull goes on the free end's side instead and draws the short tail out
@@ -592,34 +539,26 @@ def _node_deletion_action(
     if geometry is None or (centre := geometry.crossings.get(crossing)) is None:
         return end, None
     hold_line = _segment_points(config, hold.cable, hold.index + 1)
-    line = _cable_arc(config, target.cable)
-    if hold_line is None or line is None:
+    path = _cable_path(config, target.cable)
+    if hold_line is None or path is None:
         return end, None
-    s_cross = line.at_pass[target.index]
+    line = path.line
+    s_cross = path.at_pass[target.index]
     # Walk away from the free end: towards end 0 when the free end is end 1, and vice versa.
     sign = -1.0 if end.end == 1 else 1.0
     s_grasp, ok = _spaced_grasp(line, centre, s_cross, sign)
-    last_on_pull_side = target.index == (0 if sign < 0 else len(line.at_pass) - 1)
+    last_on_pull_side = target.index == (0 if sign < 0 else len(path.at_pass) - 1)
     if not ok and last_on_pull_side:
         s_other, ok_other = _spaced_grasp(line, centre, s_cross, -sign)
         if ok_other:
             end, sign, s_grasp = EndRef(end.cable, 1 - end.end), -sign, s_other
-    grasp = line.point_at(s_grasp)
-    away = _sub(grasp, centre)
-    if math.hypot(*away) < 1e-9:
-        t = line.tangent_at(s_grasp)
-        away = (sign * t[0], sign * t[1])
-    norm = math.hypot(*away)
+    tangent = line.tangent_at(s_grasp)
     length = abs(s_grasp - (0.0 if end.end == 0 else line.total)) + PULL_MARGIN
-    dx, dy = length * away[0] / norm, length * away[1] / norm
-    if (b := geometry.bounds) is not None:
-        dx = _clip_motion(grasp[0], dx, b.xmin + BOUND_MARGIN, b.xmax - BOUND_MARGIN)
-        dy = _clip_motion(grasp[1], dy, b.ymin + BOUND_MARGIN, b.ymax - BOUND_MARGIN)
-    hold_action = ArmAction(
-        centre[0], centre[1], _jaw_angle(_sub(hold_line[1], hold_line[0])), 0.0, 0.0, True
+    return end, node_deletion_action(
+        Grip.across(centre, _direction(hold_line[0], hold_line[1])),
+        Grip.across(line.point_at(s_grasp), tangent),
+        length,
+        bounds=geometry.bounds,
+        # Hold and grasp on one spot: pull along the cable, away from the free end.
+        fallback=(sign * tangent[0], sign * tangent[1]),
     )
-    pull_action = ArmAction(grasp[0], grasp[1], _jaw_angle(line.tangent_at(s_grasp)), dx, dy, True)
-    # Arms by side: the action further right goes to the right arm.
-    if pull_action.x >= hold_action.x:
-        return end, BimanualAction(right=pull_action, left=hold_action)
-    return end, BimanualAction(right=hold_action, left=pull_action)
