@@ -201,7 +201,9 @@ def clip_motion(x: float, d: float, lo: float, hi: float) -> float:
     """Shorten a motion by `d` from `x` along one axis so that it stays inside [lo, hi].
 
     The result has the sign of `d` or is zero: a motion is shortened, never reversed. From a
-    start inside [lo, hi] it ends inside; from a start outside it never goes further out.
+    start inside [lo, hi] it ends inside; from a start outside it never goes further out. It is
+    computed as ``min(x + d, hi) - x`` (or ``max(x + d, lo) - x``) even where nothing is cut, so
+    an uncut motion equals `d` only to rounding.
 
     Examples
     --------

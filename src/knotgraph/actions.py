@@ -32,6 +32,7 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from enum import StrEnum
 from typing import NamedTuple
@@ -343,25 +344,32 @@ def cable_extraction_action(
 # -- argument checks --------------------------------------------------------------------------
 
 
-def _finite_pair(value: Sequence[float], name: str) -> tuple[float, float]:
+def _numbers(value: object, size: int) -> tuple[float, ...] | None:
+    """`value`'s `size` numbers as floats, or None when it is not `size` real numbers."""
     try:
-        x, y = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise InvalidActionError(
-            f"{name} must be a pair of numbers (x, y), got {value!r}"
-        ) from None
+        items = tuple(value)  # type: ignore[call-overload]
+    except TypeError:
+        return None
+    if len(items) != size or not all(
+        isinstance(v, numbers.Real) and not isinstance(v, bool) for v in items
+    ):
+        return None
+    return tuple(float(v) for v in items)
+
+
+def _finite_pair(value: Sequence[float], name: str) -> tuple[float, float]:
+    if (pair := _numbers(value, 2)) is None:
+        raise InvalidActionError(f"{name} must be a pair of numbers (x, y), got {value!r}")
+    x, y = pair
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidActionError(f"{name} ({x!r}, {y!r}) has a non-finite coordinate")
     return x, y
 
 
 def _grip(value: Grip, name: str) -> Grip:
-    try:
-        x, y, theta = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise InvalidActionError(
-            f"{name} must be a Grip (x, y, theta) of numbers, got {value!r}"
-        ) from None
+    if (triple := _numbers(value, 3)) is None:
+        raise InvalidActionError(f"{name} must be a Grip (x, y, theta) of numbers, got {value!r}")
+    x, y, theta = triple
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidActionError(f"{name} at ({x!r}, {y!r}) has a non-finite coordinate")
     if not -math.pi / 2 < theta <= math.pi / 2:  # also refuses NaN
@@ -373,16 +381,14 @@ def _grip(value: Grip, name: str) -> Grip:
 
 
 def _bounds(value: Bounds, name: str) -> Bounds:
-    try:
-        xmin, ymin, xmax, ymax = (float(v) for v in value)
-    except (TypeError, ValueError):
+    if (four := _numbers(value, 4)) is None:
         raise InvalidActionError(
             f"{name} must be Bounds (xmin, ymin, xmax, ymax) of numbers, got {value!r}"
-        ) from None
-    b = Bounds(xmin, ymin, xmax, ymax)
+        )
+    b = Bounds(*four)
     if not all(math.isfinite(v) for v in b):
         raise InvalidActionError(f"{name} {tuple(b)} has a non-finite coordinate")
-    if not (xmin < xmax and ymin < ymax):
+    if not (b.xmin < b.xmax and b.ymin < b.ymax):
         raise InvalidActionError(
             f"{name} {tuple(b)} are empty or inverted: need xmin < xmax and ymin < ymax"
         )
@@ -390,10 +396,7 @@ def _bounds(value: Bounds, name: str) -> Bounds:
 
 
 def _check_length(length: float) -> float:
-    try:
-        value = float(length)
-    except (TypeError, ValueError):
-        value = math.nan
-    if isinstance(length, bool) or not (math.isfinite(value) and value >= 0):
+    value = _numbers((length,), 1)
+    if value is None or not (math.isfinite(value[0]) and value[0] >= 0):
         raise InvalidActionError(f"length must be a finite number >= 0 (metres), got {length!r}")
-    return value
+    return value[0]
