@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 import knotgraph
+import knotgraph.actions
 import knotgraph.draw
 import knotgraph.strategies
 
@@ -30,7 +31,9 @@ def _listed(module: str) -> set[str]:
 
 
 @pytest.mark.parametrize(
-    "module", [knotgraph, knotgraph.strategies, knotgraph.draw], ids=lambda m: m.__name__
+    "module",
+    [knotgraph, knotgraph.actions, knotgraph.strategies, knotgraph.draw],
+    ids=lambda m: m.__name__,
 )
 def test_api_reference_covers_all(module: object) -> None:
     public = set(module.__all__)  # type: ignore[attr-defined]

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from enum import StrEnum
 from typing import NamedTuple
 
@@ -265,9 +265,13 @@ def node_deletion_action(
                 f"hold ({h.x!r}, {h.y!r}) and pull ({p.x!r}, {p.y!r}) coincide (closer than "
                 f"{_COINCIDENT:g} m): the pull has no direction; pass fallback=(dx, dy)"
             )
-        away = _finite_pair(fallback, "fallback")
-        if math.hypot(*away) == 0.0:
+        fx, fy = _finite_pair(fallback, "fallback")
+        if fx == 0.0 and fy == 0.0:
             raise InvalidActionError("fallback (0.0, 0.0) has no direction")
+        # Scaled by a power of two to about unit length (exact, so the pull is the same to the
+        # last bit as without scaling), so that a tiny direction cannot underflow below.
+        scale = math.ldexp(1.0, math.frexp(max(abs(fx), abs(fy)))[1])
+        away = (fx / scale, fy / scale)
     norm = math.hypot(*away)
     dx, dy = length * away[0] / norm, length * away[1] / norm
     if b is not None:
@@ -344,17 +348,18 @@ def cable_extraction_action(
 # -- argument checks --------------------------------------------------------------------------
 
 
-def _numbers(value: object, size: int) -> tuple[float, ...] | None:
+def _numbers(value: Iterable[object], size: int) -> tuple[float, ...] | None:
     """`value`'s `size` numbers as floats, or None when it is not `size` real numbers."""
     try:
-        items = tuple(value)  # type: ignore[call-overload]
+        items = tuple(value)
     except TypeError:
         return None
-    if len(items) != size or not all(
-        isinstance(v, numbers.Real) and not isinstance(v, bool) for v in items
-    ):
-        return None
-    return tuple(float(v) for v in items)
+    out: list[float] = []
+    for v in items:
+        if not isinstance(v, numbers.Real) or isinstance(v, bool):
+            return None
+        out.append(float(v))
+    return tuple(out) if len(out) == size else None
 
 
 def _finite_pair(value: Sequence[float], name: str) -> tuple[float, float]:

@@ -138,10 +138,12 @@ class CheckpointError(KnotGraphError, ValueError):
 
 
 class InvalidActionError(KnotGraphError, ValueError):
-    """An action or episode argument the simulated robot cannot run.
+    """An action, an argument of an action builder (:mod:`knotgraph.actions`) or an episode
+    argument that the robot cannot run.
 
-    A non-finite number, a target outside the arms' reach, an unknown cable or arm, or an
-    argument out of its documented range; the message names which and where.
+    A non-finite number, a jaw angle outside (-pi/2, pi/2], empty bounds, a pull with no
+    direction, a target outside the arms' reach, an unknown cable or arm, or an argument out of
+    its documented range; the message names which and where.
     """
 
 
