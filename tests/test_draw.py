@@ -7,7 +7,9 @@ Regenerate the baselines, with the same matplotlib and the Agg backend, by::
 
 from __future__ import annotations
 
+import ast
 import sys
+from pathlib import Path
 
 import matplotlib
 import numpy as np
@@ -16,9 +18,14 @@ import pytest
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
+from matplotlib.artist import Artist
+from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
+from matplotlib.text import Text
 
 from knotgraph import (
     Configuration,
+    CrossingNode,
     Geometry,
     PlannerState,
     classify,
@@ -30,11 +37,21 @@ from knotgraph import (
 from knotgraph.draw import (
     NONTRIVIAL_COLOUR,
     TRIVIAL_COLOUR,
+    crossing_colours,
     draw_configuration,
+    draw_crossings,
+    draw_endpoints,
+    draw_labels,
+    draw_legend,
     draw_move,
+    draw_names,
+    draw_strands,
     draw_trace,
+    draw_workspace,
+    frame_axes,
+    layout_diagram,
 )
-from knotgraph.exceptions import MissingDependencyError
+from knotgraph.exceptions import InvalidArgumentError, KnotGraphError, MissingDependencyError
 
 IMAGE = {
     "baseline_dir": "baseline",
@@ -217,8 +234,10 @@ def test_move_overlays_without_geometry() -> None:
 def test_trace_axes_must_match() -> None:
     trace = disentangle(overhand())
     fig, axes = plt.subplots(1, 2)
-    with pytest.raises(ValueError, match="4 moves but 2 axes"):
+    with pytest.raises(InvalidArgumentError, match="4 moves but 2 axes"):
         draw_trace(trace, axes=list(axes))
+    with pytest.raises(InvalidArgumentError, match="ncols must be at least 1"):
+        draw_trace(trace, ncols=0)
     fig, axes = plt.subplots(1, 4)
     strip = draw_trace(trace, axes=list(axes))
     assert strip.figure is fig
@@ -235,7 +254,7 @@ def test_empty_and_straight_fallback() -> None:
     )
     art = draw_configuration(placed, labels=True)
     assert len(art.strands) == 2 and len(art.gaps) == 1
-    assert art.positions[("x", "x", 0)] == (0.1, 0.0)
+    assert art.positions[CrossingNode("x")] == (0.1, 0.0)
     loop = art.segments[("a", 1)]
     assert loop[0] == loop[-1] == (0.1, 0.0) and len(loop) > 2
 
@@ -244,3 +263,140 @@ def test_missing_matplotlib(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(MissingDependencyError, match=r"knotgraph\[plot\]"):
         draw_configuration(overhand())
+
+
+# -- layers -----------------------------------------------------------------------------------
+
+
+def placed_kink() -> Configuration:
+    kink = from_pass_sequences({"a": [("x", 0), ("x", 1)]})
+    geometry = Geometry(
+        ends=(((0.0, 0.0), (0.2, 0.0)),), crossings={"x": (0.1, 0.0)}, bounds=(-0.1, -0.1, 0.3, 0.1)
+    )
+    return Configuration(cables=kink.cables, geometry=geometry)
+
+
+def _signature(artist: Artist) -> tuple[object, ...]:
+    """What an artist shows: its kind, place, colour, size and stacking order."""
+    if isinstance(artist, Line2D):
+        data = tuple(map(tuple, np.asarray(artist.get_xydata()).round(12)))
+        style = (artist.get_color(), artist.get_marker(), artist.get_markersize())
+        edge = (str(artist.get_markeredgecolor()), artist.get_markeredgewidth())
+        return ("line", data, *style, *edge, artist.get_linewidth(), artist.get_zorder())
+    if isinstance(artist, Text):
+        xy = getattr(artist, "xy", artist.get_position())
+        return ("text", artist.get_text(), tuple(xy), artist.get_color(), artist.get_zorder())
+    if isinstance(artist, Rectangle):
+        return ("rect", artist.get_xy(), artist.get_width(), artist.get_height())
+    return (type(artist).__name__,)
+
+
+def _drawn(ax: object) -> list[tuple[object, ...]]:
+    kinds = (Line2D, Text, Rectangle)
+    children = ax.get_children()  # type: ignore[attr-defined]
+    return [_signature(a) for a in children if isinstance(a, kinds) and a is not ax.patch]  # type: ignore[attr-defined]
+
+
+def _layers(config: Configuration, ax: object) -> dict[str, object]:
+    """Every layer of draw_configuration(labels=True), called one by one on `ax`."""
+    layout = layout_diagram(config)
+    draw_workspace(config, layout, ax=ax)  # type: ignore[arg-type]
+    frame_axes(layout, ax=ax)  # type: ignore[arg-type]
+    colours = crossing_colours(config)
+    return {
+        "strands": draw_strands(config, layout, ax=ax),  # type: ignore[arg-type]
+        "endpoints": list(draw_endpoints(config, layout, ax=ax).values()),  # type: ignore[arg-type]
+        "crossings": draw_crossings(config, layout, ax=ax, colours=colours),  # type: ignore[arg-type]
+        "texts": draw_names(config, layout, ax=ax, colours=colours),  # type: ignore[arg-type]
+        "labels": draw_labels(config, layout, ax=ax),  # type: ignore[arg-type]
+        "legend": draw_legend(ax=ax) if config.crossing_count else None,  # type: ignore[arg-type]
+    }
+
+
+BUILDS = [overhand, stacked, geometric_overhand, geometric_twist, placed_kink]
+
+
+@pytest.mark.parametrize("build", BUILDS)
+def test_the_layers_one_by_one_draw_what_the_composition_draws(build: object) -> None:
+    config = build()  # type: ignore[operator]
+    art = draw_configuration(config, labels=True)
+    _fig, ax = plt.subplots(figsize=(5.0, 5.0))
+    layers = _layers(config, ax)
+    assert ax.get_xlim() == art.ax.get_xlim() and ax.get_ylim() == art.ax.get_ylim()
+    for name in ("strands", "endpoints", "texts", "labels"):
+        assert [_signature(a) for a in layers[name]] == [  # type: ignore[attr-defined]
+            _signature(a) for a in getattr(art, name)
+        ], name
+    rings = layers["crossings"]
+    assert list(rings) == list(art.crossings)  # type: ignore[call-overload]
+    assert [_signature(r) for r in rings.values()] == [  # type: ignore[attr-defined]
+        _signature(r) for r in art.crossings.values()
+    ]
+    # Everything on the two axes, in drawing order (which decides what covers what).
+    assert _drawn(ax) == _drawn(art.ax)
+    assert (layers["legend"] is None) == (art.ax.get_legend() is None)
+
+
+LAYERS = {
+    "workspace": lambda c, ax: [draw_workspace(c, ax=ax)],
+    "strands": lambda c, ax: draw_strands(c, ax=ax),
+    "endpoints": lambda c, ax: list(draw_endpoints(c, ax=ax).values()),
+    "crossings": lambda c, ax: list(draw_crossings(c, ax=ax).values()),
+    "names": lambda c, ax: draw_names(c, ax=ax),
+    "labels": lambda c, ax: draw_labels(c, ax=ax),
+    "legend": lambda c, ax: [draw_legend(ax=ax)],
+}
+
+
+@pytest.mark.parametrize("layer", LAYERS, ids=str)
+def test_each_layer_returns_its_artists_on_the_given_or_a_new_axes(layer: str) -> None:
+    config = placed_kink()
+    draw = LAYERS[layer]
+    _fig, ax = plt.subplots(figsize=(5.0, 5.0))  # the size of a layer's own new figure
+    frame_axes(layout_diagram(config), ax=ax)
+    made = draw(config, ax)
+    assert made and all(isinstance(a, Artist) and a.axes is ax for a in made)
+    assert all(a in ax.get_children() for a in made)
+    alone = draw(config, None)
+    new_ax = alone[0].axes
+    assert new_ax is not ax and all(a.axes is new_ax for a in alone)
+    if layer != "legend":  # a layer on a new axes frames it to the configuration's layout
+        assert new_ax.get_xlim() == layout_diagram(config).frame[:2]
+    assert [_signature(a) for a in alone] == [_signature(a) for a in made]
+
+
+def test_layout_keys_are_the_graph_views_vertices_and_segments() -> None:
+    from knotgraph import EndpointNode, SegmentKey
+
+    config = geometric_twist()
+    layout = layout_diagram(config)
+    assert set(layout.positions) == {
+        *(EndpointNode(c, e) for c in ("a", "b") for e in (0, 1)),
+        *(CrossingNode(n) for n in config.crossing_names),
+    }
+    assert all(type(v) in (EndpointNode, CrossingNode) for v in layout.positions)
+    assert all(type(k) is SegmentKey for k in layout.segments)
+    assert layout.geometric and layout.bounds == config.geometry.bounds  # type: ignore[union-attr]
+    assert layout_diagram(config, show_bounds=False).bounds is None
+    assert "\n" not in repr(layout) and repr(layout).startswith("DiagramLayout(")
+    assert draw_configuration(config).positions is not None
+    assert draw_workspace(overhand()) is None  # no geometry, no workspace
+
+
+def test_no_function_in_draw_is_longer_than_80_lines() -> None:
+    import knotgraph.draw
+
+    tree = ast.parse(Path(knotgraph.draw.__file__).read_text())
+    long = {
+        node.name: node.end_lineno - node.lineno + 1  # type: ignore[operator]
+        for node in ast.walk(tree)
+        if isinstance(node, ast.FunctionDef) and node.end_lineno - node.lineno + 1 > 80  # type: ignore[operator]
+    }
+    assert not long, long
+
+
+def test_trace_errors_are_knotgraph_errors() -> None:
+    with pytest.raises(KnotGraphError):
+        draw_trace(disentangle(overhand()), ncols=0)
+    with pytest.raises(ValueError, match="no moves"):
+        draw_trace(disentangle(overhand()).model_copy(update={"moves": ()}), axes=[])

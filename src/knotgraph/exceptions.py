@@ -21,6 +21,7 @@ __all__ = [
     "GeometryError",
     "IllegalMoveError",
     "InputTypeError",
+    "InvalidArgumentError",
     "InvalidConfigurationError",
     "KnotGraphError",
     "MissingDependencyError",
@@ -81,6 +82,25 @@ class AmbiguousHalfEdgeError(KnotGraphError, ValueError):
 
 class IllegalMoveError(KnotGraphError, ValueError):
     """A move that cannot be applied to the configuration it was given."""
+
+
+class InvalidArgumentError(KnotGraphError, ValueError):
+    """An argument outside its documented range or set of choices, other than a configuration.
+
+    Such as a catalogue variant that does not exist, a column count of zero, or one axes too
+    few for the panels of a drawing; the message names the argument and what it may be.
+
+    Examples
+    --------
+    >>> from knotgraph import disentangle, from_pass_sequences
+    >>> from knotgraph.draw import draw_trace
+    >>> from knotgraph.exceptions import InvalidArgumentError
+    >>> try:
+    ...     draw_trace(disentangle(from_pass_sequences({"a": []})), ncols=0)
+    ... except InvalidArgumentError as err:
+    ...     print(err)
+    ncols must be at least 1, got 0
+    """
 
 
 class MissingDependencyError(KnotGraphError, ImportError):
