@@ -53,7 +53,7 @@ from dataclasses import dataclass
 from typing import Literal, TypeAlias
 
 from knotgraph._model import Configuration, HalfEdge
-from knotgraph.exceptions import KnotGraphError
+from knotgraph.exceptions import NoPlanarMapError
 
 __all__ = [
     "ClosureDiagram",
@@ -73,10 +73,6 @@ Stacking: TypeAlias = Literal["cable", "mirror"]
 """How closing arcs cross each other; see the module documentation."""
 
 STACKINGS: tuple[Stacking, ...] = ("cable", "mirror")
-
-
-class NoPlanarMapError(KnotGraphError, ValueError):
-    """The closure needs the planar map (the rotation at each crossing), which is unknown."""
 
 
 @dataclass(frozen=True)

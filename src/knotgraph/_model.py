@@ -33,6 +33,7 @@ from knotgraph.exceptions import (
     GeometryError,
     InvalidConfigurationError,
     NotPlanarError,
+    ReadOnlyError,
     UnknownReferenceError,
 )
 
@@ -80,7 +81,8 @@ class FrozenDict(dict[_K, _V]):
     """A read-only ``dict``: the mappings a :class:`Configuration` exposes cannot be changed.
 
     It is a ``dict`` subclass so that pydantic serialises it like any dict and ``==`` compares it
-    with plain dicts; every method that would change it raises ``TypeError``. Fields typed with it
+    with plain dicts; every method that would change it raises
+    :class:`~knotgraph.exceptions.ReadOnlyError` (a ``TypeError``). Fields typed with it
     are declared as :class:`~collections.abc.Mapping`, so ``mypy`` also rejects item assignment.
 
     Examples
@@ -91,11 +93,11 @@ class FrozenDict(dict[_K, _V]):
     >>> frozen["y"] = 2
     Traceback (most recent call last):
     ...
-    TypeError: a configuration's mappings are read-only; build a new configuration instead
+    knotgraph.exceptions.ReadOnlyError: a configuration's mappings are read-only; ...
     """
 
     def _read_only(self, *args: Any, **kwargs: Any) -> NoReturn:
-        raise TypeError(
+        raise ReadOnlyError(
             "a configuration's mappings are read-only; build a new configuration instead"
         )
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 __all__ = [
     "AmbiguousHalfEdgeError",
+    "DesignError",
     "GeometryError",
     "IllegalMoveError",
     "InputTypeError",
@@ -25,7 +26,9 @@ __all__ = [
     "InvalidConfigurationError",
     "KnotGraphError",
     "MissingDependencyError",
+    "NoPlanarMapError",
     "NotPlanarError",
+    "ReadOnlyError",
     "UnknownReferenceError",
 ]
 
@@ -82,6 +85,24 @@ class AmbiguousHalfEdgeError(KnotGraphError, ValueError):
 
 class IllegalMoveError(KnotGraphError, ValueError):
     """A move that cannot be applied to the configuration it was given."""
+
+
+class NoPlanarMapError(KnotGraphError, ValueError):
+    """The closure needs the planar map (the rotation at each crossing), which is unknown."""
+
+
+class ReadOnlyError(KnotGraphError, TypeError):
+    """An attempt to change a value knotgraph hands out read-only, such as a configuration's
+    mappings; build a new value instead."""
+
+
+class DesignError(KnotGraphError, ValueError):
+    """A catalogue knot's design that cannot be laid out as asked.
+
+    A designed cable longer than the cable, an end too short to reach its crossing, a weave
+    that does not cross the other cables as designed (for instance with a large `jitter`), or
+    crossings that cannot be made to alternate.
+    """
 
 
 class InvalidArgumentError(KnotGraphError, ValueError):

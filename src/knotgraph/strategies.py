@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from knotgraph.exceptions import GeometryError, MissingDependencyError
+from knotgraph.exceptions import GeometryError, InvalidArgumentError, MissingDependencyError
 
 try:
     from hypothesis import assume
@@ -71,9 +71,14 @@ def pass_sequence_configurations(
     Returns
     -------
     SearchStrategy[Configuration]
+
+    Raises
+    ------
+    InvalidArgumentError
+        If `max_stack` is below 2.
     """
     if max_stack < 2:
-        raise ValueError(f"max_stack must be at least 2, got {max_stack}")
+        raise InvalidArgumentError(f"max_stack must be at least 2, got {max_stack}")
 
     @st.composite
     def build(draw: DrawFn) -> Configuration:

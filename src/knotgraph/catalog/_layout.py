@@ -38,6 +38,8 @@ from typing import TypeAlias
 import numpy as np
 import numpy.typing as npt
 
+from knotgraph.exceptions import DesignError
+
 __all__ = [
     "CABLE_LENGTH",
     "CABLE_THICKNESS",
@@ -191,7 +193,7 @@ def _extend(curve: FloatArray, total: float) -> FloatArray:
     """Extend both ends straight along their end tangents to projected length `total`."""
     extra = (total - float(_arclength(curve)[-1])) / 2
     if extra < -1e-6:
-        raise ValueError(f"a designed cable is {-2 * extra:.3g} longer than the cable length")
+        raise DesignError(f"a designed cable is {-2 * extra:.3g} longer than the cable length")
     if extra <= 1e-6:
         return curve
     k = max(2, int(np.ceil(extra / 0.05)))
@@ -295,7 +297,7 @@ def _weave(curves: Sequence[FloatArray], signs: Sequence[int]) -> FloatArray:
         if p[0] == last and q[0] != last
     )
     if len(passes) != len(signs):
-        raise ValueError(
+        raise DesignError(
             f"the woven cable crosses the others {len(passes)} times, not {len(signs)}"
         )
     curve = curves[last].copy()
@@ -388,7 +390,7 @@ def _across(
     length = float(_arclength(np.vstack([head, _spline(np.asarray(waypoints))]))[-1])
     spare = CABLE_LENGTH / _UNIT - length  # run on past the crossing as far as the cable goes
     if spare < 0:
-        raise ValueError(f"the dense end is {-spare:.3g} cm too short to reach its crossing")
+        raise DesignError(f"the dense end is {-spare:.3g} cm too short to reach its crossing")
     waypoints[-1] = (*(aim + _SIDE * side + (reach + spare / 2) * direction), _TOP)
     return np.vstack([head, _spline(np.asarray(waypoints))])
 
@@ -420,7 +422,7 @@ def _alternate(curves: Sequence[FloatArray]) -> list[FloatArray]:
                     value[y] = value[x] ^ flip
                     todo.append(y)
                 elif value[y] != value[x] ^ flip:
-                    raise ValueError("the design cannot be made alternating")
+                    raise DesignError("the design cannot be made alternating")
     out = []
     for index, c in enumerate(curves):
         s = _arclength(c)

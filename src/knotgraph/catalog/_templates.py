@@ -24,6 +24,7 @@ from knotgraph.catalog._layout import (
     Design,
     centrelines,
 )
+from knotgraph.exceptions import InvalidArgumentError
 
 __all__ = ["CABLE_LENGTH", "CABLE_THICKNESS", "CATALOG", "POINTS_PER_CABLE", "KnotEntry", "Variant"]
 
@@ -73,6 +74,13 @@ class KnotEntry:
         jitter : float
             Amplitude in metres of that perturbation (ignored without `seed`).
 
+        Raises
+        ------
+        InvalidArgumentError
+            For a `variant` other than ``"loose"`` and ``"dense"``.
+        DesignError
+            If the design cannot be laid out with this `seed` and `jitter`.
+
         Examples
         --------
         >>> from knotgraph.catalog import get
@@ -81,7 +89,7 @@ class KnotEntry:
         (1, (160, 3))
         """
         if variant not in ("loose", "dense"):
-            raise ValueError(f"variant must be 'loose' or 'dense', not {variant!r}")
+            raise InvalidArgumentError(f"variant must be 'loose' or 'dense', not {variant!r}")
         return centrelines(self._design, dense=variant == "dense", seed=seed, jitter=jitter)
 
     def configuration(
