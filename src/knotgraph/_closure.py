@@ -53,7 +53,7 @@ from dataclasses import dataclass
 from typing import Literal, TypeAlias
 
 from knotgraph._model import Configuration, HalfEdge
-from knotgraph.exceptions import NoPlanarMapError
+from knotgraph.exceptions import InvalidArgumentError, NoPlanarMapError
 
 __all__ = [
     "ClosureDiagram",
@@ -198,6 +198,8 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> C
     ------
     NoPlanarMapError
         If `config` has no planar map.
+    InvalidArgumentError
+        If `stacking` is neither ``"cable"`` nor ``"mirror"``.
 
     Examples
     --------
@@ -215,7 +217,7 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "cable") -> C
             "configuration has none"
         )
     if stacking not in STACKINGS:
-        raise ValueError(f"stacking must be one of {STACKINGS}, not {stacking!r}")
+        raise InvalidArgumentError(f"stacking must be one of {STACKINGS}, not {stacking!r}")
     pairwise, events = _resolve_stacks(config)
     # closure crossing key: (pairwise id, version of the over-pass, version of the under-pass),
     # version 0 = the cable, 1 = its closing arc. Per key: [under in, under out, over in, over out]
