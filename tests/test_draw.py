@@ -400,3 +400,19 @@ def test_trace_errors_are_knotgraph_errors() -> None:
         draw_trace(disentangle(overhand()), ncols=0)
     with pytest.raises(ValueError, match="no moves"):
         draw_trace(disentangle(overhand()).model_copy(update={"moves": ()}), axes=[])
+
+
+@pytest.mark.parametrize("build", [geometric_overhand, overhand, stacked])
+def test_the_panels_of_a_trace_share_one_frame(build: object) -> None:
+    """A Node Deletion's long arrow must not shrink its panel's knot: one frame for them all."""
+    trace = disentangle(build())  # type: ignore[operator]
+    strip = draw_trace(trace)
+    limits = {(p.ax.get_xlim(), p.ax.get_ylim()) for p in strip.panels}
+    assert len(limits) == 1, limits
+    ((x0, x1), (y0, y1)) = limits.pop()
+    # ... and that frame holds what each panel drawn alone would show.
+    for config, move in zip(trace.configurations, trace.moves, strict=True):
+        alone = draw_move(config, move).ax
+        (a0, a1), (b0, b1) = alone.get_xlim(), alone.get_ylim()
+        if config.cables:
+            assert x0 <= a0 and a1 <= x1 and y0 <= b0 and b1 <= y1

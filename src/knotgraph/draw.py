@@ -32,6 +32,9 @@ How a configuration is drawn:
 * endpoints are dots named ``cable:end``; with ``labels=True`` each half-edge carries its depth
   label ``X(v, e)``.
 
+The panels of one :func:`draw_trace` share one frame, so the knot keeps its size from panel to
+panel.
+
 Examples
 --------
 >>> import matplotlib
@@ -50,6 +53,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -1497,6 +1501,24 @@ def _trace_axes(
     return fig, flat[:n]
 
 
+def _shared_layouts(trace: Trace) -> list[DiagramLayout]:
+    """Each panel's layout, all in one frame: the union of the panels' own frames.
+
+    A panel with nothing to show (no vertex, no workspace) does not widen the frame.
+    """
+    layouts = [layout_diagram(c) for c in trace.configurations[: len(trace.moves)]]
+    frames = [
+        _move_frame(layout, _marks(move, layout))
+        for layout, move in zip(layouts, trace.moves, strict=True)
+        if layout.positions or layout.bounds is not None
+    ]
+    if not frames:
+        return layouts
+    x0s, x1s, y0s, y1s = zip(*frames, strict=True)
+    shared = (min(x0s), max(x1s), min(y0s), max(y1s))
+    return [dataclasses.replace(layout, frame=shared) for layout in layouts]
+
+
 def draw_trace(
     trace: Trace,
     *,
@@ -1508,6 +1530,9 @@ def draw_trace(
     **kwargs: Any,
 ) -> TraceArtists:
     """Draw a strip of panels, one per move of `trace`, each on the configuration it was made on.
+
+    All panels show one frame (what every panel's configuration and move needs), so the knot
+    keeps its size and place from panel to panel.
 
     Parameters
     ----------
@@ -1543,10 +1568,11 @@ def draw_trace(
     ...     {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3", 1)]}
     ... )
     >>> strip = draw_trace(disentangle(overhand))
-    >>> len(strip.panels)
-    4
+    >>> len(strip.panels), len({p.ax.get_xlim() for p in strip.panels})
+    (4, 1)
     """
     fig, panel_axes = _trace_axes(len(trace.moves), axes, ncols, panel_size, kwargs)
+    layouts = _shared_layouts(trace)
     panels = []
     for step, (config, move, ax) in enumerate(
         zip(trace.configurations, trace.moves, panel_axes, strict=True)
@@ -1556,6 +1582,7 @@ def draw_trace(
             config,
             move,
             ax=ax,
+            layout=layouts[step],
             labels=labels,
             classification=classification,
             legend=False,
