@@ -61,7 +61,7 @@ from dataclasses import dataclass
 from typing import Literal, TypeAlias
 
 from knotgraph._model import Configuration, HalfEdge
-from knotgraph.exceptions import KnotGraphError
+from knotgraph.exceptions import InvalidArgumentError, NoPlanarMapError
 
 __all__ = [
     "ClosureDiagram",
@@ -94,8 +94,8 @@ def resolve_stacking(
 
     Raises
     ------
-    ValueError
-        For an unknown rule.
+    knotgraph.exceptions.InvalidArgumentError
+        For an unknown rule (also a ``ValueError``).
 
     Examples
     --------
@@ -105,14 +105,10 @@ def resolve_stacking(
     ('mirror', 'cable')
     """
     if stacking not in STACKINGS:
-        raise ValueError(f"stacking must be one of {STACKINGS}, not {stacking!r}")
+        raise InvalidArgumentError(f"stacking must be one of {STACKINGS}, not {stacking!r}")
     if stacking == "auto":
         return "cable" if len(config.cables) == 1 else "mirror"
     return stacking
-
-
-class NoPlanarMapError(KnotGraphError, ValueError):
-    """The closure needs the planar map (the rotation at each crossing), which is unknown."""
 
 
 @dataclass(frozen=True)
@@ -240,6 +236,8 @@ def closure_diagram(config: Configuration, *, stacking: Stacking = "auto") -> Cl
     ------
     NoPlanarMapError
         If `config` has no planar map.
+    InvalidArgumentError
+        If `stacking` is neither ``"cable"`` nor ``"mirror"``.
 
     Examples
     --------

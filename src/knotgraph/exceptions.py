@@ -18,13 +18,17 @@ from __future__ import annotations
 
 __all__ = [
     "AmbiguousHalfEdgeError",
+    "DesignError",
     "GeometryError",
     "IllegalMoveError",
     "InputTypeError",
+    "InvalidArgumentError",
     "InvalidConfigurationError",
     "KnotGraphError",
     "MissingDependencyError",
+    "NoPlanarMapError",
     "NotPlanarError",
+    "ReadOnlyError",
     "UnknownReferenceError",
 ]
 
@@ -81,6 +85,43 @@ class AmbiguousHalfEdgeError(KnotGraphError, ValueError):
 
 class IllegalMoveError(KnotGraphError, ValueError):
     """A move that cannot be applied to the configuration it was given."""
+
+
+class NoPlanarMapError(KnotGraphError, ValueError):
+    """The closure needs the planar map (the rotation at each crossing), which is unknown."""
+
+
+class ReadOnlyError(KnotGraphError, TypeError):
+    """An attempt to change a value knotgraph hands out read-only, such as a configuration's
+    mappings; build a new value instead."""
+
+
+class DesignError(KnotGraphError, ValueError):
+    """A catalogue knot's design that cannot be laid out as asked.
+
+    A designed cable longer than the cable, an end too short to reach its crossing, a weave
+    that does not cross the other cables as designed (for instance with a large `jitter`), or
+    crossings that cannot be made to alternate.
+    """
+
+
+class InvalidArgumentError(KnotGraphError, ValueError):
+    """An argument outside its documented range or set of choices, other than a configuration.
+
+    Such as a catalogue variant that does not exist, a column count of zero, or one axes too
+    few for the panels of a drawing; the message names the argument and what it may be.
+
+    Examples
+    --------
+    >>> from knotgraph import disentangle, from_pass_sequences
+    >>> from knotgraph.draw import draw_trace
+    >>> from knotgraph.exceptions import InvalidArgumentError
+    >>> try:
+    ...     draw_trace(disentangle(from_pass_sequences({"a": []})), ncols=0)
+    ... except InvalidArgumentError as err:
+    ...     print(err)
+    ncols must be at least 1, got 0
+    """
 
 
 class MissingDependencyError(KnotGraphError, ImportError):
