@@ -27,12 +27,10 @@ from typing import Any
 import numpy as np
 
 import knotgraph
-from knotgraph import PlannerState
-from knotgraph_sim import GroundTruthPerception
-from knotgraph_sim._scene import Scene
+from knotgraph_sim import Decision, GroundTruthPerception, Observation
 from knotgraph_sim.learned import LearnedPerception, dragged_fraction, learned_policy
 from knotgraph_sim.learned._infer import DRAG_RADIUS
-from knotgraph_sim.learned._loop import Step, run_policy_episode
+from knotgraph_sim.learned._loop import run_policy_episode
 
 
 class _Watching:
@@ -63,11 +61,11 @@ def calibrate(perception: LearnedPerception, knot: str, seed: int) -> list[dict[
     policy = learned_policy(watching)
     pulls: list[dict[str, Any]] = []
 
-    def observed(scene: Scene, image: np.ndarray, state: PlannerState) -> Step:
-        step = policy(scene, image, state)
-        if step.kind == "cable_extraction":
-            config = GroundTruthPerception().observe(scene)
-            planned = knotgraph.plan_next_move(config, state=state).kind
+    def observed(observation: Observation) -> Decision:
+        step = policy(observation)
+        if step.kind == "cable_extraction":  # the benchmark reads the ground truth, not the policy
+            config = GroundTruthPerception().observe(observation.scene)
+            planned = knotgraph.plan_next_move(config, state=observation.state).kind
             watching.shares = []
             pull = {"knot": knot, "seed": seed, "planner": planned, "shares": watching.shares}
             pulls.append(pull)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from knotgraph import BimanualAction, CableExtraction, NodeDeletion, Reidemeister
+from knotgraph import CableExtraction, NodeDeletion, Reidemeister
 
 __all__ = ["arm_cables", "idle_arms"]
 
@@ -36,15 +36,16 @@ def idle_arms(move: Any) -> frozenset[str]:
     return frozenset()
 
 
-def arm_cables(move: Any, action: BimanualAction) -> tuple[str | None, str | None]:
+def arm_cables(move: Any, hold_arm: str | None = None) -> tuple[str | None, str | None]:
     """Per arm (right, left): the cable the move means that arm to grasp or pin.
 
     Parameters
     ----------
     move : Reidemeister, NodeDeletion or CableExtraction
         The planned move.
-    action : BimanualAction
-        Its action (for a Node Deletion, the arm with no motion holds the top pass).
+    hold_arm : {"right", "left"} or None
+        For a Node Deletion, the arm that holds the top pass (the move's ``hold_arm``); the
+        other pulls the move's cable.
 
     Returns
     -------
@@ -56,8 +57,8 @@ def arm_cables(move: Any, action: BimanualAction) -> tuple[str | None, str | Non
     if isinstance(move, CableExtraction):
         return (move.cable, move.pin_end.cable if move.pin_end is not None else None)
     if isinstance(move, NodeDeletion):
-        right_holds = action.right.dx == 0 and action.right.dy == 0
-        if right_holds:
+        if hold_arm == "right":
             return (move.hold.cable, move.cable)
-        return (move.cable, move.hold.cable)
+        if hold_arm == "left":
+            return (move.cable, move.hold.cable)
     return (None, None)

@@ -1,28 +1,33 @@
-"""The closed loop: perceive, plan with knotgraph, execute on the simulated robot, detect failures.
+"""The closed loop: an :class:`Episode` observes, asks a policy, executes, referees, records.
 
-Failure modes (the paper's): ``"A"`` a cable left the workspace, ``"B"`` the jaws collided,
-``"C"`` the action budget ran out, ``"D"`` an entangled cable was dropped in the termination
-area. ``"perception"`` marks an episode whose scene could not be read into a configuration
-(the policy raised a :class:`~knotgraph.KnotGraphError`).
+One simulated step::
 
+    Observation --policy--> Decision --Episode.step--> Decision.plan() --Executor.execute-->
+        ActionReport --referee (A, B, D)--> action record --> between moves (A, wedge
+        recovery, re-posing) --> next Observation
+
+Failure modes are :class:`~knotgraph_sim.FailureMode` (the paper's A-D and the project's own).
 Faults end an episode as a reported failure, never as an escaped exception, with the actions
 so far kept in the result and the fault (its type and message) in ``note``:
 
 ``"policy"``
     The policy (or the perception or planner inside it) raised an exception that is not a
-    :class:`~knotgraph.KnotGraphError`, or returned something that is not a valid
-    :class:`Decision`: not a Decision at all (``None``), an unknown kind, a non-finite number,
-    a target outside the arms' reach (the stage, see
-    :func:`~knotgraph_sim._primitives.check_action`; targets are refused, never clamped), an
-    unknown cable or arm, a pull speed out of range; or its pull guard raised.
+    :class:`~knotgraph.KnotGraphError`, returned something that is not a valid
+    :class:`~knotgraph_sim.Decision` (not a Decision at all, an unknown kind, a non-finite
+    number, a target outside the arms' reach, an unknown cable or arm, a pull speed out of
+    range), its pull guard raised, or it did not return within the episode's
+    ``decision_timeout`` (see :class:`Episode`).
+``"perception"``
+    The policy raised a :class:`~knotgraph.KnotGraphError` (the scene could not be read), or
+    chose a move without an action.
 ``"sim"``
     The physics or the executor raised (``pybullet.error`` or any other exception) while laying
     the cables, executing, recovering, rendering or refereeing.
 
-Arguments passed to :func:`run_episode` directly are checked before the episode starts: a
-negative or non-integer seed, budget or recovery limit, an unknown colour, or a malformed
-:class:`KnotSpec` raise :class:`~knotgraph.exceptions.InvalidActionError`; an unknown knot name
-raises :class:`~knotgraph.exceptions.UnknownReferenceError`.
+Arguments are checked before the episode starts: a negative or non-integer seed, budget or
+recovery limit, an unknown colour, or a malformed :class:`~knotgraph_sim.KnotSpec` raise
+:class:`~knotgraph.exceptions.InvalidActionError`; an unknown knot name raises
+:class:`~knotgraph.exceptions.UnknownReferenceError`.
 """
 
 from __future__ import annotations
@@ -30,171 +35,69 @@ from __future__ import annotations
 import logging
 import math
 import numbers
-import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel
 
-import knotgraph
-from knotgraph import (
-    BimanualAction,
-    CableExtraction,
-    Configuration,
-    Done,
-    KnotGraphError,
-    NodeDeletion,
-    PlannerState,
-    plan_next_move,
+from knotgraph import KnotGraphError, PlannerState, plan_next_move
+from knotgraph.exceptions import InvalidActionError, SimulationError
+from knotgraph_sim._decision import (
+    Decision,
+    Observation,
+    Policy,
+    RobotState,
+    camera_guard,
+    planner_policy,
 )
-from knotgraph.exceptions import InvalidActionError, SimulationError, UnknownReferenceError
-from knotgraph_sim._adapt import arm_cables, idle_arms
-from knotgraph_sim._geometry import FloatArray
-from knotgraph_sim._perception import GroundTruthPerception, Perception
-from knotgraph_sim._primitives import (
-    EXTRACT_SPEED,
-    PULL_SPEED,
-    ActionReport,
-    Executor,
-    GraspRefiner,
-    loki_refine,
-)
+from knotgraph_sim._kinds import MoveKind
+from knotgraph_sim._knots import KnotSpec, check_colours, check_spec, colours_for, jitter
+from knotgraph_sim._knots import resolve_knot as resolve_knot
+from knotgraph_sim._perception import Perception
+from knotgraph_sim._primitives import ActionReport, Executor, GraspRefiner, loki_refine
+from knotgraph_sim._recorder import Recorder, action_record
+from knotgraph_sim._referee import FailureMode, escaped, needs_repose, referee_extractions
 from knotgraph_sim._robot import Robot
-from knotgraph_sim._scene import CABLE_COLOURS, CABLE_LENGTH, Scene
+from knotgraph_sim._scene import Scene
 
 _log = logging.getLogger(__name__)
 
 __all__ = [
-    "BUILTIN_KNOTS",
-    "Decision",
+    "BUDGETS",
+    "DECISION_TIMEOUT",
+    "Episode",
     "EpisodeResult",
-    "KnotSpec",
-    "Policy",
-    "builtin_knot",
+    "StepResult",
+    "budget_for",
     "demo_episode",
-    "planner_decision",
-    "planner_policy",
-    "referee_extractions",
-    "resolve_knot",
     "run_demo_episode",
     "run_episode",
 ]
 
-#: Tier -> action budget (the paper's: 20 for Tier 1, 30 for Tiers 2 and 3).
-BUDGETS = {1: 20, 2: 30, 3: 30}
-#: A cable link further than this outside the workspace bounds has left the workspace (A).
-ESCAPE_MARGIN = 0.03
-#: Re-pose when the cable mass's centroid is this far from w_c, or a link is this far out.
-REPOSE_CENTROID = 0.05
-REPOSE_OUTSIDE = 0.012
+BUDGETS = {0: 20, 1: 20, 2: 30, 3: 30}
+"""Tier -> action budget: the paper's 20 for Tier 1 and 30 for Tiers 2 and 3; the project's
+Tier 0 (single-cable knots, simpler than Tier 1) gets Tier 1's 20. The one table for every loop
+(``knotgraph-sim bench``, the learned package's episodes, :class:`Episode`)."""
+DEFAULT_BUDGET = 30
+"""The budget of a knot whose tier is not in :data:`BUDGETS`."""
+DECISION_TIMEOUT = 60.0
+"""Default seconds a policy may take for one decision before the episode ends with
+``"policy"`` (see :class:`Episode`)."""
 
 
-@dataclass(frozen=True)
-class KnotSpec:
-    """Centrelines to lay: one (N, 3) array per cable, 15 cm long, z = height order."""
+def budget_for(tier: int) -> int:
+    """The action budget of a knot of `tier` (:data:`BUDGETS`).
 
-    name: str
-    curves: tuple[FloatArray, ...]
-    tier: int = 1
-
-
-def _line(points: Sequence[Sequence[float]], count: int = 80) -> FloatArray:
-    from knotgraph_sim._geometry import resample_polyline
-
-    return resample_polyline(np.asarray(points, dtype=float), count)
-
-
-def _scaled(curve: FloatArray, length: float = CABLE_LENGTH) -> FloatArray:
-    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()
-    out = curve * (length / steps)
-    return np.asarray(out - np.array([*out[:, :2].mean(axis=0), 0.0]), dtype=float)
-
-
-def _to_length(
-    curves: Sequence[FloatArray], length: float = CABLE_LENGTH
-) -> tuple[FloatArray, ...]:
-    """Scale a layout in the plane, about its centre, so its longest cable is `length` long.
-
-    The catalogue's curves come out a few per cent longer than its nominal 15 cm (tails are
-    extended after a seeded perturbation); the simulated cable is `length`. One factor for all
-    cables keeps their relative placement (and so every crossing).
+    Examples
+    --------
+    >>> budget_for(0), budget_for(1), budget_for(3)
+    (20, 20, 30)
     """
-    longest = max(float(np.linalg.norm(np.diff(c[:, :2], axis=0), axis=1).sum()) for c in curves)
-    centre = np.concatenate(curves)[:, :2].mean(axis=0)
-    out = []
-    for c in curves:
-        scaled = np.asarray(c, dtype=float).copy()
-        scaled[:, :2] = centre + (c[:, :2] - centre) * (length / longest)
-        out.append(scaled)
-    return tuple(out)
-
-
-def builtin_knot(name: str) -> KnotSpec:
-    """One of the simple built-in test scenes (see :data:`BUILTIN_KNOTS`)."""
-    t = np.linspace(0.0, 1.0, 120)
-    if name == "straight":
-        a = np.stack([0.15 * t - 0.075, 0 * t, 0 * t], axis=1)
-        return KnotSpec(name, (a,), 1)
-    if name == "twist2":
-        # b crosses a twice: over a at the first crossing, under it at the second.
-        a = np.stack([0.15 * t - 0.075, 0 * t, 0.004 + 0 * t], axis=1)
-        bx = 0.12 * t - 0.06
-        by = 0.035 * np.sin(2 * np.pi * t + 0.3)
-        bz = 0.004 + 0.006 * np.exp(-(((t - 0.45) / 0.08) ** 2))
-        bz = bz - 0.008 * np.exp(-(((t - 0.95) / 0.06) ** 2))
-        b = _scaled(np.stack([bx, by, bz], axis=1))
-        b[:, 2] = bz
-        return KnotSpec(name, (a, b), 1)
-    if name == "overhand":
-        # An open trefoil (overhand knot) with straight tails.
-        s = np.linspace(0.35, 2 * np.pi - 0.35, 200)
-        knot = np.stack(
-            [np.sin(s) + 2 * np.sin(2 * s), np.cos(s) - 2 * np.cos(2 * s), -np.sin(3 * s)],
-            axis=1,
-        )
-        d0 = knot[0] - knot[1]
-        d1 = knot[-1] - knot[-2]
-        d0 /= np.linalg.norm(d0)
-        d1 /= np.linalg.norm(d1)
-        d0[2] = d1[2] = 0.0
-        tail0 = knot[0] + np.outer(np.linspace(2.5, 0.0, 20, endpoint=False), d0)
-        tail1 = knot[-1] + np.outer(np.linspace(0.0, 2.5, 21)[1:], d1)
-        curve = np.concatenate([tail0, knot, tail1])
-        out = _scaled(curve)
-        out[:, 2] = (curve[:, 2] + 1.0) * 0.004
-        return KnotSpec(name, (out,), 1)
-    raise UnknownReferenceError(f"no built-in knot {name!r}; built-ins are {BUILTIN_KNOTS}")
-
-
-BUILTIN_KNOTS = ("straight", "twist2", "overhand")
-
-
-def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
-    """A knot by catalogue name (``knotgraph.catalog``), built-in name, or as given.
-
-    A name in both (``"overhand"``) means the catalogue's knot; :func:`builtin_knot` gives the
-    built-in scene.
-    """
-    if isinstance(knot, KnotSpec):
-        return knot
-    try:
-        from knotgraph import catalog  # type: ignore[attr-defined,unused-ignore]
-    except ImportError as err:
-        if knot in BUILTIN_KNOTS:
-            return builtin_knot(knot)
-        raise UnknownReferenceError(
-            f"no built-in knot {knot!r} and knotgraph.catalog is not available"
-        ) from err
-    if knot in BUILTIN_KNOTS and knot not in catalog.list_knots():
-        return builtin_knot(knot)
-    entry = catalog.get(knot)
-    curves = _to_length(
-        [np.asarray(c, dtype=float) for c in entry.curves(variant="loose", seed=seed)]
-    )
-    return KnotSpec(knot, curves, int(getattr(entry, "tier", 1)))
+    return BUDGETS.get(tier, DEFAULT_BUDGET)
 
 
 @dataclass
@@ -204,6 +107,7 @@ class EpisodeResult:
     knot: str
     seed: int
     planner: str
+    """The policy's name (the planner's, for planner episodes)."""
     colours: tuple[str, ...]
     success: bool
     failure_mode: str | None
@@ -221,279 +125,72 @@ class EpisodeResult:
     strip: str | None = None
     note: str = ""
 
+    def __repr__(self) -> str:
+        outcome = "success" if self.success else f"failure {self.failure_mode}"
+        return (
+            f"EpisodeResult({self.knot!r}, seed={self.seed}, {self.planner!r}: {outcome}, "
+            f"{self.total_actions} actions)"
+        )
+
+    @property
+    def moves(self) -> int:
+        """Planner moves made (Reidemeister, Node Deletion, Cable Extraction)."""
+        return self.reidemeister_actions + self.disentangling_actions
+
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict."""
+        """A JSON-ready dict (the ``knotgraph-sim bench`` record)."""
         return asdict(self)
 
-
-def _colours_for(setting: str | Sequence[str], count: int) -> tuple[str, ...]:
-    if isinstance(setting, str):
-        if setting == "red-white":
-            base = ["red", "white"]
-        elif setting == "white-white":
-            base = ["white"]
-        else:
-            base = [setting]
-    else:
-        base = list(setting)
-    return tuple(base[k % len(base)] for k in range(count))
-
-
-def _jitter(curves: Sequence[FloatArray], rng: np.random.Generator) -> list[FloatArray]:
-    """A random rotation about z (+-0.3 rad) and shift (+-1 cm) of the whole layout."""
-    angle = float(rng.uniform(-0.3, 0.3))
-    shift = rng.uniform(-0.01, 0.01, size=2)
-    c, s = math.cos(angle), math.sin(angle)
-    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*shift, 0.0]) for cv in curves]
-
-
-class _Recorder:
-    def __init__(self, scene: Scene, enabled: bool) -> None:
-        self.scene = scene
-        self.enabled = enabled
-        self.frames: list[FloatArray] = []
-        self.keyframes: list[FloatArray] = []
-
-    def tick(self) -> None:
-        if self.enabled:
-            self.frames.append(self.scene.render(320, 240))
-
-    def key(self) -> None:
-        if self.enabled:
-            img = self.scene.render(320, 240)
-            self.frames.extend([img] * 3)
-            self.keyframes.append(img)
-
-    def save(self, directory: str, stem: str) -> tuple[str | None, str | None]:
-        if not self.enabled or not self.frames:
-            return None, None
-        import imageio.v3 as iio
-
-        os.makedirs(directory, exist_ok=True)
-        gif = os.path.join(directory, f"{stem}.gif")
-        iio.imwrite(gif, np.stack(self.frames), duration=80, loop=0)
-        keys = self.keyframes[:12]
-        per_row = 6
-        rows = []
-        for k in range(0, len(keys), per_row):
-            row = keys[k : k + per_row]
-            row += [np.full_like(keys[0], 255)] * (per_row - len(row))
-            rows.append(np.concatenate(row, axis=1))
-        strip = os.path.join(directory, f"{stem}.png")
-        iio.imwrite(strip, np.concatenate(rows, axis=0))
-        return gif, strip
-
-
-def _outside(scene: Scene, margin: float) -> bool:
-    ws = scene.workspace
-    return any(ws.escaped(line[:, :2], margin) for line in scene.centrelines().values())
-
-
-def _needs_repose(scene: Scene) -> bool:
-    lines = list(scene.centrelines().values())
-    if not lines:
-        return False
-    pts = np.concatenate(lines)[:, :2]
-    cx, cy = scene.workspace.w_c
-    far = float(np.hypot(*(pts.mean(axis=0) - np.array([cx, cy])))) > REPOSE_CENTROID
-    return far or _outside(scene, REPOSE_OUTSIDE)
-
-
-def _crosses(a: FloatArray, b: FloatArray) -> bool:
-    """Whether two planar polylines cross (a proper segment intersection)."""
-    p, r = a[:-1, None, :2], (a[1:] - a[:-1])[:, None, :2]
-    q, s = b[None, :-1, :2], (b[1:] - b[:-1])[None, :, :2]
-    rxs = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
-    qp = q - p
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qp[..., 0] * s[..., 1] - qp[..., 1] * s[..., 0]) / rxs
-        u = (qp[..., 0] * r[..., 1] - qp[..., 1] * r[..., 0]) / rxs
-    hit = (np.abs(rxs) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    return bool(hit.any())
-
-
-def _action_record(
-    kind: str, report: ActionReport, config: Configuration | None = None, move: Any = None
-) -> dict[str, Any]:
-    """One action's record: timing, arm outcomes and, for planner moves, what was perceived
-    before it (crossings, crossings the reduction keeps) and what was planned."""
-    out: dict[str, Any] = {
-        "kind": kind,
-        "wall_time": round(report.wall_time, 4),
-        "cpu_time": round(report.cpu_time, 4),
-        "sim_time": round(report.sim_time, 4),
-        "physics_steps": report.physics_steps,
-        "timings": {k: round(v, 4) for k, v in report.timings.items()},
-        "grasped": {s: a.grasped for s, a in report.arms.items()},
-        "tension_stop": {s: a.tension_stop for s, a in report.arms.items()},
-        "jaw_collision": report.jaw_collision,
-        "guard_stop": report.guard_stop,
-        "wedged": {s: a.wedged for s, a in report.arms.items()},
-        "slipped": {s: a.slipped for s, a in report.arms.items()},
-        "grasped_cable": {s: a.grasped_cable for s, a in report.arms.items()},
-        "targets": {s: [round(v, 4) for v in a.target] for s, a in report.arms.items()},
-    }
-    if config is not None:
-        out["crossings_before"] = config.crossing_count
-        out["reduced_before"] = knotgraph.reduce(config).crossing_count
-        out["cables_before"] = len(config.cables)
-    if move is not None:
-        out["move"] = move.model_dump(mode="json", exclude={"action"})
-        planned = getattr(move, "action", None)
-        if planned is not None:
-            out["action"] = {
-                side: [round(float(v), 4) for v in arm[:5]] + [bool(arm[5])]
-                for side, arm in zip(("right", "left"), planned, strict=True)
-            }
-    return out
+    def summary(self) -> dict[str, Any]:
+        """The compact record of ``python -m knotgraph_sim.learned episodes`` (the fields of the
+        former ``LoopResult``): knot, seed, policy, success, failure_mode, moves, recoveries,
+        wall_time (s, 2 decimals), kinds (the planner moves' kinds), note (200 characters)."""
+        return {
+            "knot": self.knot,
+            "seed": self.seed,
+            "policy": self.planner,
+            "success": self.success,
+            "failure_mode": self.failure_mode,
+            "moves": self.moves,
+            "recoveries": self.recovery_actions,
+            "wall_time": round(self.wall_time, 2),
+            "kinds": [
+                a["kind"] for a in self.actions if a["kind"] not in ("wedge_recovery", "repose")
+            ],
+            "note": self.note[:200],
+        }
 
 
 @dataclass(frozen=True)
-class Decision:
-    """What a policy decided the loop executes next: a move kind, its action, how to run it.
+class StepResult:
+    """What :meth:`Episode.step` did.
 
-    Parameters
+    Attributes
     ----------
-    kind : str
-        ``"reidemeister"``, ``"node_deletion"``, ``"cable_extraction"`` or ``"done"``.
-    action : BimanualAction or None
-        The action tuples (``None`` only for ``"done"``; otherwise the episode fails with
-        ``"perception"``).
-    refine : bool
-        Apply the episode's grasp refiner to both arms' points.
-    hold_top : (bool, bool)
-        Per arm (right, left): refine towards the top pass (a Node Deletion's hold).
-    idle : frozenset of str
-        Arms that stay parked.
-    cables : (str or None, str or None)
-        Per arm: the cable its grasp or pin is meant for (refinement and jaws keep to it).
-    pull_speed : float
-        Speed (m/s) of the (dx, dy) motion.
-    pull_guard : callable, optional
-        ``pull_guard(image) -> bool``, called on a fresh rendering every
-        :data:`~knotgraph_sim._primitives.GUARD_EVERY` metres of the pull; True stops the pull
-        there (a perception check that the move is going wrong).
-    config, move
-        The perceived configuration and planned move, when the policy has them (recorded).
-    info : dict
-        Anything else to record with the action.
+    observation : Observation or None
+        What the next decision is made on; ``None`` once the episode is over.
+    done : bool
+        The episode is over (success or a failure mode).
+    success : bool
+    failure_mode : FailureMode or None
+    report : ActionReport or None
+        The executed action's report (``None`` when nothing was executed).
     """
 
-    kind: str
-    action: BimanualAction | None = None
-    refine: bool = True
-    hold_top: tuple[bool, bool] = (False, False)
-    idle: frozenset[str] = frozenset()
-    cables: tuple[str | None, str | None] = (None, None)
-    pull_speed: float = PULL_SPEED
-    pull_guard: Callable[[FloatArray], bool] | None = None
-    config: Configuration | None = None
-    move: Any = None
-    info: dict[str, Any] = field(default_factory=dict)
-
-
-Policy = Callable[[Scene, PlannerState], Decision]
-"""``policy(scene, state) -> Decision``: what the closed loop does next.
-
-A policy that must not see the simulator's ground truth reads only what it renders from `scene`
-(``scene.render()``); the referee and the recovery triggers use the ground truth either way.
-"""
-
-
-def camera_guard(
-    scene: Scene, guard: Callable[[FloatArray], bool] | None
-) -> Callable[[], bool] | None:
-    """The executor's pull guard for an image check: `guard` on a fresh rendering of `scene`."""
-    if guard is None:
-        return None
-    return lambda: guard(scene.render())
-
-
-def holds_top(move: Any) -> tuple[bool, bool]:
-    """Per arm (right, left): whether it holds a Node Deletion's top pass (its zero-motion
-    grasp); ``(False, False)`` for every other move."""
-    action = getattr(move, "action", None)
-    if not isinstance(move, NodeDeletion) or action is None:
-        return (False, False)
-    return (
-        action.right.dx == 0 and action.right.dy == 0,
-        action.left.dx == 0 and action.left.dy == 0,
-    )
-
-
-def planner_decision(move: Any, config: Configuration | None = None) -> Decision:
-    """The :class:`Decision` executing a planned knotgraph move as the simulator does.
-
-    The arm with a zero-motion grasp in a Node Deletion holds the top pass; each arm keeps to the
-    cable the move names; an extraction without a pin parks the left arm and drags at
-    :data:`~knotgraph_sim._primitives.EXTRACT_SPEED`.
-    """
-    if isinstance(move, Done):
-        return Decision("done", config=config, move=move)
-    action = move.action
-    return Decision(
-        move.kind,
-        action,
-        hold_top=holds_top(move),
-        idle=idle_arms(move),
-        cables=arm_cables(move, action) if action is not None else (None, None),
-        pull_speed=EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED,
-        config=config,
-        move=move,
-    )
-
-
-def planner_policy(
-    perception: Perception | None = None, planner: Callable[..., Any] = plan_next_move
-) -> Policy:
-    """The policy that perceives a configuration and plans with a knotgraph planner.
-
-    Parameters
-    ----------
-    perception : Perception, optional
-        :class:`GroundTruthPerception` by default. A scene that cannot be read is read again
-        after a short settle; a second failure raises (the episode ends with ``"perception"``).
-    planner : callable
-        ``planner(config, state=state) -> move``.
-
-    Returns
-    -------
-    Policy
-    """
-    perceive = perception or GroundTruthPerception()
-
-    def policy(scene: Scene, state: PlannerState) -> Decision:
-        try:
-            config = perceive.observe(scene)
-        except KnotGraphError:
-            scene.settle(max_time=0.3)
-            config = perceive.observe(scene)
-        return planner_decision(planner(config, state=state), config)
-
-    return policy
-
-
-def _advance(state: PlannerState, kind: str) -> PlannerState:
-    """The planner state after a move of `kind` (as :meth:`PlannerState.advance`)."""
-    return state.model_copy(
-        update={
-            "reidemeister_done": state.reidemeister_done or kind == "reidemeister",
-            "moves": state.moves + 1,
-            "node_deletions": state.node_deletions + (kind == "node_deletion"),
-            "extractions": state.extractions + (kind == "cable_extraction"),
-        }
-    )
-
-
-#: The kinds a :class:`Decision` may have.
-DECISION_KINDS = ("reidemeister", "node_deletion", "cable_extraction", "done")
-#: Most cables a scene holds (they are named ``"a"`` to ``"h"``).
-MAX_CABLES = 8
+    observation: Observation | None
+    done: bool
+    success: bool = False
+    failure_mode: FailureMode | None = None
+    report: ActionReport | None = None
 
 
 class _PolicyFaultError(Exception):
     """A fault of the policy met while executing (its pull guard raised); see `__cause__`."""
+
+
+class _PolicyTimeoutError(BaseException):
+    """Raised into a policy that overran its time limit (a BaseException: a policy's own
+    ``except Exception`` does not swallow it)."""
 
 
 def _fault(err: BaseException) -> str:
@@ -513,64 +210,6 @@ def _count(value: object, name: str, *, optional: bool = False) -> None:
         )
 
 
-def _check_colours(colours: object) -> None:
-    if isinstance(colours, str):
-        if colours not in ("red-white", "white-white", *CABLE_COLOURS):
-            raise InvalidActionError(
-                f"run_episode: unknown colour setting {colours!r:.100}; use 'red-white', "
-                f"'white-white' or one of {sorted(CABLE_COLOURS)}"
-            )
-        return
-    names = list(colours) if isinstance(colours, Sequence) else None
-    if not names or any(not isinstance(c, str) or c not in CABLE_COLOURS for c in names):
-        raise InvalidActionError(
-            f"run_episode: colours must be a setting or a non-empty sequence of colours from "
-            f"{sorted(CABLE_COLOURS)}, not {colours!r:.100}"
-        )
-
-
-def _check_spec(spec: KnotSpec) -> None:
-    """Check a knot's centrelines: 1 to :data:`MAX_CABLES` finite (N, 3) polylines, N >= 2."""
-    curves = spec.curves
-    if not isinstance(curves, tuple | list) or not 1 <= len(curves) <= MAX_CABLES:
-        raise InvalidActionError(
-            f"knot {spec.name!r}: curves must be 1 to {MAX_CABLES} polylines, not {curves!r:.100}"
-        )
-    for k, curve in enumerate(curves):
-        try:
-            arr = np.asarray(curve, dtype=float)
-        except (TypeError, ValueError) as err:
-            raise InvalidActionError(
-                f"knot {spec.name!r}: curve {k} is not an array of numbers ({err})"
-            ) from err
-        if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 2:
-            raise InvalidActionError(
-                f"knot {spec.name!r}: curve {k} has shape {arr.shape}, not (N >= 2, 3)"
-            )
-        if not np.isfinite(arr).all():
-            raise InvalidActionError(f"knot {spec.name!r}: curve {k} has a non-finite point")
-
-
-def _decision_problem(decision: object) -> str | None:
-    """What is wrong with a policy's return value, or None; the action's numbers, reach, arms
-    and cables are checked by the executor (:func:`~knotgraph_sim._primitives.check_action`)."""
-    if not isinstance(decision, Decision):
-        return f"the policy returned {decision!r:.200}, not a Decision"
-    if decision.kind not in DECISION_KINDS:
-        return f"the policy returned a decision of unknown kind {decision.kind!r:.100}"
-    if not isinstance(decision.refine, bool):
-        return f"the decision's refine is {decision.refine!r:.100}, not a bool"
-    if decision.pull_guard is not None and not callable(decision.pull_guard):
-        return f"the decision's pull_guard {decision.pull_guard!r:.100} is not callable"
-    if decision.config is not None and not isinstance(decision.config, Configuration):
-        return f"the decision's config is {type(decision.config).__name__}, not a Configuration"
-    if decision.move is not None and not isinstance(decision.move, BaseModel):
-        return f"the decision's move is {type(decision.move).__name__}, not a knotgraph move"
-    if not isinstance(decision.info, dict):
-        return f"the decision's info is {type(decision.info).__name__}, not a dict"
-    return None
-
-
 def _policy_guard(guard: Callable[[], bool] | None) -> Callable[[], bool] | None:
     """`guard`, with an exception it raises marked as the policy's (:class:`_PolicyFaultError`)."""
     if guard is None:
@@ -585,305 +224,494 @@ def _policy_guard(guard: Callable[[], bool] | None) -> Callable[[], bool] | None
     return checked
 
 
-def run_episode(
-    knot: str | KnotSpec,
-    *,
-    perception: Perception | None = None,
-    seed: int = 0,
-    budget: int | None = None,
-    planner: Callable[..., Any] = plan_next_move,
-    colours: str | Sequence[str] = "red-white",
-    record: str | None = None,
-    max_recoveries: int = 10,
-    policy: Policy | None = None,
-    refiner: GraspRefiner | None = loki_refine,
-    policy_name: str | None = None,
-) -> EpisodeResult:
-    """Run one closed-loop disentangling episode in simulation.
+def call_with_deadline(policy: Policy, observation: Observation, seconds: float | None) -> Any:
+    """``policy(observation)``, raising :class:`_PolicyTimeoutError` after `seconds`.
 
-    Every step: fail A if a cable left the workspace; wedge recovery for a wedged arm; re-pose
-    when the cable mass nears the workspace limits (once between moves); ask the policy; stop
-    on ``"done"`` (success when no cable is left in play) or when the budget is spent (C);
-    execute the action; referee the termination area (D). Jaw collisions are B.
+    In the main thread (with no interval timer of its own running) a ``SIGALRM`` timer raises
+    into the policy call: a pure-Python loop is interrupted at once, a single long C call
+    (a rendering, a torch forward pass) when it returns to Python. Elsewhere (another thread,
+    or a real-time interval timer already armed, which is left alone) the policy runs in a
+    daemon thread and is abandoned after `seconds`: the episode ends, but that thread cannot be
+    stopped and runs on in the background until it returns (or the process ends). ``None``:
+    no limit.
+    """
+    if seconds is None:
+        return policy(observation)
+    main = threading.current_thread() is threading.main_thread()
+    if main and hasattr(signal, "setitimer") and signal.getitimer(signal.ITIMER_REAL)[0] == 0:
+        return _alarm_call(policy, observation, seconds)
+    return _thread_call(policy, observation, seconds)
+
+
+def _alarm_call(policy: Policy, observation: Observation, seconds: float) -> Any:
+    def expire(signum: int, frame: Any) -> None:
+        raise _PolicyTimeoutError
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        try:
+            return policy(observation)
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+    finally:
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _thread_call(policy: Policy, observation: Observation, seconds: float) -> Any:
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["value"] = policy(observation)
+        except BaseException as err:  # handed to the caller's thread
+            box["error"] = err
+
+    worker = threading.Thread(target=target, name="knotgraph-sim-policy", daemon=True)
+    worker.start()
+    worker.join(seconds)
+    if worker.is_alive():
+        raise _PolicyTimeoutError
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
+
+
+class Episode:
+    """One closed-loop disentangling episode in simulation: ``reset`` / ``step`` / ``run``.
+
+    The episode owns the scene, the robot, the executor, the recorder and the referee. Between
+    moves: fail A if a cable left the workspace; wedge recovery for a wedged arm; re-pose when
+    the cable mass nears the workspace limits (once between moves). :meth:`step` executes a
+    decision: ``"done"`` ends the episode (success when no cable is left in play), a move past
+    the budget is C, a jaw collision B, a cable dropped entangled in the termination area D.
 
     Parameters
     ----------
     knot : str or KnotSpec
         A ``knotgraph.catalog`` knot name, a built-in test scene (``"straight"``, ``"twist2"``,
         ``"overhand"``), or explicit centrelines.
-    perception : Perception, optional
-        How the scene is read; :class:`GroundTruthPerception` by default.
     seed : int
         Seeds the catalogue variant and the layout's random rotation and shift.
     budget : int, optional
-        Largest number of planner moves (Reidemeister, Node Deletion, Cable Extraction); by
-        default 20 for Tier 1 and 30 for Tiers 2 and 3.
-    planner : callable
-        ``planner(config, state=state) -> move``: :func:`knotgraph.plan_next_move` (IRON-MAN)
-        or :func:`knotgraph.plan_next_move_hulk`.
+        Largest number of planner moves; by default :func:`budget_for` the knot's tier.
     colours : str or sequence of str
         ``"red-white"``, ``"white-white"`` or explicit per-cable colours (cycled).
     record : str, optional
         A directory: save the episode as a GIF and a PNG strip of key frames there.
     max_recoveries : int
-        Stop (failure C) after this many recovery actions.
-    policy : Policy, optional
-        Decides every move instead of ``planner_policy(perception, planner)`` (then
-        `perception` and `planner` are not used).
+        Stop (failure C) after more than this many recovery actions.
     refiner : GraspRefiner or None
         Refines grasp and pin points where a decision asks for it (:func:`loki_refine` on the
         simulator's centrelines by default); ``None``: never.
+    policy_name : str
+        Stored as the result's ``planner``.
+    decision_timeout : float or None
+        Seconds :meth:`run` waits for one decision of the policy (default
+        :data:`DECISION_TIMEOUT`, 60 s); past it the episode ends with ``"policy"``. See
+        :func:`call_with_deadline` for what is covered: a pure-Python loop always; in the main
+        thread a long C call only when it returns; elsewhere the policy's thread is abandoned,
+        not stopped. ``None``: no limit. The physics itself is not timed.
+    recover : bool
+        Run the between-move recoveries (wedge recovery, re-posing) and the A check; False
+        (the dataset generator's pre-moves) executes decisions only.
+
+    Raises
+    ------
+    knotgraph.exceptions.InvalidActionError
+        For an argument out of range: a negative or non-integer `seed`, `budget` or
+        `max_recoveries`, an unknown colour, a malformed :class:`KnotSpec`, a non-positive
+        `decision_timeout`.
+    knotgraph.exceptions.UnknownReferenceError
+        For a knot name that is neither a catalogue knot nor a built-in scene.
+
+    Examples
+    --------
+    >>> from knotgraph_sim import Episode, ground_truth_policy
+    >>> result = Episode("straight", budget=2).run(ground_truth_policy)  # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        knot: str | KnotSpec,
+        *,
+        seed: int = 0,
+        budget: int | None = None,
+        colours: str | Sequence[str] = "red-white",
+        record: str | None = None,
+        max_recoveries: int = 10,
+        refiner: GraspRefiner | None = loki_refine,
+        policy_name: str = "policy",
+        decision_timeout: float | None = DECISION_TIMEOUT,
+        recover: bool = True,
+    ) -> None:
+        _count(seed, "seed")
+        _count(budget, "budget", optional=True)
+        _count(max_recoveries, "max_recoveries")
+        check_colours(colours)
+        if not isinstance(knot, str | KnotSpec):
+            raise InvalidActionError(
+                f"run_episode: knot must be a name or a KnotSpec, not {type(knot).__name__}"
+            )
+        if decision_timeout is not None and not (
+            isinstance(decision_timeout, numbers.Real)
+            and math.isfinite(decision_timeout)
+            and decision_timeout > 0
+        ):
+            raise InvalidActionError(
+                f"decision_timeout must be positive seconds or None, not {decision_timeout!r:.100}"
+            )
+        self.spec = resolve_knot(knot, seed)
+        check_spec(self.spec)
+        self.seed = int(seed)
+        self.colours = colours_for(colours, len(self.spec.curves))
+        self.budget = budget if budget is not None else budget_for(self.spec.tier)
+        self.record = record
+        self.max_recoveries = max_recoveries
+        self.refiner = refiner
+        self.policy_name = policy_name
+        self.decision_timeout = decision_timeout
+        self.recover = recover
+        self.scene: Scene | None = None
+        self.robot: Robot | None = None
+        self.executor: Executor | None = None
+        self.recorder: Recorder | None = None
+        self.state = PlannerState()
+        self.result = self._fresh_result()
+        self.done = True
+        self._owned = False
+        self._t_start = time.perf_counter()
+
+    def __repr__(self) -> str:
+        return (
+            f"Episode({self.spec.name!r}, seed={self.seed}, budget={self.budget}, "
+            f"moves={self.result.moves}, done={self.done})"
+        )
+
+    def _fresh_result(self) -> EpisodeResult:
+        return EpisodeResult(
+            self.spec.name,
+            self.seed,
+            self.policy_name,
+            self.colours,
+            False,
+            None,
+            budget=self.budget,
+        )
+
+    # -- lifecycle ------------------------------------------------------------------------------
+
+    def reset(
+        self, *, scene: Scene | None = None, robot: Robot | None = None
+    ) -> Observation | None:
+        """Start the episode afresh: lay the knot, place the robot; the first observation.
+
+        Parameters
+        ----------
+        scene : Scene, optional
+            An already laid scene to run on instead (the dataset generator's own layouts);
+            the episode then does not close it.
+        robot : Robot, optional
+            The robot already placed in `scene` (with `scene` only).
+
+        Returns
+        -------
+        Observation or None
+            ``None`` when the episode is already over (a fault laying the cables is ``"sim"``,
+            a cable outside the workspace A).
+        """
+        self.close()
+        self._t_start = time.perf_counter()
+        self.result = self._fresh_result()
+        self.done = False
+        self._owned = scene is None
+        try:
+            self.scene = scene if scene is not None else Scene()
+            self.recorder = Recorder(self.scene, self.record is not None)
+            if scene is None:
+                rng = np.random.default_rng(self.seed)
+                self.scene.lay_curves(jitter(self.spec.curves, rng), list(self.colours))
+            self.robot = robot if robot is not None and scene is not None else Robot(self.scene)
+            tick = self.recorder.tick if self.recorder.enabled else None
+            self.executor = Executor(self.scene, self.robot, on_tick=tick)
+            self.recorder.key()
+            self.state = PlannerState(termination_point=self.scene.workspace.p_term)
+            self._between_moves()
+        except Exception as err:  # the physics: a reported failure, record kept
+            self._end(FailureMode.SIM, _fault(err))
+        return self.observation()
+
+    def observation(self) -> Observation | None:
+        """What the next decision is made on (``None`` once the episode is over)."""
+        if self.done or self.scene is None or self.robot is None or self.executor is None:
+            return None
+        wedged = frozenset(self.executor.wedged_arms)
+        return Observation(self.scene, self.state, RobotState.of(self.robot, wedged))
+
+    def close(self) -> None:
+        """Close the scene (when the episode made it); the result stays readable."""
+        if self.scene is not None and self._owned:
+            self.scene.close()
+        self.scene = None
+        self.robot = None
+        self.executor = None
+
+    def run(self, policy: Policy) -> EpisodeResult:
+        """Reset, then ask `policy` and :meth:`step` until the episode ends; close; the result.
+
+        A policy that raises a :class:`~knotgraph.KnotGraphError` ends the episode with
+        ``"perception"``; any other exception, or no decision within ``decision_timeout``,
+        with ``"policy"``.
+        """
+        try:
+            observation = self.reset()
+            while observation is not None:
+                decided, decision = self._decide(policy, observation)
+                if not decided:
+                    break
+                observation = self.step(decision).observation
+        finally:
+            self.close()
+        return self.result
+
+    def _decide(self, policy: Policy, observation: Observation) -> tuple[bool, Any]:
+        """``(True, the policy's answer)``, or ``(False, None)`` with the episode ended on the
+        policy's fault."""
+        try:
+            return True, call_with_deadline(policy, observation, self.decision_timeout)
+        except _PolicyTimeoutError:
+            self._end(
+                FailureMode.POLICY,
+                f"the policy did not decide within {self.decision_timeout} s",
+            )
+        except KnotGraphError as err:
+            self._end(FailureMode.PERCEPTION, str(err)[:300])
+        except Exception as err:  # any other fault of the policy: reported, not raised
+            self._end(FailureMode.POLICY, _fault(err))
+        return False, None
+
+    # -- one step ---------------------------------------------------------------------------------
+
+    def step(self, decision: Decision) -> StepResult:
+        """Execute one decision, referee it and prepare the next observation.
+
+        Parameters
+        ----------
+        decision : Decision
+            What to do; anything else (or an invalid decision) ends the episode with
+            ``"policy"``.
+
+        Returns
+        -------
+        StepResult
+
+        Raises
+        ------
+        knotgraph.exceptions.InvalidActionError
+            When the episode is over (call :meth:`reset` first).
+        """
+        if self.done:
+            raise InvalidActionError("the episode is over: call reset() before step()")
+        report: ActionReport | None = None
+        try:
+            report = self._execute(decision)
+            if not self.done:
+                self._between_moves()
+        except Exception as err:  # the physics or the executor: a reported failure
+            self._end(FailureMode.SIM, _fault(err))
+        result = self.result
+        mode = FailureMode(result.failure_mode) if result.failure_mode is not None else None
+        return StepResult(self.observation(), self.done, result.success, mode, report)
+
+    def _execute(self, decision: Decision) -> ActionReport | None:
+        """Check and execute `decision`; referee it. Faults of the physics escape."""
+        problem = (
+            decision.problem()
+            if isinstance(decision, Decision)
+            else f"the policy returned {decision!r:.200}, not a Decision"
+        )
+        if problem is not None:
+            self._end(FailureMode.POLICY, problem[:300])
+            return None
+        scene, executor = self._parts()
+        if decision.kind == MoveKind.DONE:
+            self.result.success = not any(not cb.extracted for cb in scene.cables)
+            self._end(None if self.result.success else FailureMode.EARLY_DONE)
+            return None
+        if self.result.moves >= self.budget:
+            self._end(FailureMode.BUDGET)
+            return None
+        if decision.action is None:
+            self._end(FailureMode.PERCEPTION, f"{decision.kind} without an action tuple")
+            return None
+        guard = _policy_guard(camera_guard(scene, decision.pull_guard))
+        try:
+            report = executor.execute(decision.plan(self.refiner, guard))
+        except InvalidActionError as err:  # refused before anything moved
+            self._end(FailureMode.POLICY, _fault(err))
+            return None
+        except _PolicyFaultError as err:
+            self._end(FailureMode.POLICY, f"{err}: {_fault(err.__cause__ or err)}")
+            return None
+        self.state = decision.advance(self.state)
+        self._record(decision, report)
+        if report.jaw_collision:
+            self._end(FailureMode.JAW_COLLISION)
+        elif referee_extractions(scene):
+            self._end(FailureMode.DROPPED_ENTANGLED)
+        return report
+
+    def _record(self, decision: Decision, report: ActionReport) -> None:
+        result = self.result
+        if decision.kind == MoveKind.REIDEMEISTER:
+            result.reidemeister_actions += 1
+        else:
+            result.disentangling_actions += 1
+        record = action_record(str(decision.kind), report, decision.config, decision.move)
+        action = decision.action
+        assert action is not None
+        record["executed"] = {
+            side: [round(float(v), 4) for v in arm[:5]]
+            for side, arm in zip(("right", "left"), action, strict=True)
+        }
+        if decision.info:
+            record["info"] = decision.info
+        result.actions.append(record)
+        if self.recorder is not None:
+            self.recorder.key()
+        scene, _ = self._parts()
+        _log.info(
+            "action %d: %s (%d of %d moves), %d of %d cables extracted",
+            len(result.actions),
+            str(decision.kind).replace("_", " "),
+            result.moves,
+            self.budget,
+            sum(cb.extracted for cb in scene.cables),
+            len(scene.cables),
+        )
+
+    def _parts(self) -> tuple[Scene, Executor]:
+        if self.scene is None or self.executor is None:
+            raise SimulationError("the episode has no scene: call reset()")
+        return self.scene, self.executor
+
+    # -- between moves ----------------------------------------------------------------------------
+
+    def _between_moves(self) -> None:
+        """Failure A, wedge recoveries, the recovery limit, one re-posing (see the class)."""
+        if not self.recover:
+            return
+        scene, executor = self._parts()
+        reposed = False
+        while not self.done:
+            if escaped(scene):
+                self._end(FailureMode.ESCAPED)
+                return
+            for side in executor.wedged_arms:
+                if self._recovered("wedge_recovery", executor.wedge_recovery(side)):
+                    return
+            if self.result.recovery_actions > self.max_recoveries:
+                self._end(FailureMode.BUDGET, "recovery limit")
+                return
+            if self.state.reidemeister_done and not reposed and needs_repose(scene):
+                reposed = True
+                if self._recovered("repose", executor.repose()):
+                    return
+                continue
+            return
+
+    def _recovered(self, kind: str, report: ActionReport) -> bool:
+        """Count and record a recovery action; True (failure B) if the jaws collided."""
+        self.result.recovery_actions += 1
+        self.result.actions.append(action_record(kind, report))
+        _log.info("action %d: %s (recovery)", len(self.result.actions), kind.replace("_", " "))
+        if self.recorder is not None:
+            self.recorder.key()
+        if report.jaw_collision:
+            self._end(FailureMode.JAW_COLLISION)
+        return report.jaw_collision
+
+    def _end(self, mode: FailureMode | None, note: str | None = None) -> None:
+        """End the episode (success when `mode` is None and the result says so): totals,
+        simulated time, the recording, the wall time, one log line."""
+        result = self.result
+        self.done = True
+        if mode is not None:
+            result.success = False
+            result.failure_mode = str(mode)
+        if note is not None:
+            result.note = note[:300]
+        result.total_actions = result.moves + result.recovery_actions
+        if self.scene is not None:
+            result.sim_time = self.scene.steps * self.scene.physics.time_step
+        if self.record is not None and self.recorder is not None:
+            stem = f"{self.spec.name}-{self.policy_name}-seed{self.seed}"
+            try:
+                result.gif, result.strip = self.recorder.save(self.record, stem)
+            except Exception as err:  # a recording that cannot be written is the sim's fault
+                result.success, result.failure_mode = False, str(FailureMode.SIM)
+                result.note = _fault(err)
+        result.wall_time = time.perf_counter() - self._t_start
+        _log.info(
+            "episode %s seed %d: %s%s after %d actions, %.1f s",
+            self.spec.name,
+            self.seed,
+            "success" if result.success else "failure ",
+            "" if result.success else str(result.failure_mode),
+            result.total_actions,
+            result.wall_time,
+        )
+
+
+def run_episode(
+    knot: str | KnotSpec,
+    *,
+    perception: Perception | None = None,
+    planner: Callable[..., Any] = plan_next_move,
+    policy: Policy | None = None,
+    policy_name: str | None = None,
+    **options: Any,
+) -> EpisodeResult:
+    """Run one closed-loop episode: ``Episode(knot, **options).run(policy)``.
+
+    Parameters
+    ----------
+    knot : str or KnotSpec
+        As for :class:`Episode`.
+    perception : Perception, optional
+        How the default policy reads the scene (:class:`GroundTruthPerception` by default).
+    planner : callable
+        ``planner(config, state=state) -> move`` of the default policy:
+        :func:`knotgraph.plan_next_move` (IRON-MAN) or :func:`knotgraph.plan_next_move_hulk`.
+    policy : Policy, optional
+        Decides every move instead of ``planner_policy(perception, planner)`` (then
+        `perception` and `planner` are not used).
     policy_name : str, optional
         Stored as the result's ``planner`` (default: the planner's name).
+    **options
+        The other arguments of :class:`Episode` (`seed`, `budget`, `colours`, `record`,
+        `max_recoveries`, `refiner`, `decision_timeout`, `recover`).
 
     Returns
     -------
     EpisodeResult
         Success means every cable reached the termination area disentangled and the policy then
-        said ``"done"``; a policy saying ``"done"`` earlier fails with ``"early-done"``. A fault
-        of the policy, its perception or the physics ends the episode with failure
-        ``"perception"``, ``"policy"`` or ``"sim"`` (see the module docs), the actions so far
-        kept.
+        said ``"done"``; a policy saying ``"done"`` earlier fails with ``"early-done"``.
 
     Raises
     ------
-    knotgraph.exceptions.InvalidActionError
-        Before the episode starts, for an argument out of range: a negative or non-integer
-        `seed`, `budget` or `max_recoveries`, an unknown colour, a malformed :class:`KnotSpec`
-        (no curve, over :data:`MAX_CABLES`, not finite (N, 3) polylines).
-    knotgraph.exceptions.UnknownReferenceError
-        Before the episode starts, for a knot name that is neither a catalogue knot nor a
-        built-in scene.
+    knotgraph.exceptions.InvalidActionError, knotgraph.exceptions.UnknownReferenceError
+        Before the episode starts, as :class:`Episode`.
+
+    Examples
+    --------
+    >>> from knotgraph_sim import run_episode
+    >>> run_episode("straight", budget=2).success  # doctest: +SKIP
+    True
     """
-    t_start = time.perf_counter()
-    _count(seed, "seed")
-    _count(budget, "budget", optional=True)
-    _count(max_recoveries, "max_recoveries")
-    _check_colours(colours)
-    if not isinstance(knot, str | KnotSpec):
-        raise InvalidActionError(
-            f"run_episode: knot must be a name or a KnotSpec, not {type(knot).__name__}"
-        )
-    spec = resolve_knot(knot, seed)
-    _check_spec(spec)
-    rng = np.random.default_rng(seed)
-    cols = _colours_for(colours, len(spec.curves))
-    limit = budget if budget is not None else BUDGETS.get(spec.tier, 30)
-    decide = policy or planner_policy(perception, planner)
     name = policy_name if policy_name is not None else str(getattr(planner, "__name__", "planner"))
-    result = EpisodeResult(spec.name, int(seed), name, cols, False, None, budget=limit)
-    scene: Scene | None = None
-    try:
-        rec: _Recorder | None = None
-        try:
-            scene = Scene()
-            rec = _Recorder(scene, record is not None)
-            _episode_loop(scene, spec, rng, cols, result, decide, refiner, rec, max_recoveries)
-        except Exception as err:  # the physics or the executor: a reported failure, record kept
-            result.success = False
-            result.failure_mode = "sim"
-            result.note = _fault(err)
-        result.total_actions = (
-            result.reidemeister_actions + result.disentangling_actions + result.recovery_actions
-        )
-        if scene is not None:
-            result.sim_time = scene.steps * scene.physics.time_step
-        if record is not None and rec is not None:
-            stem = f"{spec.name}-{name}-seed{seed}"
-            result.gif, result.strip = rec.save(record, stem)
-    finally:
-        if scene is not None:
-            scene.close()
-    result.wall_time = time.perf_counter() - t_start
-    _log.info(
-        "episode %s seed %d: %s%s after %d actions, %.1f s",
-        spec.name,
-        seed,
-        "success" if result.success else "failure ",
-        "" if result.success else str(result.failure_mode),
-        result.total_actions,
-        result.wall_time,
-    )
-    return result
-
-
-def _episode_loop(
-    scene: Scene,
-    spec: KnotSpec,
-    rng: np.random.Generator,
-    cols: tuple[str, ...],
-    result: EpisodeResult,
-    decide: Policy,
-    refiner: GraspRefiner | None,
-    rec: _Recorder,
-    max_recoveries: int,
-) -> None:
-    """The body of :func:`run_episode`: lay the knot, then loop until the episode ends.
-
-    Faults of the policy end the loop with failure ``"policy"`` or ``"perception"``; an
-    exception from anything else (the physics) escapes to :func:`run_episode`.
-    """
-    limit = result.budget
-    scene.lay_curves(_jitter(spec.curves, rng), list(cols))
-    robot = Robot(scene)
-    executor = Executor(scene, robot, on_tick=rec.tick if rec.enabled else None)
-    rec.key()
-    state = PlannerState(termination_point=scene.workspace.p_term)
-    repose_streak = 0
-
-    def recovered(kind: str, rep: ActionReport) -> bool:
-        """Count and record a recovery action; True (failure B) if the jaws collided."""
-        result.recovery_actions += 1
-        result.actions.append(_action_record(kind, rep))
-        _log.info("action %d: %s (recovery)", len(result.actions), kind.replace("_", " "))
-        rec.key()
-        if rep.jaw_collision:
-            result.failure_mode = "B"
-        return rep.jaw_collision
-
-    while True:
-        if _outside(scene, ESCAPE_MARGIN):
-            result.failure_mode = "A"
-            break
-        for side in executor.wedged_arms:
-            if recovered("wedge_recovery", executor.wedge_recovery(side)):
-                break
-        if result.failure_mode is not None:
-            break
-        if result.recovery_actions > max_recoveries:
-            result.failure_mode = "C"
-            result.note = "recovery limit"
-            break
-        if state.reidemeister_done and repose_streak == 0 and _needs_repose(scene):
-            repose_streak = 1
-            if recovered("repose", executor.repose()):
-                break
-            continue
-        try:
-            decision = decide(scene, state)
-        except KnotGraphError as err:
-            result.failure_mode = "perception"
-            result.note = str(err)[:300]
-            break
-        except Exception as err:  # any other fault of the policy: reported, not raised
-            result.failure_mode = "policy"
-            result.note = _fault(err)
-            break
-        problem = _decision_problem(decision)
-        if problem is not None:
-            result.failure_mode = "policy"
-            result.note = problem[:300]
-            break
-        if decision.kind == "done":
-            result.success = not any(not cb.extracted for cb in scene.cables)
-            if not result.success:
-                result.failure_mode = "early-done"
-            break
-        if result.reidemeister_actions + result.disentangling_actions >= limit:
-            result.failure_mode = "C"
-            break
-        action = decision.action
-        if action is None:
-            result.failure_mode = "perception"
-            result.note = f"{decision.kind} without an action tuple"
-            break
-        try:
-            rep = executor.execute(
-                action,
-                refine=refiner if decision.refine and refiner is not None else False,
-                hold_top=decision.hold_top,
-                cables=decision.cables,
-                pull_speed=decision.pull_speed,
-                idle=decision.idle,
-                pull_guard=_policy_guard(camera_guard(scene, decision.pull_guard)),
-            )
-        except InvalidActionError as err:  # refused before anything moved
-            result.failure_mode = "policy"
-            result.note = _fault(err)
-            break
-        except _PolicyFaultError as err:
-            result.failure_mode = "policy"
-            result.note = f"{err}: {_fault(err.__cause__ or err)}"[:300]
-            break
-        state = _advance(state, decision.kind)
-        repose_streak = 0
-        if decision.kind == "reidemeister":
-            result.reidemeister_actions += 1
-        else:
-            result.disentangling_actions += 1
-        record_ = _action_record(decision.kind, rep, decision.config, decision.move)
-        record_["executed"] = {
-            side: [round(float(v), 4) for v in arm[:5]]
-            for side, arm in zip(("right", "left"), action, strict=True)
-        }
-        if decision.info:
-            record_["info"] = decision.info
-        result.actions.append(record_)
-        rec.key()
-        if rep.jaw_collision:
-            result.failure_mode = "B"
-            break
-        dropped = referee_extractions(scene)
-        _log.info(
-            "action %d: %s (%d of %d moves), %d of %d cables extracted",
-            len(result.actions),
-            decision.kind.replace("_", " "),
-            result.reidemeister_actions + result.disentangling_actions,
-            limit,
-            sum(cb.extracted for cb in scene.cables),
-            len(scene.cables),
-        )
-        if dropped:
-            result.failure_mode = "D"
-            break
-
-
-def referee_extractions(scene: Scene) -> bool:
-    """Mark cables lying in the termination area extracted; True if one was dropped entangled.
-
-    A cable counts as dropped there when at least 70% of it lies in the area (1 cm margin).
-    Failure D: a dropped cable still holds a knot, crosses a cable left in the workspace, or
-    pulled another cable (over 30% of it) into the area with it.
-
-    Parameters
-    ----------
-    scene : Scene
-        The scene, after an action.
-
-    Returns
-    -------
-    bool
-        Whether a cable was dropped entangled (failure D).
-    """
-    ws = scene.workspace
-    failed = False
-    for cable in scene.cables:
-        if cable.extracted:
-            continue
-        line = scene.centreline(cable)
-        if ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01).mean() < 0.7:
-            continue  # the pull did not get it there; it is still in play
-        scene.retire(cable)
-        if _self_entangled(line):
-            failed = True
-        for other in scene.cables:
-            if other.extracted:
-                continue
-            oline = scene.centreline(other)
-            dragged = ws.in_bounds(oline[:, :2], area=ws.term_area, margin=0.0).mean() > 0.3
-            if dragged or _crosses(line, oline):
-                failed = True
-    return failed
-
-
-def _self_entangled(line: FloatArray) -> bool:
-    """Whether a dropped cable still holds a knot: exact crossings (no merging), then the
-    reduction; any crossing the reduction keeps means it was dropped entangled."""
-    try:
-        config = knotgraph.from_polylines([line], merge_radius=0.0)
-    except KnotGraphError:
-        return True
-    return knotgraph.reduce(config).crossing_count > 0
+    episode = Episode(knot, policy_name=name, **options)
+    return episode.run(policy or planner_policy(perception, planner))
 
 
 def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> str:

@@ -29,6 +29,7 @@ from knotgraph_sim._scene import CABLE_RADIUS, Scene
 __all__ = [
     "ActionReport",
     "ArmReport",
+    "ExecutionPlan",
     "Executor",
     "GraspRefiner",
     "check_action",
@@ -80,7 +81,7 @@ def check_action(
     cables: object = (None, None),
     cable_names: Sequence[str] = (),
     pull_speed: object = PULL_SPEED,
-    hold_top: object = (False, False),
+    hold_arm: object = None,
 ) -> None:
     """Check that the robot can run `action` as asked, before anything moves.
 
@@ -103,8 +104,8 @@ def check_action(
         The scene's cables.
     pull_speed : float
         Must lie in [:data:`MIN_PULL_SPEED`, :data:`MAX_PULL_SPEED`].
-    hold_top : (bool, bool)
-        Per arm, a boolean.
+    hold_arm : {"right", "left"} or None
+        The arm that holds (its refinement prefers the top pass), if any.
 
     Raises
     ------
@@ -115,16 +116,12 @@ def check_action(
         raise _bad(f"an action must be a BimanualAction (right, left), not {action!r:.200}")
     if not isinstance(idle, (set, frozenset)) or not set(idle) <= set(SIDES):
         raise _bad(f"idle must be a set of arms from {SIDES}, not {idle!r:.200}")
-    pairs: dict[str, tuple[object, ...]] = {}
-    for name, pair in (("cables", cables), ("hold_top", hold_top)):
-        if not isinstance(pair, tuple) or len(pair) != 2:
-            raise _bad(f"{name} must be a pair (right, left), not {pair!r:.200}")
-        pairs[name] = pair
-    for side, flag in zip(SIDES, pairs["hold_top"], strict=True):
-        if not isinstance(flag, (bool, np.bool_)):
-            raise _bad(f"hold_top of the {side} arm must be a bool, not {flag!r:.200}")
+    if not isinstance(cables, tuple) or len(cables) != 2:
+        raise _bad(f"cables must be a pair (right, left), not {cables!r:.200}")
+    if hold_arm is not None and hold_arm not in SIDES:
+        raise _bad(f"hold_arm must be None or one of {SIDES}, not {hold_arm!r:.200}")
     names = set(cable_names)
-    for side, cable in zip(SIDES, pairs["cables"], strict=True):
+    for side, cable in zip(SIDES, cables, strict=True):
         if cable is not None and (not isinstance(cable, str) or cable not in names):
             raise _bad(
                 f"the {side} arm is meant for cable {cable!r:.200}, which is not in the scene "
@@ -139,29 +136,35 @@ def check_action(
             f"pull speed {pull_speed!r:.200} is outside [{MIN_PULL_SPEED}, {MAX_PULL_SPEED}] m/s"
         )
     for side, arm in zip(SIDES, action, strict=True):
-        if not isinstance(arm, tuple) or len(arm) != 6:
+        _check_arm(side, arm, reach, reaching=side not in idle)
+
+
+def _check_arm(side: str, arm: object, reach: Bounds, *, reaching: bool) -> None:
+    """One arm's part of :func:`check_action`: finite numbers, a bool grasp and, when
+    `reaching`, its target and motion's end inside `reach`."""
+    if not isinstance(arm, tuple) or len(arm) != 6:
+        raise _bad(
+            f"the {side} arm's action must be an ArmAction (x, y, theta, dx, dy, grasp), "
+            f"not {arm!r:.200}"
+        )
+    for field_name, value in zip(("x", "y", "theta", "dx", "dy"), arm[:5], strict=True):
+        if (
+            not isinstance(value, (int, float, np.integer, np.floating))
+            or isinstance(value, (bool, np.bool_))
+            or not math.isfinite(float(value))
+        ):
+            raise _bad(f"the {side} arm's {field_name} is {value!r:.200}, not a finite number")
+    if not isinstance(arm[5], (bool, np.bool_)):
+        raise _bad(f"the {side} arm's grasp is {arm[5]!r:.200}, not a bool")
+    if not reaching:
+        return
+    x, y, dx, dy = (float(v) for v in (arm[0], arm[1], arm[3], arm[4]))
+    for what, (px, py) in (("target", (x, y)), ("motion's end", (x + dx, y + dy))):
+        if not (reach.xmin <= px <= reach.xmax and reach.ymin <= py <= reach.ymax):
             raise _bad(
-                f"the {side} arm's action must be an ArmAction (x, y, theta, dx, dy, grasp), "
-                f"not {arm!r:.200}"
+                f"the {side} arm's {what} ({px:.6g}, {py:.6g}) m is outside the arms' reach "
+                f"x in [{reach.xmin}, {reach.xmax}], y in [{reach.ymin}, {reach.ymax}]"
             )
-        for field_name, value in zip(("x", "y", "theta", "dx", "dy"), arm[:5], strict=True):
-            if (
-                not isinstance(value, (int, float, np.integer, np.floating))
-                or isinstance(value, (bool, np.bool_))
-                or not math.isfinite(float(value))
-            ):
-                raise _bad(f"the {side} arm's {field_name} is {value!r:.200}, not a finite number")
-        if not isinstance(arm[5], (bool, np.bool_)):
-            raise _bad(f"the {side} arm's grasp is {arm[5]!r:.200}, not a bool")
-        if side in idle:
-            continue
-        x, y, dx, dy = (float(v) for v in (arm[0], arm[1], arm[3], arm[4]))
-        for what, (px, py) in (("target", (x, y)), ("motion's end", (x + dx, y + dy))):
-            if not (reach.xmin <= px <= reach.xmax and reach.ymin <= py <= reach.ymax):
-                raise _bad(
-                    f"the {side} arm's {what} ({px:.6g}, {py:.6g}) m is outside the arms' reach "
-                    f"x in [{reach.xmin}, {reach.xmax}], y in [{reach.ymin}, {reach.ymax}]"
-                )
 
 
 @dataclass
@@ -270,6 +273,57 @@ def loki_refine(
     while theta <= -math.pi / 2:
         theta += math.pi
     return action._replace(x=float(point[0]), y=float(point[1]), theta=theta)
+
+
+@dataclass(frozen=True)
+class ExecutionPlan:
+    """How the robot runs one bilateral action: the one argument of :meth:`Executor.execute`.
+
+    :meth:`knotgraph_sim.Decision.plan` builds it from a policy's decision.
+
+    Parameters
+    ----------
+    action : BimanualAction
+        The right and left arm actions.
+    refiner : GraspRefiner or None
+        Refines each grasp or pin point first (:func:`loki_refine` by default); ``None``: the
+        points are used as given.
+    hold_arm : {"right", "left"} or None
+        The arm that holds (a Node Deletion's hold): its refinement prefers the top pass.
+    idle : frozenset of str
+        Arms (``"right"``, ``"left"``) that stay parked and ignore their action.
+    cables : (str or None, str or None)
+        Per arm (right, left): the cable its grasp or pin is meant for; refinement and the
+        closing jaws then keep to that cable.
+    pull_speed : float
+        Speed (m/s) of the (dx, dy) motion.
+    pull_guard : callable, optional
+        Called every :data:`GUARD_EVERY` metres of the (dx, dy) motion; when it returns True the
+        motion stops there and the action ends as usual (lower, release, retreat), with
+        ``guard_stop`` set in the report. A perception check that the pull is going wrong.
+
+    Examples
+    --------
+    >>> from knotgraph import ArmAction, BimanualAction
+    >>> arm = ArmAction(0.0, 0.0, 0.0, 0.02, 0.0, True)
+    >>> ExecutionPlan(BimanualAction(arm, arm), refiner=None, idle=frozenset({"left"})).idle
+    frozenset({'left'})
+    """
+
+    action: BimanualAction
+    refiner: GraspRefiner | None = loki_refine
+    hold_arm: str | None = None
+    idle: frozenset[str] = frozenset()
+    cables: tuple[str | None, str | None] = (None, None)
+    pull_speed: float = PULL_SPEED
+    pull_guard: Callable[[], bool] | None = None
+
+    def __repr__(self) -> str:
+        moving = [s for s, a in zip(SIDES, self.action, strict=True) if s not in self.idle]
+        return (
+            f"ExecutionPlan(arms={moving}, hold_arm={self.hold_arm!r}, cables={self.cables!r}, "
+            f"pull_speed={self.pull_speed!r})"
+        )
 
 
 @dataclass
@@ -436,93 +490,71 @@ class Executor:
 
     # -- the action tuple -----------------------------------------------------------------
 
-    def execute(
-        self,
-        action: BimanualAction,
-        *,
-        refine: bool | GraspRefiner = True,
-        hold_top: tuple[bool, bool] = (False, False),
-        idle: frozenset[str] = frozenset(),
-        cables: tuple[str | None, str | None] = (None, None),
-        pull_speed: float = PULL_SPEED,
-        pull_guard: Callable[[], bool] | None = None,
-    ) -> ActionReport:
-        """Execute `action` (both arms at once) and return what happened.
-
-        Parameters
-        ----------
-        action : BimanualAction
-            The right and left arm actions.
-        refine : bool or GraspRefiner
-            Refine each grasp or pin point first: ``True`` with :func:`loki_refine`, a
-            :class:`GraspRefiner` with that one, ``False`` not at all.
-        hold_top : (bool, bool)
-            Per arm (right, left): refine towards the top pass (for a hold at a crossing).
-        idle : set of str
-            Arms (``"right"``, ``"left"``) that stay parked and ignore their action.
-        cables : (str or None, str or None)
-            Per arm (right, left): the cable its grasp or pin is meant for; refinement and the
-            closing jaws then keep to that cable.
-        pull_speed : float
-            Speed (m/s) of the (dx, dy) motion.
-        pull_guard : callable, optional
-            Called every :data:`GUARD_EVERY` metres of the (dx, dy) motion; when it returns True
-            the motion stops there and the action ends as usual (lower, release, retreat), with
-            ``guard_stop`` set in the report. A perception check that the pull is going wrong.
-
-        Raises
-        ------
-        knotgraph.exceptions.InvalidActionError
-            Before anything moves, where :func:`check_action` refuses the action (as given, or
-            as refined): a non-finite number, a target out of reach, an unknown cable or arm, a
-            pull speed out of range.
-        """
-        t0, c0 = time.perf_counter(), time.process_time()
+    def _checked_arms(self, plan: ExecutionPlan) -> dict[str, ArmAction]:
+        """`plan`'s arm actions, refined where it asks, checked before and after refinement."""
         names = [cb.name for cb in self.scene.cables]
 
         def checked(act: object) -> None:
             check_action(
                 act,
                 self.scene.workspace.stage,
-                idle=idle,
-                cables=cables,
+                idle=plan.idle,
+                cables=plan.cables,
                 cable_names=names,
-                pull_speed=pull_speed,
-                hold_top=hold_top,
+                pull_speed=plan.pull_speed,
+                hold_arm=plan.hold_arm,
             )
 
-        checked(action)
-        arms = {"right": action.right, "left": action.left}
-        target_cable = dict(zip(("right", "left"), cables, strict=True))
-        self._pin_cable = target_cable
-        refiner: GraspRefiner | None = loki_refine if refine is True else (refine or None)
-        if refiner is not None:
+        checked(plan.action)
+        arms = {"right": plan.action.right, "left": plan.action.left}
+        if plan.refiner is not None:
+            refine = plan.refiner
             arms = {
-                side: refiner(self.scene, a, prefer_top=top, cable=name)
-                for (side, a), top, name in zip(arms.items(), hold_top, cables, strict=True)
+                side: refine(self.scene, a, prefer_top=side == plan.hold_arm, cable=name)
+                for (side, a), name in zip(arms.items(), plan.cables, strict=True)
             }
             checked(BimanualAction(arms["right"], arms["left"]))
-        arms = {side: a for side, a in arms.items() if side not in idle}
+        return arms
+
+    def execute(self, plan: ExecutionPlan) -> ActionReport:
+        """Execute `plan`'s action (both arms at once) and return what happened.
+
+        Parameters
+        ----------
+        plan : ExecutionPlan
+            The action and how to run it (refiner, holding arm, idle arms, per-arm cables,
+            pull speed, pull guard).
+
+        Raises
+        ------
+        knotgraph.exceptions.InvalidActionError
+            Before anything moves, where :func:`check_action` refuses the action (as given, or
+            as refined): a non-finite number, a target out of reach, an unknown cable or arm, a
+            pull speed out of range; or `plan` is not an :class:`ExecutionPlan`.
+        """
+        if not isinstance(plan, ExecutionPlan):
+            raise _bad(f"Executor.execute takes an ExecutionPlan, not {plan!r:.200}")
+        t0, c0 = time.perf_counter(), time.process_time()
+        arms = self._checked_arms(plan)
+        target_cable = dict(zip(SIDES, plan.cables, strict=True))
+        self._pin_cable = target_cable
+        arms = {side: a for side, a in arms.items() if side not in plan.idle}
         report = ActionReport(
             arms={
-                side: ArmReport(
-                    side,
-                    "grasp" if a.grasp else "pin",
-                    (a.x, a.y),
-                )
+                side: ArmReport(side, "grasp" if a.grasp else "pin", (a.x, a.y))
                 for side, a in arms.items()
             }
         )
-        for side in idle:
+        for side in plan.idle:
             report.arms[side] = ArmReport(side, "idle", (0.0, 0.0))
         timings: dict[str, float] = {}
+        t = time.perf_counter()
 
         def mark(name: str, since: float) -> float:
             now = time.perf_counter()
             timings[name] = timings.get(name, 0.0) + now - since
             return now
 
-        t = time.perf_counter()
         # Approach above the targets, then descend onto the cable (arms only: nothing touched).
         heights = {}
         for side, a in arms.items():
@@ -530,15 +562,34 @@ class Executor:
             heights[side] = near[0][0] if (near and a.grasp) else CABLE_RADIUS
         self._approach(arms, heights, report)
         t = mark("approach", t)
+        if not report.jaw_collision:
+            self._grasp_and_pull(arms, heights, target_cable, plan, report)
+            t = mark("pull", t)
         if report.jaw_collision:
             return self._finish(report, timings, t0, c0)
+        self._release(arms, heights, report)
+        t = mark("release", t)
+        self.retreat(report)
+        t = mark("retreat", t)
+        self._settle(report)
+        mark("settle", t)
+        return self._finish(report, timings, t0, c0)
+
+    def _grasp_and_pull(
+        self,
+        arms: dict[str, ArmAction],
+        heights: dict[str, float],
+        target_cable: dict[str, str | None],
+        plan: ExecutionPlan,
+        report: ActionReport,
+    ) -> None:
+        """Close (or pin), lift the grasping arms that will move, move everything by (dx, dy)."""
         for side, a in arms.items():
             if a.grasp:
                 self._close(side, report.arms[side], target_cable.get(side))
             else:
                 self._update_pin(side)
         self._hold(0.1, report)
-        # Lift the grasping arms that will move, then move everything by (dx, dy).
         moving = {s for s, a in arms.items() if a.grasp and math.hypot(a.dx, a.dy) > 1e-6}
         lifted = {
             s: (np.array([a.x, a.y, heights[s] + (LIFT if s in moving else 0.0)]), a.theta)
@@ -547,10 +598,13 @@ class Executor:
         watch = {s: "grasp" for s in arms if report.arms[s].grasped}
         self._move(lifted, LIFT_SPEED, report, physics=True, watch=watch)
         goal = {s: (lifted[s][0] + np.array([a.dx, a.dy, 0.0]), a.theta) for s, a in arms.items()}
-        self._move(goal, pull_speed, report, physics=True, watch=watch, guard=pull_guard)
-        t = mark("pull", t)
-        if report.jaw_collision:
-            return self._finish(report, timings, t0, c0)
+        guard = plan.pull_guard
+        self._move(goal, plan.pull_speed, report, physics=True, watch=watch, guard=guard)
+
+    def _release(
+        self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport
+    ) -> None:
+        """Lower the tools where they are, open the jaws and let go."""
         lower = {}
         for s in arms:
             here = self.robot.tips[s].pose()[0]
@@ -560,12 +614,6 @@ class Executor:
             self.robot.tips[side].release()
             self.robot.arm(side).set_jaw(0.6)
         self._hold(0.05, report)
-        t = mark("release", t)
-        self.retreat(report)
-        t = mark("retreat", t)
-        self._settle(report)
-        mark("settle", t)
-        return self._finish(report, timings, t0, c0)
 
     def _approach(
         self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport
@@ -703,4 +751,4 @@ class Executor:
         grab = loki_refine(self.scene, grab._replace(), prefer_top=True)
         move = grab._replace(dx=cx - grab.x, dy=cy - grab.y)
         action = BimanualAction(right=move, left=move)
-        return self.execute(action, refine=False, idle=frozenset({other}))
+        return self.execute(ExecutionPlan(action, refiner=None, idle=frozenset({other})))

@@ -39,6 +39,7 @@ from knotgraph import plan_next_move, plan_next_move_hulk
 from knotgraph.cli import logging_restored
 from knotgraph.exceptions import InvalidActionError, KnotGraphError, ResultsFileError
 from knotgraph_sim._executors import TaskFailure, executor_from_options
+from knotgraph_sim._referee import FailureMode
 
 __all__ = [
     "add_common_arguments",
@@ -132,7 +133,7 @@ def _trial(job: tuple[str, int, str, str, int], budget: int | None = None) -> di
             "knot": knot,
             "seed": seed,
             "success": False,
-            "failure_mode": "error",
+            "failure_mode": str(FailureMode.ERROR),
             "note": repr(err)[:300],
             "disentangling_actions": 0,
             "recovery_actions": 0,

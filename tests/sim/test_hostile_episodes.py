@@ -33,14 +33,24 @@ from knotgraph.exceptions import (
     ResultsFileError,
     UnknownReferenceError,
 )
-from knotgraph_sim import Executor, Robot, Scene, builtin_knot, run_episode
-from knotgraph_sim._episode import Decision, EpisodeResult
+from knotgraph_sim import (
+    Decision,
+    EpisodeResult,
+    ExecutionPlan,
+    Executor,
+    FailureMode,
+    Observation,
+    Robot,
+    Scene,
+    builtin_knot,
+    run_episode,
+)
 from knotgraph_sim._primitives import check_action
 
 pytestmark = pytest.mark.sim
 
 #: What a hostile episode may end with: success, the paper's modes, or a reported fault.
-REPORTED = {None, "A", "B", "C", "D", "perception", "early-done", "policy", "sim"}
+REPORTED = {None, *(str(m) for m in FailureMode)} - {"task-failed", "error"}
 
 
 def _pin(x: float, y: float = 0.0) -> ArmAction:
@@ -55,8 +65,9 @@ def _policy(*steps: Callable[[Scene, PlannerState], Any]) -> Callable[..., Any]:
     """A policy that plays `steps` in order, then says ``"done"``."""
     queue = list(steps)
 
-    def policy(scene: Scene, state: PlannerState) -> Any:
-        return queue.pop(0)(scene, state) if queue else Decision("done")
+    def policy(observation: Observation) -> Any:
+        step = queue.pop(0) if queue else None
+        return step(observation.scene, observation.state) if step else Decision("done")
 
     return policy
 
@@ -258,7 +269,8 @@ def test_an_episode_leaves_no_temporary_folder_behind(tmp_path: Path) -> None:
         ({"pull_speed": 1e-9}, "pull speed"),
         ({"pull_speed": math.nan}, "pull speed"),
         ({"idle": frozenset({"middle"})}, "idle must be"),
-        ({"hold_top": (True,)}, "hold_top must be a pair"),
+        ({"hold_arm": "middle"}, "hold_arm must be"),
+        ({"cables": ("a",)}, "cables must be a pair"),
         ({"cables": ("a", "q")}, "left arm is meant for cable 'q'"),
     ],
 )
@@ -271,7 +283,7 @@ def test_the_executor_refuses_actions_it_cannot_run_before_moving(
         executor = Executor(scene, Robot(scene))
         steps = scene.steps
         with pytest.raises(InvalidActionError, match=match):
-            executor.execute(SAFE, refine=False, **kwargs)
+            executor.execute(ExecutionPlan(SAFE, refiner=None, **kwargs))
         assert scene.steps == steps
     finally:
         scene.close()
@@ -494,3 +506,49 @@ def test_bench_resumes_into_an_existing_folder_keeping_finished_episodes(
     ran.clear()
     cli.bench(trials=2, tiers=(1,), planners=("hulk",), output=str(out), progress=False)
     assert ran == [] and path.read_text().splitlines() == kept
+
+
+# -- the watchdog ---------------------------------------------------------------------------
+
+
+def _spins(observation: Observation) -> Decision:
+    while True:  # never returns; a policy's own `except Exception` must not stop the watchdog
+        try:
+            observation.state.model_dump()
+        except Exception:
+            continue
+
+
+def test_a_policy_that_never_returns_ends_the_episode_with_policy() -> None:
+    result = run_episode("straight", budget=3, policy=_spins, decision_timeout=0.3)
+    _check(result)
+    assert "did not decide within 0.3 s" in result.note
+    assert result.actions == []
+
+
+def test_the_watchdog_also_ends_a_hanging_policy_outside_the_main_thread() -> None:
+    import threading
+
+    results: list[EpisodeResult] = []
+
+    def run() -> None:
+        results.append(run_episode("straight", budget=3, policy=_spins, decision_timeout=0.3))
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    worker.join(120)
+    assert not worker.is_alive() and len(results) == 1
+    _check(results[0])
+    assert "did not decide" in results[0].note
+
+
+def test_the_watchdog_restores_the_alarm_handler_and_lets_quick_policies_through() -> None:
+    import signal
+
+    before = signal.getsignal(signal.SIGALRM)
+    result = run_episode("straight", budget=4, decision_timeout=30.0)
+    assert result.success, result
+    assert signal.getsignal(signal.SIGALRM) is before
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    with pytest.raises(InvalidActionError, match="decision_timeout"):
+        run_episode("straight", decision_timeout=0.0)

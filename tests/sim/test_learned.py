@@ -296,7 +296,7 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
         assert later.kind in ("node_deletion", "cable_extraction")
         # One planning step through the real executor (no ground-truth refinement).
         before = np.concatenate(list(scene.centrelines().values()))
-        report = Executor(scene, Robot(scene)).execute(first.action, refine=False)
+        report = Executor(scene, Robot(scene)).execute(first.to_decision().plan(None))
         assert report.physics_steps > 0  # untrained weights: where it grasps is arbitrary
         after = np.concatenate(list(scene.centrelines().values()))
         assert np.isfinite(after).all() and after.shape == before.shape
@@ -308,6 +308,14 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
 
 NO_SCENE: Any = None
 """What a learned policy is handed for the scene in these tests: it must not look at it."""
+NO_ROBOT: Any = None
+
+
+def _seen(image: np.ndarray, state: Any) -> Any:
+    """An observation of `image` only (its scene and robot are None: a pixels-only policy)."""
+    from knotgraph_sim import Observation
+
+    return Observation(NO_SCENE, state, NO_ROBOT, image=image)
 
 
 class _FakePerception:
@@ -357,11 +365,11 @@ def test_an_extraction_the_guard_stops_is_followed_by_a_node_deletion(drag: bool
     policy = learned_policy(fake)
     image = np.zeros((480, 640, 3), dtype=np.uint8)
     state = PlannerState(reidemeister_done=True)
-    first = policy(NO_SCENE, image, state)
+    first = policy(_seen(image, state))
     assert first.kind == "cable_extraction" and first.pull_guard is not None
     assert first.pull_guard(image) is drag
-    second = policy(NO_SCENE, image, state)
-    third = policy(NO_SCENE, image, state)
+    second = policy(_seen(image, state))
+    third = policy(_seen(image, state))
     if drag:  # h is overruled once, then asked again
         assert second.kind == "node_deletion" and second.info["after_guard_stop"]
         assert fake.allowed == [True, False, True]
@@ -369,7 +377,7 @@ def test_an_extraction_the_guard_stops_is_followed_by_a_node_deletion(drag: bool
         assert second.kind == "cable_extraction" and "after_guard_stop" not in second.info
         assert fake.allowed == [True, True, True]
     assert third.kind == "cable_extraction"
-    assert learned_policy(fake, guard=False)(NO_SCENE, image, state).pull_guard is None
+    assert learned_policy(fake, guard=False)(_seen(image, state)).pull_guard is None
 
 
 RED, WHITE = (200, 30, 30), (220, 220, 215)
@@ -515,13 +523,13 @@ def test_an_extraction_that_touched_nothing_is_retried_further_in_from_the_tip()
     state = PlannerState(reidemeister_done=True)
     fake = _FakePerception(drag=False, same=True)
     policy = learned_policy(fake)
-    steps = [policy(NO_SCENE, image, state) for _ in range(3)]
+    steps = [policy(_seen(image, state)) for _ in range(3)]
     assert fake.insets == [0, 1, 2]  # each unchanged scene: one END_INSET deeper
     assert [s.info.get("retry") for s in steps] == [None, 1, 2]
     moving = _FakePerception(drag=False, same=False)
     policy = learned_policy(moving)
     for _ in range(3):
-        policy(NO_SCENE, image, state)
+        policy(_seen(image, state))
     assert moving.insets == [0, 0, 0]  # the scene changed: no retry
 
 

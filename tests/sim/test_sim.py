@@ -25,6 +25,8 @@ from knotgraph._planner import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN
 from knotgraph_sim import (
     CABLE_LENGTH,
     CABLE_RADIUS,
+    Decision,
+    ExecutionPlan,
     Executor,
     GroundTruthPerception,
     PhysicsParams,
@@ -36,7 +38,8 @@ from knotgraph_sim import (
     run_episode,
 )
 from knotgraph_sim._adapt import arm_cables, idle_arms
-from knotgraph_sim._episode import referee_extractions, resolve_knot
+from knotgraph_sim._knots import resolve_knot
+from knotgraph_sim._referee import referee_extractions
 from knotgraph_sim._scene import _height_scale
 from knotgraph_sim.cli import _jobs
 
@@ -72,7 +75,7 @@ def test_two_cables_stay_apart_while_one_is_dragged_over_the_other() -> None:
             right=ArmAction(float(end[0]), float(end[1]), 0.0, -0.02, -0.06, True),
             left=ArmAction(float(a0[0]), float(a0[1]), 0.0, 0.0, 0.0, False),
         )
-        report = executor.execute(action)
+        report = executor.execute(ExecutionPlan(action))
         assert report.arms["right"].grasped
         assert not bad, bad[:3]
         assert min(worst) >= scene.clearance_tolerance
@@ -171,7 +174,7 @@ def test_extraction_moves_a_lone_cable_into_the_termination_area() -> None:
     scene = _scene("straight")
     try:
         executor, move, action = _lone_extraction(scene)
-        executor.execute(action)
+        executor.execute(ExecutionPlan(action))
         assert not referee_extractions(scene)
         assert scene.cable(move.cable).extracted
         assert GroundTruthPerception().observe(scene).cables == ()
@@ -193,7 +196,7 @@ def test_a_pull_guard_stops_the_pull_where_it_says_so(stop_at: int | None) -> No
             return len(calls) == stop_at
 
         grip = np.array([action.right.x, action.right.y])
-        rep = executor.execute(action, pull_guard=guard)
+        rep = executor.execute(ExecutionPlan(action, pull_guard=guard))
         pulled = math.hypot(action.right.dx, action.right.dy)
         if stop_at is None:  # never stopped: called every GUARD_EVERY metres, and extracted
             assert not rep.guard_stop
@@ -229,7 +232,7 @@ def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
             ),
             left=ArmAction(float(b0[0]), float(b0[1]), 0.0, 0.0, 0.0, False),
         )
-        executor.execute(action, cables=("a", "b"))
+        executor.execute(ExecutionPlan(action, cables=("a", "b")))
         line = scene.centreline(scene.cable("a"))
         length = float(np.linalg.norm(np.diff(line, axis=0), axis=1).sum())
         assert length < 0.16, length  # pinned along with b, a was torn to about 35 cm
@@ -248,7 +251,7 @@ def test_crossed_arm_targets_are_approached_one_arm_at_a_time() -> None:
             right=ArmAction(-0.09, 0.0, 0.0, 0.0, 0.0, False),
             left=ArmAction(0.09, 0.0, 0.0, 0.0, 0.0, False),
         )
-        report = executor.execute(action, refine=False)
+        report = executor.execute(ExecutionPlan(action, refiner=None))
         assert not report.jaw_collision
         assert report.min_jaw_clearance > 0.0
         # Side by side on one spot there is no way round: a jaw collision (failure B).
@@ -256,7 +259,7 @@ def test_crossed_arm_targets_are_approached_one_arm_at_a_time() -> None:
             right=ArmAction(0.0, 0.0, 0.0, 0.0, 0.0, False),
             left=ArmAction(0.002, 0.0, 0.0, 0.0, 0.0, False),
         )
-        assert executor.execute(same, refine=False).jaw_collision
+        assert executor.execute(ExecutionPlan(same, refiner=None)).jaw_collision
     finally:
         scene.close()
 
@@ -271,10 +274,7 @@ def test_node_deletion_on_an_overhand_removes_a_crossing() -> None:
         state = PlannerState(reidemeister_done=True, termination_point=scene.workspace.p_term)
         move = plan_next_move(before, state=state)
         assert isinstance(move, NodeDeletion) and move.action is not None
-        a = move.action
-        executor.execute(
-            a, hold_top=(a.right.dx == 0 and a.right.dy == 0, a.left.dx == 0 and a.left.dy == 0)
-        )
+        executor.execute(Decision.from_move(move, before).plan(loki_refine))
         after = perception.observe(scene)
         assert after.crossing_count < before.crossing_count
         assert knotgraph.reduce(after).crossing_count < knotgraph.reduce(before).crossing_count
@@ -401,7 +401,9 @@ def test_extraction_without_a_pin_parks_the_left_arm() -> None:
     move = plan_next_move(config, state=state)
     assert isinstance(move, CableExtraction) and move.pin_end is None
     assert idle_arms(move) == frozenset({"left"})
-    assert move.action is not None and arm_cables(move, move.action) == (move.cable, None)
+    assert move.action is not None and arm_cables(move) == (move.cable, None)
+    decision = Decision.from_move(move, config)
+    assert decision.idle == frozenset({"left"}) and decision.cables == (move.cable, None)
 
 
 def test_targeted_refinement_keeps_to_the_named_cable() -> None:
@@ -441,7 +443,7 @@ def test_import_without_pybullet_raises_a_clear_install_hint() -> None:
 
 
 def test_one_loop_serves_planner_and_policy_episodes() -> None:
-    from knotgraph_sim._episode import Decision
+    from knotgraph_sim import ground_truth_policy as sim_ground_truth
     from knotgraph_sim.learned._loop import ground_truth_policy, run_policy_episode
 
     cables: list[str | None] = []
@@ -456,11 +458,15 @@ def test_one_loop_serves_planner_and_policy_episodes() -> None:
     assert res.success, res
     assert [a["kind"] for a in res.actions] == ["reidemeister", "cable_extraction"]
     assert cables and set(cables) <= {"a", None}  # the pluggable refiner refined every grasp
+    assert ground_truth_policy is sim_ground_truth  # one ground-truth policy for both loops
     loop = run_policy_episode("straight", ground_truth_policy, policy_name="gt", budget=4)
-    assert loop.success and loop.policy == "gt"
-    assert loop.kinds == ["reidemeister", "cable_extraction"] and loop.moves == 2
+    summary = loop.summary()
+    assert loop.success and summary["policy"] == "gt"
+    assert summary["kinds"] == ["reidemeister", "cable_extraction"] and summary["moves"] == 2
+    # The learned loop's ground truth executes as the simulator's planner: same arms, cables.
+    assert [a["executed"] for a in loop.actions] == [a["executed"] for a in res.actions]
     # A policy that stops with a cable still in play fails.
-    early = run_episode("straight", policy=lambda scene, state: Decision("done"))
+    early = run_episode("straight", policy=lambda observation: Decision("done"))
     assert not early.success and early.failure_mode == "early-done"
 
 

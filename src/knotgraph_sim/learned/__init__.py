@@ -22,10 +22,7 @@ import importlib
 from typing import Any
 
 from knotgraph_sim.learned._dataset import (
-    CROP_SIZE,
-    KEYPOINTS,
     LABEL_FIELDS,
-    RESOLUTIONS,
     TRAIN_KNOTS,
     UNSEEN_KNOTS,
     GenerateConfig,
@@ -34,9 +31,8 @@ from knotgraph_sim.learned._dataset import (
     load_labels,
     make_sample,
 )
+from knotgraph_sim.learned._image import CROP_SIZE, KEYPOINTS, RESOLUTIONS
 from knotgraph_sim.learned._loop import (
-    LoopResult,
-    Step,
     ground_truth_policy,
     learned_policy,
     run_policy_episode,
@@ -66,11 +62,9 @@ __all__ = [
     "GraspNet",
     "KeypointNet",
     "LearnedPerception",
-    "LoopResult",
     "Prediction",
     "Proposal",
     "RenderStyle",
-    "Step",
     "TrainConfig",
     "cable_colour_masks",
     "cable_mask",

@@ -317,7 +317,7 @@ def _main(argv: Sequence[str] | None) -> int:
 
     require_torch()
     if args.command == "train":
-        from knotgraph_sim.learned._infer import FULL_ROI, WORKSPACE_ROI
+        from knotgraph_sim.learned._image import FULL_ROI, WORKSPACE_ROI
         from knotgraph_sim.learned._train import TrainConfig, train
 
         record = train(

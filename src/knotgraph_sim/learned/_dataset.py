@@ -43,21 +43,21 @@ from knotgraph import (
     rightmost_endpoint,
 )
 from knotgraph.exceptions import InvalidActionError, ResultsFileError
+from knotgraph_sim._decision import Policy
 from knotgraph_sim._executors import TaskFailure, make_executor
 from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._kinds import hold_arm_of
 from knotgraph_sim._perception import GroundTruthPerception
-from knotgraph_sim._primitives import END_INSET, Executor
+from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import Camera, Scene
+from knotgraph_sim.learned._image import KEYPOINTS, RESOLUTIONS, crop
 from knotgraph_sim.learned._render import RenderStyle, random_style, render_styled, resize_image
 
 _log = logging.getLogger(__name__)
 
 __all__ = [
-    "CROP_SIZE",
-    "KEYPOINTS",
     "LABEL_FIELDS",
-    "RESOLUTIONS",
     "TRAIN_KNOTS",
     "UNSEEN_KNOTS",
     "GenerateConfig",
@@ -67,12 +67,6 @@ __all__ = [
     "make_sample",
 ]
 
-KEYPOINTS = ("hold", "pull", "right", "left")
-"""The heatmap channels, in order: g1 = (hold, pull), g2 = (right, left)."""
-RESOLUTIONS = ((640, 480), (320, 240), (160, 120))
-"""The image sizes stored for every sample."""
-CROP_SIZE = 200
-"""Side of a grasp-refinement crop, pixels of the 640 x 480 image."""
 TRAIN_KNOTS = ("carrick_bend", "sheet_bend", "square_knot", "two_cable_twist")
 """The two-cable Tier-1 catalogue knots: the only types trained on (as in the paper)."""
 UNSEEN_KNOTS = ("overhand", "figure_eight", "three_cable_braid")
@@ -269,7 +263,7 @@ def label_scene(
     action_d: dict[str, list[float]] | None = None
     if isinstance(move, NodeDeletion) and move.action is not None:
         act = move.action
-        right_holds = act.right.dx == 0 and act.right.dy == 0
+        right_holds = hold_arm_of(move) == "right"
         hold_arm, pull_arm = (act.right, act.left) if right_holds else (act.left, act.right)
         z_hold = _z_at(lines, (hold_arm.x, hold_arm.y), top=True)
         pull_line = by_name[move.cable]
@@ -308,15 +302,6 @@ def label_scene(
 # -- one sample ------------------------------------------------------------------------------
 
 
-def _mark_extracted(scene: Scene) -> None:
-    ws = scene.workspace
-    for cb in scene.cables:
-        if not cb.extracted:
-            line = scene.centreline(cb)
-            if ws.in_bounds(line[:, :2], area=ws.term_area, margin=0.01).mean() >= 0.7:
-                cb.extracted = True
-
-
 def _random_layout(curves: list[FloatArray], rng: np.random.Generator) -> list[FloatArray]:
     angle = float(rng.uniform(-0.5, 0.5))
     shift = rng.uniform(-0.012, 0.012, size=2)
@@ -345,20 +330,6 @@ def _random_cable_points(scene: Scene, rng: np.random.Generator, count: int) -> 
     return out
 
 
-def crop(img: FloatArray, centre: Sequence[float], size: int = CROP_SIZE) -> FloatArray:
-    """The `size` x `size` crop of `img` centred on pixel `centre` (zero padded at borders)."""
-    h, w = img.shape[:2]
-    cu, cv = round(centre[0]), round(centre[1])
-    half = size // 2
-    out = np.zeros((size, size, img.shape[2]), dtype=img.dtype)
-    u0, v0 = cu - half, cv - half
-    su0, sv0 = max(u0, 0), max(v0, 0)
-    su1, sv1 = min(u0 + size, w), min(v0 + size, h)
-    if su1 > su0 and sv1 > sv0:
-        out[sv0 - v0 : sv1 - v0, su0 - u0 : su1 - u0] = img[sv0:sv1, su0:su1]
-    return out
-
-
 _PERCEPTIONS: dict[str, Any] = {}
 """Per process: checkpoint path -> its LearnedPerception (the checkpoint loaded once per worker)."""
 
@@ -367,11 +338,14 @@ def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) ->
     """Execute up to `count` moves before the image is taken; return how many were made.
 
     :func:`~knotgraph_sim.learned.ground_truth_policy` chooses them, or (with `checkpoint`)
-    :func:`~knotgraph_sim.learned.learned_policy` from the rendered image, each executed as
-    :func:`~knotgraph_sim.learned.run_policy_episode` executes it.
+    :func:`~knotgraph_sim.learned.learned_policy` from the rendered image, each executed by
+    :meth:`Episode.step <knotgraph_sim.Episode.step>` (refereed as in an episode; no
+    between-move recoveries). They stop at the first move the ground truth cannot read, at
+    ``"done"``, at a move that ends the episode, or when an arm is left wedged.
     """
-    from knotgraph_sim._episode import _advance, camera_guard
-    from knotgraph_sim.learned._loop import Policy, ground_truth_policy, learned_policy
+    from knotgraph_sim._episode import Episode
+    from knotgraph_sim._knots import KnotSpec
+    from knotgraph_sim.learned._loop import ground_truth_policy, learned_policy
 
     policy: Policy = ground_truth_policy
     if checkpoint is not None:
@@ -380,29 +354,21 @@ def _premoves(scene: Scene, robot: Robot, count: int, checkpoint: str | None) ->
 
             _PERCEPTIONS[checkpoint] = LearnedPerception(checkpoint)
         policy = learned_policy(_PERCEPTIONS[checkpoint])  # a fresh memory per scene
-    executor = Executor(scene, robot)
-    state = PlannerState(termination_point=scene.workspace.p_term)
-    made = 0
-    for _ in range(count):
+    spec = KnotSpec("dataset-scene", tuple(scene.centrelines().values()))
+    episode = Episode(spec, budget=count, recover=False, decision_timeout=None)
+    observation = episode.reset(scene=scene, robot=robot)
+    while observation is not None:
         try:
-            step = policy(scene, scene.render(), state)
+            decision = policy(observation)
         except KnotGraphError:
             break  # a scene the ground truth cannot read ends the moves (labelled as it lies)
-        if step.kind == "done" or step.action is None:
+        if decision.kind == "done" or decision.action is None:
             break
-        report = executor.execute(
-            step.action,
-            refine=step.refine,
-            hold_top=step.hold_top,
-            idle=step.idle,
-            pull_guard=camera_guard(scene, step.pull_guard),
-        )
-        state = _advance(state, step.kind)
-        made += 1
-        _mark_extracted(scene)
-        if report.jaw_collision or executor.wedged_arms:
+        observation = episode.step(decision).observation
+        if observation is not None and observation.robot.wedged:
             break
-    return made
+    episode.close()
+    return episode.result.moves
 
 
 def make_sample(index: int, cfg: GenerateConfig) -> tuple[dict[str, Any], FloatArray] | None:

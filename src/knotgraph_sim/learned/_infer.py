@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,9 +36,11 @@ import torch
 from knotgraph import ArmAction, BimanualAction
 from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
 from knotgraph.exceptions import CheckpointError
+from knotgraph_sim._decision import Decision
+from knotgraph_sim._kinds import Arm, MoveKind
 from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
-from knotgraph_sim.learned._dataset import KEYPOINTS, crop
+from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, crop, from_input, roi_input
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
 from knotgraph_sim.learned._render import (
     _dilate,
@@ -60,11 +61,6 @@ __all__ = [
 ]
 
 AnyArray = npt.NDArray[Any]
-
-FULL_ROI = (0, 0, 640, 480)
-"""The whole 640 x 480 frame as a region of interest ``(u0, v0, u1, v1)``."""
-WORKSPACE_ROI = (8, 96, 408, 384)
-"""The workspace bounds +- 1.5 cm in the nominal camera's 640 x 480 image."""
 
 SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
@@ -150,28 +146,20 @@ class Proposal:
     prediction: Prediction
     idle: frozenset[str] = frozenset()
     """Arms that stay parked (a pin that would land on the grasp itself is dropped)."""
+    hold_arm: Arm | None = None
+    """A Node Deletion's holding arm (as the action builder placed it), else None."""
 
-
-def roi_input(image: AnyArray, roi: Sequence[int], size: tuple[int, int]) -> AnyArray:
-    """The network input: region `roi` of a 640 x 480 image, resized to `size` (w, h)."""
-    u0, v0, u1, v1 = (int(x) for x in roi)
-    return resize_image(np.ascontiguousarray(image[v0:v1, u0:u1]), size[0], size[1])
-
-
-def to_input(
-    point: Sequence[float], roi: Sequence[int], size: tuple[int, int]
-) -> tuple[float, float]:
-    """A 640 x 480 pixel in the coordinates of the network input (see :func:`roi_input`)."""
-    su, sv = size[0] / (roi[2] - roi[0]), size[1] / (roi[3] - roi[1])
-    return ((point[0] - roi[0] + 0.5) * su - 0.5, (point[1] - roi[1] + 0.5) * sv - 0.5)
-
-
-def from_input(
-    point: Sequence[float], roi: Sequence[int], size: tuple[int, int]
-) -> tuple[float, float]:
-    """The inverse of :func:`to_input`."""
-    su, sv = size[0] / (roi[2] - roi[0]), size[1] / (roi[3] - roi[1])
-    return ((point[0] + 0.5) / su - 0.5 + roi[0], (point[1] + 0.5) / sv - 0.5 + roi[1])
+    def to_decision(self) -> Decision:
+        """The simulator's :class:`~knotgraph_sim.Decision` for this proposal: no graph move,
+        no ground-truth refinement (the grasp points are the crop network's), `hold_arm` as
+        stated."""
+        return Decision(
+            MoveKind(self.kind),
+            self.action,
+            hold_arm=self.hold_arm,
+            refine=False,
+            idle=self.idle,
+        )
 
 
 def _to_batch(images: list[AnyArray]) -> torch.Tensor:
@@ -662,8 +650,9 @@ class LearnedPerception:
             PULL_DISTANCE * away[1] / norm,
             True,
         )
-        action = BimanualAction(pull, hold) if pull.x >= hold.x else BimanualAction(hold, pull)
-        return Proposal("node_deletion", action, pred)
+        hold_arm: Arm = "left" if pull.x >= hold.x else "right"
+        action = BimanualAction(pull, hold) if hold_arm == "left" else BimanualAction(hold, pull)
+        return Proposal("node_deletion", action, pred, hold_arm=hold_arm)
 
 
 def _wrap(theta: float) -> float:

@@ -16,14 +16,12 @@ import torch.nn.functional as F  # noqa: N812
 from PIL import Image
 
 from knotgraph_sim._scene import Camera
-from knotgraph_sim.learned._dataset import KEYPOINTS, RESOLUTIONS, load_labels
+from knotgraph_sim.learned._dataset import load_labels
+from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, RESOLUTIONS, roi_input, to_input
 from knotgraph_sim.learned._infer import (
-    FULL_ROI,
     LearnedPerception,
     _to_batch,
     read_checkpoint,
-    roi_input,
-    to_input,
     write_checkpoint_sha256,
 )
 from knotgraph_sim.learned._models import GraspNet, KeypointNet, gaussian_targets
