@@ -16,6 +16,7 @@ import typer
 
 from knotgraph._cli_app import print_version, run_command
 from knotgraph.cli import VERBOSITY, configure_logging, logging_restored
+from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim import cli
 from knotgraph_sim._executors import EXECUTOR_OPTIONS, ExecutorOption, positive_int
 
@@ -40,7 +41,7 @@ def _checked(check: Callable[[str], Any]) -> Callable[[str], Any]:
 
 def _planner(text: str) -> str:
     if text not in PLANNER_CHOICES:
-        raise ValueError(f"must be one of {', '.join(PLANNER_CHOICES)}, not {text!r}")
+        raise InvalidActionError(f"must be one of {', '.join(PLANNER_CHOICES)}, not {text!r}")
     return text
 
 

@@ -418,7 +418,7 @@ def positive_int(text: str | int) -> int:
     except ValueError:
         value = 0
     if value < 1:
-        raise ValueError(f"must be a whole number of at least 1, not {text!r}")
+        raise InvalidActionError(f"must be a whole number of at least 1, not {text!r}")
     return value
 
 
@@ -429,7 +429,7 @@ def non_negative_int(text: str | int) -> int:
     except ValueError:
         value = -1
     if value < 0:
-        raise ValueError(f"must be a whole number of at least 0, not {text!r}")
+        raise InvalidActionError(f"must be a whole number of at least 0, not {text!r}")
     return value
 
 
@@ -440,14 +440,14 @@ def positive_seconds(text: str | float) -> float:
     except ValueError:
         value = math.nan
     if not (value > 0 and math.isfinite(value)):
-        raise ValueError(f"must be a positive number of seconds, not {text!r}")
+        raise InvalidActionError(f"must be a positive number of seconds, not {text!r}")
     return value
 
 
 def executor_name(text: str) -> str:
     """``"local"`` or ``"ray"`` (see :func:`positive_int`)."""
     if text not in ("local", "ray"):
-        raise ValueError(f"must be 'local' or 'ray', not {text!r}")
+        raise InvalidActionError(f"must be 'local' or 'ray', not {text!r}")
     return text
 
 

@@ -15,6 +15,7 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from knotgraph import Bounds
+from knotgraph.exceptions import UnknownReferenceError
 from knotgraph_sim._geometry import FloatArray, quat_from_z_to, resample_polyline, segment_distances
 
 __all__ = [
@@ -625,7 +626,9 @@ class Scene:
         for cb in self.cables:
             if cb.name == name:
                 return cb
-        raise KeyError(name)
+        raise UnknownReferenceError(
+            f"no cable {name!r:.100} in the scene (its cables: {[cb.name for cb in self.cables]})"
+        )
 
     # -- checks ---------------------------------------------------------------------------
 

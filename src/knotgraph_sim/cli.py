@@ -630,7 +630,7 @@ def parse_tiers(values: list[str] | tuple[str, ...] | None) -> tuple[int, ...]:
         try:
             numbers = [int(p) for p in parts]
         except ValueError:
-            raise ValueError(
+            raise InvalidActionError(
                 f"must be whole numbers separated by commas (--tiers 1,2,3), not {value!r}"
             ) from None
         tiers.extend(numbers)

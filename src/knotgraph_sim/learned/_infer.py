@@ -35,7 +35,7 @@ import torch
 
 from knotgraph import ArmAction, BimanualAction
 from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
-from knotgraph.exceptions import CheckpointError
+from knotgraph.exceptions import CheckpointError, InvalidActionError
 from knotgraph_sim._decision import Decision
 from knotgraph_sim._kinds import Arm, MoveKind
 from knotgraph_sim._primitives import END_INSET
@@ -391,7 +391,7 @@ class LearnedPerception:
         torch.set_num_threads(threads)
         if nets is None:
             if checkpoint is None:
-                raise ValueError("give a checkpoint or nets")
+                raise InvalidActionError("LearnedPerception: give a checkpoint or nets")
             nets = load_checkpoint(checkpoint, device)
         self.net, self.grasp_net, self.config = nets
         self.device = device

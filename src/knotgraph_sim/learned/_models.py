@@ -17,6 +17,8 @@ import torch.nn.functional as F  # noqa: N812
 import torchvision
 from torch import nn
 
+from knotgraph.exceptions import InvalidActionError
+
 __all__ = ["BACKBONES", "GraspNet", "KeypointNet", "gaussian_targets", "pad_to"]
 
 BACKBONES = ("resnet34", "resnet18")
@@ -28,7 +30,7 @@ def _resnet(name: str) -> Any:
         return torchvision.models.resnet34(weights=None)
     if name == "resnet18":
         return torchvision.models.resnet18(weights=None)
-    raise ValueError(f"backbone must be one of {BACKBONES}, not {name!r}")
+    raise InvalidActionError(f"backbone must be one of {BACKBONES}, not {name!r}")
 
 
 def _block(cin: int, cout: int) -> nn.Sequential:

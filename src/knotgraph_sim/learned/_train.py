@@ -15,6 +15,7 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from PIL import Image
 
+from knotgraph.exceptions import InvalidActionError, SimulationError
 from knotgraph_sim._scene import Camera
 from knotgraph_sim.learned._dataset import load_labels
 from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, RESOLUTIONS, roi_input, to_input
@@ -132,7 +133,7 @@ def _device(name: str) -> str:
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
     if name == "cuda" and not torch.cuda.is_available():
-        raise RuntimeError("device cuda requested but torch sees no CUDA device")
+        raise SimulationError("device cuda requested but torch sees no CUDA device")
     return name
 
 
@@ -188,7 +189,7 @@ def _load(
                     [math.cos(a), math.sin(a), c["offset"][0] / 32.0, c["offset"][1] / 32.0]
                 )
     if not images:
-        raise ValueError(f"no images in {dirs}")
+        raise InvalidActionError(f"no images in {dirs}")
     return _Arrays(
         np.stack(images),
         np.stack(points),
