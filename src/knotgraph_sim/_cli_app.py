@@ -82,6 +82,104 @@ def _guard(command: Callable[[], int]) -> None:
         raise typer.Exit(code)
 
 
+def _main_options(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version",
+            is_eager=True,
+            callback=print_version,
+            help="Print the version and exit.",
+        ),
+    ] = False,
+    verbose: Annotated[
+        int,
+        typer.Option(
+            "--verbose", "-v", count=True, help="Log more: -v progress, -vv debugging records."
+        ),
+    ] = 0,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", "-q", help="Log errors only; no progress bar.")
+    ] = False,
+) -> None:
+    """The simulator's command line: benchmarks, their reports, a recorded episode.
+
+    Every error is one line on stderr: status 1 for the input or the run, 2 for a usage
+    error, 3 for a bug.
+    """
+    del version
+    configure_logging(PROG, verbose, quiet)
+
+
+def _bench_command(
+    trials: Annotated[
+        int,
+        typer.Option(parser=_checked(positive_int), metavar="N", help="Trials per row."),
+    ] = 12,
+    tiers: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--tiers",
+            metavar="T,T,...",
+            help="The tiers to run, separated by commas (--tiers 1,2,3, the default); "
+            "may be repeated (--tiers 1 --tiers 3).",
+        ),
+    ] = None,
+    planner: Annotated[
+        str,
+        typer.Option(parser=_checked(_planner), metavar="iron-man|hulk|both", help="The planners."),
+    ] = "both",
+    output: Annotated[str, typer.Option(help="The output folder (resumed into).")] = (
+        "bench-output"
+    ),
+    no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bar.")] = False,
+    workers: Annotated[int, _executor_option("--workers")] = _default("--workers"),
+    executor: Annotated[str, _executor_option("--executor")] = _default("--executor"),
+    address: Annotated[str | None, _executor_option("--address")] = None,
+    retries: Annotated[int, _executor_option("--retries")] = _default("--retries"),
+    task_timeout: Annotated[float | None, _executor_option("--task-timeout")] = None,
+    budget: Annotated[
+        int | None,
+        typer.Option(
+            parser=_checked(positive_int),
+            metavar="N",
+            help="Planner moves per episode (default: the tier's).",
+        ),
+    ] = None,
+) -> None:
+    """Success rates and action counts per tier and colours (bench.json, .md, .png)."""
+    chosen = _tiers(tiers)
+    how = {"executor": executor, "workers": workers, "address": address, "retries": retries}
+    _guard(
+        lambda: cli.bench_command(
+            trials=trials,
+            tiers=chosen,
+            planner=planner,
+            output=output,
+            progress=not (no_progress or VERBOSITY["quiet"]),
+            budget=budget,
+            executor={**how, "task_timeout": task_timeout},
+        )
+    )
+
+
+def _report_command(
+    output: Annotated[
+        str, typer.Argument(help="A bench output folder (its episodes.jsonl is read).")
+    ],
+) -> None:
+    """bench.json / .md / .png from a bench output's episodes.jsonl."""
+    _guard(lambda: cli.report_command(output))
+
+
+def _demo_command(
+    output: Annotated[str, typer.Option(help="Folder for the GIF and strip.")] = ("demo-output"),
+    knot: Annotated[str | None, typer.Option(help="A catalogue knot.")] = None,
+) -> None:
+    """One recorded episode (GIF + PNG strip)."""
+    _guard(lambda: cli.demo_command(output, knot))
+
+
 def build_app() -> typer.Typer:
     """The typer application with every command."""
     app = typer.Typer(
@@ -92,110 +190,10 @@ def build_app() -> typer.Typer:
         pretty_exceptions_enable=False,
     )
 
-    @app.callback()
-    def main(
-        version: Annotated[
-            bool,
-            typer.Option(
-                "--version",
-                is_eager=True,
-                callback=print_version,
-                help="Print the version and exit.",
-            ),
-        ] = False,
-        verbose: Annotated[
-            int,
-            typer.Option(
-                "--verbose", "-v", count=True, help="Log more: -v progress, -vv debugging records."
-            ),
-        ] = 0,
-        quiet: Annotated[
-            bool, typer.Option("--quiet", "-q", help="Log errors only; no progress bar.")
-        ] = False,
-    ) -> None:
-        """The simulator's command line: benchmarks, their reports, a recorded episode.
-
-        Every error is one line on stderr: status 1 for the input or the run, 2 for a usage
-        error, 3 for a bug.
-        """
-        del version
-        configure_logging(PROG, verbose, quiet)
-
-    @app.command()
-    def bench(
-        trials: Annotated[
-            int,
-            typer.Option(parser=_checked(positive_int), metavar="N", help="Trials per row."),
-        ] = 12,
-        tiers: Annotated[
-            list[str] | None,
-            typer.Option(
-                "--tiers",
-                metavar="T,T,...",
-                help="The tiers to run, separated by commas (--tiers 1,2,3, the default); "
-                "may be repeated (--tiers 1 --tiers 3).",
-            ),
-        ] = None,
-        planner: Annotated[
-            str,
-            typer.Option(
-                parser=_checked(_planner), metavar="iron-man|hulk|both", help="The planners."
-            ),
-        ] = "both",
-        output: Annotated[str, typer.Option(help="The output folder (resumed into).")] = (
-            "bench-output"
-        ),
-        no_progress: Annotated[
-            bool, typer.Option("--no-progress", help="No progress bar.")
-        ] = False,
-        workers: Annotated[int, _executor_option("--workers")] = _default("--workers"),
-        executor: Annotated[str, _executor_option("--executor")] = _default("--executor"),
-        address: Annotated[str | None, _executor_option("--address")] = None,
-        retries: Annotated[int, _executor_option("--retries")] = _default("--retries"),
-        task_timeout: Annotated[float | None, _executor_option("--task-timeout")] = None,
-        budget: Annotated[
-            int | None,
-            typer.Option(
-                parser=_checked(positive_int),
-                metavar="N",
-                help="Planner moves per episode (default: the tier's).",
-            ),
-        ] = None,
-    ) -> None:
-        """Success rates and action counts per tier and colours (bench.json, .md, .png)."""
-        chosen = _tiers(tiers)
-        how = {"executor": executor, "workers": workers, "address": address, "retries": retries}
-        _guard(
-            lambda: cli.bench_command(
-                trials=trials,
-                tiers=chosen,
-                planner=planner,
-                output=output,
-                progress=not (no_progress or VERBOSITY["quiet"]),
-                budget=budget,
-                executor={**how, "task_timeout": task_timeout},
-            )
-        )
-
-    @app.command()
-    def report(
-        output: Annotated[
-            str, typer.Argument(help="A bench output folder (its episodes.jsonl is read).")
-        ],
-    ) -> None:
-        """bench.json / .md / .png from a bench output's episodes.jsonl."""
-        _guard(lambda: cli.report_command(output))
-
-    @app.command()
-    def demo(
-        output: Annotated[str, typer.Option(help="Folder for the GIF and strip.")] = (
-            "demo-output"
-        ),
-        knot: Annotated[str | None, typer.Option(help="A catalogue knot.")] = None,
-    ) -> None:
-        """One recorded episode (GIF + PNG strip)."""
-        _guard(lambda: cli.demo_command(output, knot))
-
+    app.callback()(_main_options)
+    app.command("bench")(_bench_command)
+    app.command("report")(_report_command)
+    app.command("demo")(_demo_command)
     return app
 
 

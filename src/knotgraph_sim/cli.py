@@ -256,6 +256,29 @@ def _warn(message: str) -> None:
     print(f"knotgraph-sim: warning: {message}", file=sys.stderr)
 
 
+def _resume(path: str) -> dict[tuple[Any, ...], dict[str, Any]]:
+    """The finished episodes of a bench's ``episodes.jsonl`` (none when it does not exist), by
+    key, ``task-failed`` ones left out; a cut-short last line is removed (and reported) and the
+    file made to end with a newline."""
+    finished: dict[tuple[Any, ...], dict[str, Any]] = {}
+    if not os.path.exists(path):
+        return finished
+    records, cut = read_episodes(path)
+    for key, record in _latest(records).items():
+        if record["failure_mode"] != TASK_FAILED:
+            finished[key] = record
+    with open(path, "r+b") as fh:
+        if cut is not None:
+            _warn(f"{path} line {cut[0]} was cut short; removed, its episode runs again")
+            fh.truncate(cut[1])
+        fh.seek(0, os.SEEK_END)
+        if fh.tell() > 0:
+            fh.seek(-1, os.SEEK_END)
+            if fh.read(1) != b"\n":
+                fh.write(b"\n")
+    return finished
+
+
 def bench(
     *,
     trials: int = 12,
@@ -296,21 +319,7 @@ def bench(
     jobs = _jobs(trials, tiers, planners)
     os.makedirs(output, exist_ok=True)
     path = os.path.join(output, "episodes.jsonl")
-    finished: dict[tuple[Any, ...], dict[str, Any]] = {}
-    if os.path.exists(path):
-        records, cut = read_episodes(path)
-        for key, record in _latest(records).items():
-            if record["failure_mode"] != TASK_FAILED:
-                finished[key] = record
-        with open(path, "r+b") as fh:
-            if cut is not None:
-                _warn(f"{path} line {cut[0]} was cut short; removed, its episode runs again")
-                fh.truncate(cut[1])
-            fh.seek(0, os.SEEK_END)
-            if fh.tell() > 0:
-                fh.seek(-1, os.SEEK_END)
-                if fh.read(1) != b"\n":
-                    fh.write(b"\n")
+    finished = _resume(path)
     wanted = {_job_key(_job_record(job, budget)) for job in jobs}
     kept = sum(1 for key in finished if key in wanted)
     todo = [job for job in jobs if _job_key(_job_record(job, budget)) not in finished]

@@ -25,14 +25,8 @@ def _resolution(text: str) -> tuple[int, int]:
     return int(w), int(h)
 
 
-def _parser() -> argparse.ArgumentParser:
-    from knotgraph_sim.cli import _Parser, add_common_arguments
-    from knotgraph_sim.learned._dataset import TRAIN_KNOTS
-
-    ap = _Parser(prog="python -m knotgraph_sim.learned", description=__doc__)
-    add_common_arguments(ap)
-    sub = ap.add_subparsers(dest="command", required=True)
-
+def _generate_arguments(sub: Any) -> None:
+    """The ``generate`` command's arguments."""
     g = sub.add_parser("generate", help="render and label a dataset")
     g.add_argument("--out", required=True)
     g.add_argument("--count", type=argparse_type(positive_int), default=100)
@@ -52,6 +46,9 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--no-progress", action="store_true")
     add_executor_arguments(g, "image")
 
+
+def _train_arguments(sub: Any) -> None:
+    """The ``train`` command's arguments."""
     t = sub.add_parser("train", help="train the keypoint, classifier and grasp networks")
     t.add_argument("--data", nargs="+", required=True)
     t.add_argument("--val", nargs="*", default=[])
@@ -88,6 +85,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     t.add_argument("--no-progress", action="store_true")
 
+
+def _evaluate_and_bench_arguments(sub: Any) -> None:
+    """The ``evaluate`` and ``bench`` commands' arguments."""
     e = sub.add_parser("evaluate", help="keypoint / classifier / grasp metrics")
     e.add_argument("--checkpoint", required=True)
     e.add_argument("--data", nargs="+", required=True)
@@ -99,6 +99,11 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--image", default=None, help="a 640 x 480 PNG (default: a flat image)")
     b.add_argument("--repeats", type=int, default=20)
     b.add_argument("--threads", type=int, default=1)
+
+
+def _episodes_arguments(sub: Any) -> None:
+    """The ``episodes`` command's arguments."""
+    from knotgraph_sim.learned._dataset import TRAIN_KNOTS
 
     c = sub.add_parser("episodes", help="closed loop: learned vs ground-truth perception")
     c.add_argument("--checkpoint", default=None, help="the learned policy's checkpoint")
@@ -127,6 +132,19 @@ def _parser() -> argparse.ArgumentParser:
         help="learned policy without the pixel check that stops an extraction dragging a cable",
     )
     add_executor_arguments(c, "episode")
+
+
+def _parser() -> argparse.ArgumentParser:
+    from knotgraph_sim.cli import _Parser, add_common_arguments
+
+    ap = _Parser(prog="python -m knotgraph_sim.learned", description=__doc__)
+    add_common_arguments(ap)
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    _generate_arguments(sub)
+    _train_arguments(sub)
+    _evaluate_and_bench_arguments(sub)
+    _episodes_arguments(sub)
     return ap
 
 
@@ -271,6 +289,77 @@ def main(argv: Sequence[str] | None = None) -> int:
     return run_guarded("python -m knotgraph_sim.learned", lambda: _main(argv))
 
 
+def _generate(args: argparse.Namespace) -> int:
+    """The ``generate`` command."""
+    from knotgraph_sim.learned._dataset import (
+        TRAIN_KNOTS,
+        UNSEEN_KNOTS,
+        GenerateConfig,
+        generate_dataset,
+    )
+
+    knots = UNSEEN_KNOTS if args.unseen else TRAIN_KNOTS
+    if args.knots:
+        knots = tuple(k.strip() for k in args.knots.split(",") if k.strip())
+    path = generate_dataset(
+        GenerateConfig(
+            out=args.out,
+            count=args.count,
+            knots=knots,
+            split=args.split,
+            seed=args.seed,
+            workers=args.workers,
+            executor=args.executor,
+            address=args.address,
+            retries=args.retries,
+            task_timeout=args.task_timeout,
+            dense_fraction=args.dense_fraction,
+            move_fraction=args.move_fraction,
+            randomise=args.randomise,
+            extra_crops=args.extra_crops,
+            policy_checkpoint=args.policy_checkpoint,
+            progress=not args.no_progress,
+        )
+    )
+    print(path.parent / "DATACARD.md")
+    return 0
+
+
+def _train(args: argparse.Namespace) -> int:
+    """The ``train`` command."""
+    from knotgraph_sim.learned._image import FULL_ROI, WORKSPACE_ROI
+    from knotgraph_sim.learned._train import TrainConfig, train
+
+    record = train(
+        TrainConfig(
+            data=tuple(args.data),
+            val=tuple(args.val),
+            out=args.out,
+            resolution=args.resolution,
+            roi=WORKSPACE_ROI if args.roi == "workspace" else FULL_ROI,
+            epochs=args.epochs,
+            max_steps=args.max_steps,
+            batch=args.batch,
+            lr=args.lr,
+            backbone=args.backbone,
+            width=args.width,
+            crop=args.crop,
+            threads=args.threads,
+            device=args.device,
+            seed=args.seed,
+            fp16_checkpoint=not args.fp32,
+            init=args.init,
+            warmup_steps=args.warmup_steps,
+            keep_epochs=args.keep_epochs,
+            stale=tuple(args.stale),
+            stale_keys=tuple(k.strip() for k in args.stale_keys.split(",") if k.strip()),
+            progress=not args.no_progress,
+        )
+    )
+    print(json.dumps(record, indent=2))
+    return 0
+
+
 def _main(argv: Sequence[str] | None) -> int:
     from knotgraph.cli import configure_logging
 
@@ -279,75 +368,14 @@ def _main(argv: Sequence[str] | None) -> int:
     if args.quiet and hasattr(args, "no_progress"):
         args.no_progress = True
     if args.command == "generate":
-        from knotgraph_sim.learned._dataset import (
-            TRAIN_KNOTS,
-            UNSEEN_KNOTS,
-            GenerateConfig,
-            generate_dataset,
-        )
-
-        knots = UNSEEN_KNOTS if args.unseen else TRAIN_KNOTS
-        if args.knots:
-            knots = tuple(k.strip() for k in args.knots.split(",") if k.strip())
-        path = generate_dataset(
-            GenerateConfig(
-                out=args.out,
-                count=args.count,
-                knots=knots,
-                split=args.split,
-                seed=args.seed,
-                workers=args.workers,
-                executor=args.executor,
-                address=args.address,
-                retries=args.retries,
-                task_timeout=args.task_timeout,
-                dense_fraction=args.dense_fraction,
-                move_fraction=args.move_fraction,
-                randomise=args.randomise,
-                extra_crops=args.extra_crops,
-                policy_checkpoint=args.policy_checkpoint,
-                progress=not args.no_progress,
-            )
-        )
-        print(path.parent / "DATACARD.md")
-        return 0
+        return _generate(args)
     if args.command == "episodes":  # no torch for the ground-truth policy alone
         return _episodes(args)
     from knotgraph_sim.learned import require_torch
 
     require_torch()
     if args.command == "train":
-        from knotgraph_sim.learned._image import FULL_ROI, WORKSPACE_ROI
-        from knotgraph_sim.learned._train import TrainConfig, train
-
-        record = train(
-            TrainConfig(
-                data=tuple(args.data),
-                val=tuple(args.val),
-                out=args.out,
-                resolution=args.resolution,
-                roi=WORKSPACE_ROI if args.roi == "workspace" else FULL_ROI,
-                epochs=args.epochs,
-                max_steps=args.max_steps,
-                batch=args.batch,
-                lr=args.lr,
-                backbone=args.backbone,
-                width=args.width,
-                crop=args.crop,
-                threads=args.threads,
-                device=args.device,
-                seed=args.seed,
-                fp16_checkpoint=not args.fp32,
-                init=args.init,
-                warmup_steps=args.warmup_steps,
-                keep_epochs=args.keep_epochs,
-                stale=tuple(args.stale),
-                stale_keys=tuple(k.strip() for k in args.stale_keys.split(",") if k.strip()),
-                progress=not args.no_progress,
-            )
-        )
-        print(json.dumps(record, indent=2))
-        return 0
+        return _train(args)
     import torch
 
     torch.set_num_threads(args.threads)
