@@ -30,9 +30,9 @@ from knotgraph import (
     plan_next_move,
 )
 from knotgraph._model import PassRef
+from knotgraph.actions import Arm, MoveKind
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
-from knotgraph_sim._kinds import Arm, MoveKind, hold_arm_of
 from knotgraph_sim._perception import GroundTruthPerception, Perception
 from knotgraph_sim._primitives import (
     EXTRACT_SPEED,
@@ -231,7 +231,7 @@ class Decision:
         if isinstance(move, Done):
             return cls(MoveKind.DONE, config=config, move=move)
         action = move.action
-        hold_arm = hold_arm_of(move)
+        hold_arm = move.hold_arm if isinstance(move, NodeDeletion) else None
         return cls(
             MoveKind(move.kind),
             action,

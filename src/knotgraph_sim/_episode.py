@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from knotgraph import KnotGraphError, PlannerState, plan_next_move
+from knotgraph.actions import MoveKind
 from knotgraph.exceptions import InvalidActionError, SimulationError
 from knotgraph_sim._decision import (
     Decision,
@@ -54,7 +55,6 @@ from knotgraph_sim._decision import (
     camera_guard,
     planner_policy,
 )
-from knotgraph_sim._kinds import MoveKind
 from knotgraph_sim._knots import KnotSpec, check_colours, check_spec, colours_for, jitter
 from knotgraph_sim._knots import resolve_knot as resolve_knot
 from knotgraph_sim._perception import Perception

@@ -405,6 +405,19 @@ def make_executor(
     raise InvalidActionError(f"unknown executor {name!r}: use 'local' or 'ray'")
 
 
+def _parsed(
+    text: object, convert: Callable[[Any], Any], ok: Callable[[Any], bool], what: str
+) -> Any:
+    """`text` converted, when that works and the value is `ok`; else InvalidActionError."""
+    try:
+        value = convert(text)
+    except (TypeError, ValueError):
+        value = None
+    if value is None or not ok(value):
+        raise InvalidActionError(f"must be {what}, not {text!r}")
+    return value
+
+
 def positive_int(text: str | int) -> int:
     """A whole number of at least 1, read from an option's `text`.
 
@@ -413,35 +426,21 @@ def positive_int(text: str | int) -> int:
     ValueError
         Anything else; the message says what was wanted (as the command line's usage error).
     """
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise InvalidActionError(f"must be a whole number of at least 1, not {text!r}")
-    return value
+    return int(_parsed(text, int, lambda v: v >= 1, "a whole number of at least 1"))
 
 
 def non_negative_int(text: str | int) -> int:
     """A whole number of at least 0 (see :func:`positive_int`)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise InvalidActionError(f"must be a whole number of at least 0, not {text!r}")
-    return value
+    return int(_parsed(text, int, lambda v: v >= 0, "a whole number of at least 0"))
 
 
 def positive_seconds(text: str | float) -> float:
     """A finite number of seconds above 0 (see :func:`positive_int`)."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (value > 0 and math.isfinite(value)):
-        raise InvalidActionError(f"must be a positive number of seconds, not {text!r}")
-    return value
+
+    def ok(v: float) -> bool:
+        return v > 0 and math.isfinite(v)
+
+    return float(_parsed(text, float, ok, "a positive number of seconds"))
 
 
 def executor_name(text: str) -> str:

@@ -145,13 +145,20 @@ def colours_for(setting: str | Sequence[str], count: int) -> tuple[str, ...]:
     return tuple(base[k % len(base)] for k in range(count))
 
 
-def jitter(curves: Sequence[FloatArray], rng: np.random.Generator) -> list[FloatArray]:
-    """A random rotation about z (+-0.3 rad) and shift (+-1 cm) of the whole layout."""
-    angle = float(rng.uniform(-0.3, 0.3))
-    shift = rng.uniform(-0.01, 0.01, size=2)
+def jitter(
+    curves: Sequence[FloatArray],
+    rng: np.random.Generator,
+    *,
+    turn: float = 0.3,
+    shift: float = 0.01,
+) -> list[FloatArray]:
+    """A random rotation about z (+-`turn` rad) and shift (+-`shift` m in x and y) of the whole
+    layout; an episode's default is +-0.3 rad and +-1 cm."""
+    angle = float(rng.uniform(-turn, turn))
+    offset = rng.uniform(-shift, shift, size=2)
     c, s = math.cos(angle), math.sin(angle)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*shift, 0.0]) for cv in curves]
+    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*offset, 0.0]) for cv in curves]
 
 
 def check_colours(colours: object) -> None:

@@ -21,6 +21,7 @@ import numpy as np
 import pybullet as p
 
 from knotgraph import ArmAction, BimanualAction, Bounds
+from knotgraph._geometry import jaw_angle
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._robot import Robot
@@ -267,11 +268,7 @@ def loki_refine(
     else:
         best = min(candidates, key=lambda c: c[0])
     _, _, point, tangent = best
-    theta = math.atan2(float(tangent[1]), float(tangent[0])) + math.pi / 2
-    while theta > math.pi / 2:
-        theta -= math.pi
-    while theta <= -math.pi / 2:
-        theta += math.pi
+    theta = jaw_angle((float(tangent[0]), float(tangent[1])))
     return action._replace(x=float(point[0]), y=float(point[1]), theta=theta)
 
 

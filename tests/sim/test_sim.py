@@ -21,7 +21,7 @@ from knotgraph import (
     PlannerState,
     plan_next_move,
 )
-from knotgraph._planner import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN
+from knotgraph.actions import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN
 from knotgraph_sim import (
     CABLE_LENGTH,
     CABLE_RADIUS,

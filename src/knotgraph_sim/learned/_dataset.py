@@ -17,10 +17,10 @@ integers); at another resolution ``W x H`` a point maps to ``(u + 0.5) * W / 640
 
 from __future__ import annotations
 
+import bisect
 import io
 import json
 import logging
-import math
 import os
 import time
 from collections.abc import Sequence
@@ -42,11 +42,12 @@ from knotgraph import (
     plan_next_move,
     rightmost_endpoint,
 )
+from knotgraph._geometry import arc_lengths, jaw_angle
 from knotgraph.exceptions import InvalidActionError, ResultsFileError
 from knotgraph_sim._decision import Policy
 from knotgraph_sim._executors import TaskFailure, make_executor
 from knotgraph_sim._geometry import FloatArray
-from knotgraph_sim._kinds import hold_arm_of
+from knotgraph_sim._knots import jitter
 from knotgraph_sim._perception import GroundTruthPerception
 from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._robot import Robot
@@ -199,26 +200,15 @@ def _tangent_angle(line: FloatArray, xy: Sequence[float] | FloatArray) -> tuple[
     d = np.hypot(line[:, 0] - xy[0], line[:, 1] - xy[1])
     i = int(np.argmin(d))
     a, b = line[max(i - 2, 0)], line[min(i + 2, len(line) - 1)]
-    return _jaw(float(b[0] - a[0]), float(b[1] - a[1])), i
-
-
-def _jaw(dx: float, dy: float) -> float:
-    theta = math.atan2(dy, dx) + math.pi / 2
-    while theta > math.pi / 2:
-        theta -= math.pi
-    while theta <= -math.pi / 2:
-        theta += math.pi
-    return theta
+    return jaw_angle((float(b[0] - a[0]), float(b[1] - a[1]))), i
 
 
 def _inset(line: FloatArray, end: int) -> FloatArray:
     """The point END_INSET along `line` from its end `end` (where an end grasp closes)."""
     pts = line if end == 0 else line[::-1]
-    seg = np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(seg)])
-    k = int(np.searchsorted(arc, END_INSET))
-    k = min(max(k, 1), len(pts) - 1)
-    t = (END_INSET - arc[k - 1]) / max(seg[k - 1], 1e-12)
+    arc = arc_lengths(pts[:, :2].tolist())
+    k = min(max(bisect.bisect_left(arc, END_INSET), 1), len(pts) - 1)
+    t = (END_INSET - arc[k - 1]) / max(arc[k] - arc[k - 1], 1e-12)
     return np.asarray(pts[k - 1] + min(max(t, 0.0), 1.0) * (pts[k] - pts[k - 1]), dtype=float)
 
 
@@ -263,7 +253,7 @@ def label_scene(
     action_d: dict[str, list[float]] | None = None
     if isinstance(move, NodeDeletion) and move.action is not None:
         act = move.action
-        right_holds = hold_arm_of(move) == "right"
+        right_holds = move.hold_arm == "right"
         hold_arm, pull_arm = (act.right, act.left) if right_holds else (act.left, act.right)
         z_hold = _z_at(lines, (hold_arm.x, hold_arm.y), top=True)
         pull_line = by_name[move.cable]
@@ -303,11 +293,8 @@ def label_scene(
 
 
 def _random_layout(curves: list[FloatArray], rng: np.random.Generator) -> list[FloatArray]:
-    angle = float(rng.uniform(-0.5, 0.5))
-    shift = rng.uniform(-0.012, 0.012, size=2)
-    c, s = math.cos(angle), math.sin(angle)
-    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*shift, 0.0]) for cv in curves]
+    """A dataset layout: +-0.5 rad and +-1.2 cm (wider than an episode's)."""
+    return jitter(curves, rng, turn=0.5, shift=0.012)
 
 
 def _colours(count: int, rng: np.random.Generator) -> list[str]:
@@ -580,6 +567,60 @@ def _write_atomic(path: Path, data: bytes) -> None:
     os.replace(part, path)
 
 
+def _run_samples(
+    runner: Any,
+    todo: list[tuple[int, GenerateConfig]],
+    root: Path,
+    done: dict[int, dict[str, Any]],
+    skipped: set[int],
+    cfg: GenerateConfig,
+) -> tuple[dict[int, str], bool]:
+    """Make the images of `todo` with `runner`, each on disk as it arrives (files first, then
+    its line in ``labels.jsonl``, or ``skipped.jsonl``); fills `done` and `skipped`. Returns the
+    failed images' reasons and whether the run was interrupted (SIGINT)."""
+    failed: dict[int, str] = {}
+    ran = 0
+    interrupted = False
+    bar: Any = None
+    if cfg.progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), desc=f"generate {cfg.split}", unit="img")
+    path = root / "labels.jsonl"
+    for journal in (path, root / "skipped.jsonl"):
+        _end_line(journal)
+    with path.open("a", encoding="utf-8") as fh, (root / "skipped.jsonl").open("a") as sk:
+        try:
+            for (index, _), result in runner.run(_worker, todo):
+                if isinstance(result, TaskFailure):
+                    failed[index] = result.reason
+                    _log.warning("generate: image %d failed: %s", index, result.reason)
+                elif result is None:
+                    skipped.add(index)
+                    sk.write(json.dumps({"index": index}) + "\n")
+                    sk.flush()
+                else:
+                    record, files = result
+                    for name, data in files.items():
+                        _write_atomic(root / name, data)
+                    done[index] = record
+                    fh.write(json.dumps(record, sort_keys=True) + "\n")
+                    fh.flush()
+                if bar is not None:
+                    bar.update(1)
+                ran += 1
+                if ran % 100 == 0 or ran == len(todo):
+                    _log.info("generate: %d of %d draws finished", ran, len(todo))
+        except KeyboardInterrupt:
+            # Stopped early (Ctrl-C / SIGINT): keep what was made and still write the card.
+            interrupted = True
+    if bar is not None:
+        bar.close()
+    for (index, _), reason in runner.retried:
+        _log.warning("generate: image %d was tried again after it %s", index, reason)
+    return failed, interrupted
+
+
 def generate_dataset(cfg: GenerateConfig) -> Path:
     """Generate `cfg.count` samples into `cfg.out` (in parallel) and write the data card.
 
@@ -640,49 +681,10 @@ def generate_dataset(cfg: GenerateConfig) -> Path:
             len(todo),
         )
     _log.info("generate: %d images to make into %s", len(todo), root)
-    failed: dict[int, str] = {}
-    ran = 0
-    interrupted = False
-    bar: Any = None
-    if cfg.progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(todo), desc=f"generate {cfg.split}", unit="img")
-    path = root / "labels.jsonl"
-    # Each result is on disk as it arrives (files first, then its line): a stopped run resumes.
-    for journal in (path, root / "skipped.jsonl"):
-        _end_line(journal)
-    with path.open("a", encoding="utf-8") as fh, (root / "skipped.jsonl").open("a") as sk:
-        try:
-            for (index, _), result in runner.run(_worker, todo):
-                if isinstance(result, TaskFailure):
-                    failed[index] = result.reason
-                    _log.warning("generate: image %d failed: %s", index, result.reason)
-                elif result is None:
-                    skipped.add(index)
-                    sk.write(json.dumps({"index": index}) + "\n")
-                    sk.flush()
-                else:
-                    record, files = result
-                    for name, data in files.items():
-                        _write_atomic(root / name, data)
-                    done[index] = record
-                    fh.write(json.dumps(record, sort_keys=True) + "\n")
-                    fh.flush()
-                if bar is not None:
-                    bar.update(1)
-                ran += 1
-                if ran % 100 == 0 or ran == len(todo):
-                    _log.info("generate: %d of %d draws finished", ran, len(todo))
-        except KeyboardInterrupt:
-            # Stopped early (Ctrl-C / SIGINT): keep what was made and still write the card.
-            interrupted = True
-    if bar is not None:
-        bar.close()
-    for (index, _), reason in runner.retried:
-        _log.warning("generate: image %d was tried again after it %s", index, reason)
+    failed, interrupted = _run_samples(runner, todo, root, done, skipped, cfg)
     records = [done[i] for i in sorted(done)]
     text = "".join(json.dumps(rec, sort_keys=True) + "\n" for rec in records)
+    path = root / "labels.jsonl"
     _write_atomic(path, text.encode("utf-8"))
     seconds = time.perf_counter() - t0
     meta.update(

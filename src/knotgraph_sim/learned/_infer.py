@@ -33,11 +33,19 @@ import numpy as np
 import numpy.typing as npt
 import torch
 
-from knotgraph import ArmAction, BimanualAction
-from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
+from knotgraph import BimanualAction, Bounds
+from knotgraph._geometry import wrap_jaw
+from knotgraph.actions import (
+    PULL_DISTANCE,
+    Arm,
+    Grip,
+    MoveKind,
+    cable_extraction_action,
+    node_deletion_action,
+    reidemeister_action,
+)
 from knotgraph.exceptions import CheckpointError, InvalidActionError
 from knotgraph_sim._decision import Decision
-from knotgraph_sim._kinds import Arm, MoveKind
 from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, crop, from_input, roi_input
@@ -521,7 +529,7 @@ class LearnedPerception:
             su, sv = base[key]
             cu, cv = round(su), round(sv)
             refined = self._centre((cu + float(off[0]), cv + float(off[1])), coords)
-            keypoints[key] = Keypoint(raw[key], snapped[key], refined, _wrap(theta), scores[key])
+            keypoints[key] = Keypoint(raw[key], snapped[key], refined, wrap_jaw(theta), scores[key])
         timings = {
             "keypoint_net": t1 - t0,
             "mask_and_argmax": t2 - t1,
@@ -609,55 +617,42 @@ class LearnedPerception:
         if pred.cable_pixels < min_cable_pixels:
             return Proposal("done", None, pred)
         kp = pred.keypoints
-        b = self.workspace.bounds
         r_xy, l_xy = self._xy(kp["right"].refined), self._xy(kp["left"].refined)
         if not reidemeister_done:
-            right = ArmAction(
-                r_xy[0], r_xy[1], kp["right"].theta, b.xmax - BOUND_MARGIN - r_xy[0], 0.0, True
-            )
-            left = ArmAction(
-                l_xy[0], l_xy[1], kp["left"].theta, b.xmin + BOUND_MARGIN - l_xy[0], 0.0, True
+            action = reidemeister_action(
+                Grip(*r_xy, kp["right"].theta), Grip(*l_xy, kp["left"].theta), self.bounds
             )
             # Both grasps on one spot (refinement can bring separated peaks back together on
             # one end of a tight knot): the jaws would meet; the right arm pulls alone.
             apart = math.dist(r_xy, l_xy) >= SAME_SPOT
             idle = frozenset() if apart else frozenset({"left"})
-            return Proposal("reidemeister", BimanualAction(right, left), pred, idle)
+            return Proposal("reidemeister", action, pred, idle)
         if pred.semi_disentangled and allow_extraction:
             term = termination_point or self.workspace.p_term
             if inset_depth > 0:
                 mask = pred.mask if pred.mask is not None else self._workspace_mask(image)
-                grip = self.inset(kp["right"].refined, mask, inset_depth)
-                r_xy = self._xy(grip)
-            grasp = ArmAction(
-                r_xy[0], r_xy[1], kp["right"].theta, term[0] - r_xy[0], term[1] - r_xy[1], True
+                r_xy = self._xy(self.inset(kp["right"].refined, mask, inset_depth))
+            action = cable_extraction_action(
+                Grip(*r_xy, kp["right"].theta), term, Grip(*l_xy, kp["left"].theta)
             )
-            pin = ArmAction(l_xy[0], l_xy[1], kp["left"].theta, 0.0, 0.0, False)
             # Both points on (nearly) one spot: the jaws would meet; extract without the pin.
             idle = (
                 frozenset({"left"}) if math.dist(r_xy, l_xy) < MIN_ARM_SEPARATION else frozenset()
             )
-            return Proposal("cable_extraction", BimanualAction(grasp, pin), pred, idle)
+            return Proposal("cable_extraction", action, pred, idle)
         h_xy, p_xy = self._xy(kp["hold"].refined), self._xy(kp["pull"].refined)
-        away = (p_xy[0] - h_xy[0], p_xy[1] - h_xy[1])
-        norm = math.hypot(*away) or 1.0
-        hold = ArmAction(h_xy[0], h_xy[1], kp["hold"].theta, 0.0, 0.0, True)
-        pull = ArmAction(
-            p_xy[0],
-            p_xy[1],
-            kp["pull"].theta,
-            PULL_DISTANCE * away[0] / norm,
-            PULL_DISTANCE * away[1] / norm,
-            True,
+        # Hold and pull on one spot (the heatmaps keep them apart, refinement may not): the
+        # pull has no direction, and the move is the old zero pull (length 0).
+        length = PULL_DISTANCE if math.dist(h_xy, p_xy) > 0.0 else 0.0
+        nd = node_deletion_action(
+            Grip(*h_xy, kp["hold"].theta),
+            Grip(*p_xy, kp["pull"].theta),
+            length,
+            fallback=(1.0, 0.0),
         )
-        hold_arm: Arm = "left" if pull.x >= hold.x else "right"
-        action = BimanualAction(pull, hold) if hold_arm == "left" else BimanualAction(hold, pull)
-        return Proposal("node_deletion", action, pred, hold_arm=hold_arm)
+        return Proposal("node_deletion", nd.action, pred, hold_arm=nd.hold_arm)
 
-
-def _wrap(theta: float) -> float:
-    while theta > math.pi / 2:
-        theta -= math.pi
-    while theta <= -math.pi / 2:
-        theta += math.pi
-    return theta
+    @property
+    def bounds(self) -> Bounds:
+        """The workspace bounds the actions are built for."""
+        return self.workspace.bounds

@@ -19,11 +19,11 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+from knotgraph.actions import MoveKind
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._decision import Decision, Observation, Policy, ground_truth_policy
 from knotgraph_sim._episode import Episode, EpisodeResult
 from knotgraph_sim._geometry import FloatArray
-from knotgraph_sim._kinds import MoveKind
 from knotgraph_sim._referee import FailureMode
 
 __all__ = [

@@ -237,6 +237,41 @@ def _losses(
     return out
 
 
+def _networks(cfg: TrainConfig, device: str) -> tuple[KeypointNet, GraspNet]:
+    """Both networks on `device`, from `cfg.init`'s weights when given."""
+    net = KeypointNet(cfg.backbone, cfg.width).to(device)
+    gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
+    if cfg.init is not None:
+        blob = read_checkpoint(cfg.init, device)
+        net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
+        gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
+    return net, gnet
+
+
+def _optimiser(
+    cfg: TrainConfig, net: KeypointNet, gnet: GraspNet, total: int
+) -> tuple[torch.optim.Adam, torch.optim.lr_scheduler.LambdaLR]:
+    """Adam over both networks and its warm-up / decay schedule over `total` steps."""
+    params = list(net.parameters()) + list(gnet.parameters())
+    opt = torch.optim.Adam(params, lr=cfg.lr)
+    warmup = min(cfg.warmup_steps, max(total - 1, 0))
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: _lr_factor(s, total, warmup))
+    return opt, sched
+
+
+def _epoch_record(
+    epoch: int, step: int, seconds: float, batch: int, sums: dict[str, float], count: int
+) -> dict[str, Any]:
+    """One line of ``metrics.jsonl``: the epoch, its step, time, speed and mean losses."""
+    return {
+        "epoch": epoch + 1,
+        "step": step,
+        "seconds": round(seconds, 1),
+        "images_per_second": round(step * batch / max(seconds, 1e-9), 2),
+        "train_loss": {k: round(v / max(count, 1), 4) for k, v in sums.items()},
+    }
+
+
 def train(cfg: TrainConfig) -> dict[str, Any]:
     """Train both networks; write the checkpoint and metrics to `cfg.out`. Returns the last
     metrics record."""
@@ -249,21 +284,13 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     t_load = time.perf_counter()
     data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi, cfg.stale, cfg.stale_keys)
     load_s = time.perf_counter() - t_load
-    net = KeypointNet(cfg.backbone, cfg.width).to(device)
-    gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
-    if cfg.init is not None:
-        blob = read_checkpoint(cfg.init, device)
-        net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
-        gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
-    params = list(net.parameters()) + list(gnet.parameters())
-    opt = torch.optim.Adam(params, lr=cfg.lr)
+    net, gnet = _networks(cfg, device)
     n = len(data.images)
     steps_per_epoch = max(1, math.ceil(n / cfg.batch))
     total = steps_per_epoch * cfg.epochs
     if cfg.max_steps is not None:
         total = min(total, cfg.max_steps)
-    warmup = min(cfg.warmup_steps, max(total - 1, 0))
-    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: _lr_factor(s, total, warmup))
+    opt, sched = _optimiser(cfg, net, gnet, total)
     rng = np.random.default_rng(cfg.seed)
     bar: Any = None
     if cfg.progress:
@@ -305,13 +332,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix({k: f"{v / count:.3f}" for k, v in sums.items()})
-        record: dict[str, Any] = {
-            "epoch": epoch + 1,
-            "step": step,
-            "seconds": round(time.perf_counter() - t0, 1),
-            "images_per_second": round(step * cfg.batch / max(time.perf_counter() - t0, 1e-9), 2),
-            "train_loss": {k: round(v / max(count, 1), 4) for k, v in sums.items()},
-        }
+        record = _epoch_record(epoch, step, time.perf_counter() - t0, cfg.batch, sums, count)
         _save(out / "checkpoint.pt", net, gnet, cfg, record)
         if cfg.keep_epochs:
             _save(out / f"checkpoint-e{epoch + 1}.pt", net, gnet, cfg, record)
