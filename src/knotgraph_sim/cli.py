@@ -38,6 +38,7 @@ from typing import Any, NoReturn
 from knotgraph import plan_next_move, plan_next_move_hulk
 from knotgraph.cli import logging_restored
 from knotgraph.exceptions import InvalidActionError, KnotGraphError, ResultsFileError
+from knotgraph_sim._episode import budget_for
 from knotgraph_sim._executors import TaskFailure, executor_from_options
 from knotgraph_sim._referee import FailureMode
 
@@ -239,7 +240,13 @@ def read_episodes(path: str) -> tuple[list[dict[str, Any]], tuple[int, int] | No
 
 
 def _job_key(record: dict[str, Any]) -> tuple[Any, ...]:
-    return (*(record[k] for k in JOB_KEYS), record.get("budget"))
+    """What names an episode record: :data:`JOB_KEYS` and the budget it ran with (a record
+    without one ran with its tier's, :func:`~knotgraph_sim.budget_for`)."""
+    budget = record.get("budget")
+    return (
+        *(record[k] for k in JOB_KEYS),
+        budget_for(record["tier"]) if budget is None else budget,
+    )
 
 
 def _latest(records: list[dict[str, Any]]) -> dict[tuple[Any, ...], dict[str, Any]]:

@@ -505,3 +505,14 @@ def test_bench_keeps_every_finished_episode_and_report_rebuilds_the_table(
     (out / "bench.md").unlink()
     assert cli.main(["report", str(out)]) == 0
     assert (out / "bench.md").read_text() == table
+
+
+def test_a_bench_record_is_found_by_its_job_whatever_budget_it_states() -> None:
+    from knotgraph_sim.cli import _job_key, _job_record
+
+    job = ("carrick_bend", 0, "red-white", "iron-man", 1)
+    # An episode run with the tier's budget records it (20); the job asked for none.
+    ran = {**_job_record(job), "budget": 20}
+    assert _job_key(ran) == _job_key(_job_record(job))
+    assert _job_key({**_job_record(job), "budget": 7}) == _job_key(_job_record(job, 7))
+    assert _job_key({**_job_record(job), "budget": 7}) != _job_key(_job_record(job))

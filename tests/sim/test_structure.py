@@ -149,3 +149,7 @@ def test_the_simulator_raises_only_the_librarys_errors(builtin: str) -> None:
                 if isinstance(call, ast.Name) and call.id == builtin:
                     raising.append(f"{name}:{node.lineno}")
     assert raising == []
+
+
+def test_the_package_ships_its_type_marker() -> None:
+    assert (ROOT / "py.typed").is_file()
