@@ -38,7 +38,9 @@ from typing import Any, NoReturn
 from knotgraph import plan_next_move, plan_next_move_hulk
 from knotgraph.cli import logging_restored
 from knotgraph.exceptions import InvalidActionError, KnotGraphError, ResultsFileError
+from knotgraph_sim._episode import budget_for
 from knotgraph_sim._executors import TaskFailure, executor_from_options
+from knotgraph_sim._referee import FailureMode
 
 __all__ = [
     "add_common_arguments",
@@ -132,7 +134,7 @@ def _trial(job: tuple[str, int, str, str, int], budget: int | None = None) -> di
             "knot": knot,
             "seed": seed,
             "success": False,
-            "failure_mode": "error",
+            "failure_mode": str(FailureMode.ERROR),
             "note": repr(err)[:300],
             "disentangling_actions": 0,
             "recovery_actions": 0,
@@ -238,7 +240,13 @@ def read_episodes(path: str) -> tuple[list[dict[str, Any]], tuple[int, int] | No
 
 
 def _job_key(record: dict[str, Any]) -> tuple[Any, ...]:
-    return (*(record[k] for k in JOB_KEYS), record.get("budget"))
+    """What names an episode record: :data:`JOB_KEYS` and the budget it ran with (a record
+    without one ran with its tier's, :func:`~knotgraph_sim.budget_for`)."""
+    budget = record.get("budget")
+    return (
+        *(record[k] for k in JOB_KEYS),
+        budget_for(record["tier"]) if budget is None else budget,
+    )
 
 
 def _latest(records: list[dict[str, Any]]) -> dict[tuple[Any, ...], dict[str, Any]]:
@@ -253,6 +261,29 @@ def _latest(records: list[dict[str, Any]]) -> dict[tuple[Any, ...], dict[str, An
 
 def _warn(message: str) -> None:
     print(f"knotgraph-sim: warning: {message}", file=sys.stderr)
+
+
+def _resume(path: str) -> dict[tuple[Any, ...], dict[str, Any]]:
+    """The finished episodes of a bench's ``episodes.jsonl`` (none when it does not exist), by
+    key, ``task-failed`` ones left out; a cut-short last line is removed (and reported) and the
+    file made to end with a newline."""
+    finished: dict[tuple[Any, ...], dict[str, Any]] = {}
+    if not os.path.exists(path):
+        return finished
+    records, cut = read_episodes(path)
+    for key, record in _latest(records).items():
+        if record["failure_mode"] != TASK_FAILED:
+            finished[key] = record
+    with open(path, "r+b") as fh:
+        if cut is not None:
+            _warn(f"{path} line {cut[0]} was cut short; removed, its episode runs again")
+            fh.truncate(cut[1])
+        fh.seek(0, os.SEEK_END)
+        if fh.tell() > 0:
+            fh.seek(-1, os.SEEK_END)
+            if fh.read(1) != b"\n":
+                fh.write(b"\n")
+    return finished
 
 
 def bench(
@@ -295,21 +326,7 @@ def bench(
     jobs = _jobs(trials, tiers, planners)
     os.makedirs(output, exist_ok=True)
     path = os.path.join(output, "episodes.jsonl")
-    finished: dict[tuple[Any, ...], dict[str, Any]] = {}
-    if os.path.exists(path):
-        records, cut = read_episodes(path)
-        for key, record in _latest(records).items():
-            if record["failure_mode"] != TASK_FAILED:
-                finished[key] = record
-        with open(path, "r+b") as fh:
-            if cut is not None:
-                _warn(f"{path} line {cut[0]} was cut short; removed, its episode runs again")
-                fh.truncate(cut[1])
-            fh.seek(0, os.SEEK_END)
-            if fh.tell() > 0:
-                fh.seek(-1, os.SEEK_END)
-                if fh.read(1) != b"\n":
-                    fh.write(b"\n")
+    finished = _resume(path)
     wanted = {_job_key(_job_record(job, budget)) for job in jobs}
     kept = sum(1 for key in finished if key in wanted)
     todo = [job for job in jobs if _job_key(_job_record(job, budget)) not in finished]
@@ -629,7 +646,7 @@ def parse_tiers(values: list[str] | tuple[str, ...] | None) -> tuple[int, ...]:
         try:
             numbers = [int(p) for p in parts]
         except ValueError:
-            raise ValueError(
+            raise InvalidActionError(
                 f"must be whole numbers separated by commas (--tiers 1,2,3), not {value!r}"
             ) from None
         tiers.extend(numbers)

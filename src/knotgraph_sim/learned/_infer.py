@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,12 +33,22 @@ import numpy as np
 import numpy.typing as npt
 import torch
 
-from knotgraph import ArmAction, BimanualAction
-from knotgraph._planner import BOUND_MARGIN, PULL_DISTANCE
-from knotgraph.exceptions import CheckpointError
+from knotgraph import BimanualAction, Bounds
+from knotgraph._geometry import wrap_jaw
+from knotgraph.actions import (
+    PULL_DISTANCE,
+    Arm,
+    Grip,
+    MoveKind,
+    cable_extraction_action,
+    node_deletion_action,
+    reidemeister_action,
+)
+from knotgraph.exceptions import CheckpointError, InvalidActionError
+from knotgraph_sim._decision import Decision
 from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
-from knotgraph_sim.learned._dataset import KEYPOINTS, crop
+from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, crop, from_input, roi_input
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
 from knotgraph_sim.learned._render import (
     _dilate,
@@ -60,11 +69,6 @@ __all__ = [
 ]
 
 AnyArray = npt.NDArray[Any]
-
-FULL_ROI = (0, 0, 640, 480)
-"""The whole 640 x 480 frame as a region of interest ``(u0, v0, u1, v1)``."""
-WORKSPACE_ROI = (8, 96, 408, 384)
-"""The workspace bounds +- 1.5 cm in the nominal camera's 640 x 480 image."""
 
 SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
@@ -150,28 +154,20 @@ class Proposal:
     prediction: Prediction
     idle: frozenset[str] = frozenset()
     """Arms that stay parked (a pin that would land on the grasp itself is dropped)."""
+    hold_arm: Arm | None = None
+    """A Node Deletion's holding arm (as the action builder placed it), else None."""
 
-
-def roi_input(image: AnyArray, roi: Sequence[int], size: tuple[int, int]) -> AnyArray:
-    """The network input: region `roi` of a 640 x 480 image, resized to `size` (w, h)."""
-    u0, v0, u1, v1 = (int(x) for x in roi)
-    return resize_image(np.ascontiguousarray(image[v0:v1, u0:u1]), size[0], size[1])
-
-
-def to_input(
-    point: Sequence[float], roi: Sequence[int], size: tuple[int, int]
-) -> tuple[float, float]:
-    """A 640 x 480 pixel in the coordinates of the network input (see :func:`roi_input`)."""
-    su, sv = size[0] / (roi[2] - roi[0]), size[1] / (roi[3] - roi[1])
-    return ((point[0] - roi[0] + 0.5) * su - 0.5, (point[1] - roi[1] + 0.5) * sv - 0.5)
-
-
-def from_input(
-    point: Sequence[float], roi: Sequence[int], size: tuple[int, int]
-) -> tuple[float, float]:
-    """The inverse of :func:`to_input`."""
-    su, sv = size[0] / (roi[2] - roi[0]), size[1] / (roi[3] - roi[1])
-    return ((point[0] + 0.5) / su - 0.5 + roi[0], (point[1] + 0.5) / sv - 0.5 + roi[1])
+    def to_decision(self) -> Decision:
+        """The simulator's :class:`~knotgraph_sim.Decision` for this proposal: no graph move,
+        no ground-truth refinement (the grasp points are the crop network's), `hold_arm` as
+        stated."""
+        return Decision(
+            MoveKind(self.kind),
+            self.action,
+            hold_arm=self.hold_arm,
+            refine=False,
+            idle=self.idle,
+        )
 
 
 def _to_batch(images: list[AnyArray]) -> torch.Tensor:
@@ -403,7 +399,7 @@ class LearnedPerception:
         torch.set_num_threads(threads)
         if nets is None:
             if checkpoint is None:
-                raise ValueError("give a checkpoint or nets")
+                raise InvalidActionError("LearnedPerception: give a checkpoint or nets")
             nets = load_checkpoint(checkpoint, device)
         self.net, self.grasp_net, self.config = nets
         self.device = device
@@ -533,7 +529,7 @@ class LearnedPerception:
             su, sv = base[key]
             cu, cv = round(su), round(sv)
             refined = self._centre((cu + float(off[0]), cv + float(off[1])), coords)
-            keypoints[key] = Keypoint(raw[key], snapped[key], refined, _wrap(theta), scores[key])
+            keypoints[key] = Keypoint(raw[key], snapped[key], refined, wrap_jaw(theta), scores[key])
         timings = {
             "keypoint_net": t1 - t0,
             "mask_and_argmax": t2 - t1,
@@ -621,54 +617,42 @@ class LearnedPerception:
         if pred.cable_pixels < min_cable_pixels:
             return Proposal("done", None, pred)
         kp = pred.keypoints
-        b = self.workspace.bounds
         r_xy, l_xy = self._xy(kp["right"].refined), self._xy(kp["left"].refined)
         if not reidemeister_done:
-            right = ArmAction(
-                r_xy[0], r_xy[1], kp["right"].theta, b.xmax - BOUND_MARGIN - r_xy[0], 0.0, True
-            )
-            left = ArmAction(
-                l_xy[0], l_xy[1], kp["left"].theta, b.xmin + BOUND_MARGIN - l_xy[0], 0.0, True
+            action = reidemeister_action(
+                Grip(*r_xy, kp["right"].theta), Grip(*l_xy, kp["left"].theta), self.bounds
             )
             # Both grasps on one spot (refinement can bring separated peaks back together on
             # one end of a tight knot): the jaws would meet; the right arm pulls alone.
             apart = math.dist(r_xy, l_xy) >= SAME_SPOT
             idle = frozenset() if apart else frozenset({"left"})
-            return Proposal("reidemeister", BimanualAction(right, left), pred, idle)
+            return Proposal("reidemeister", action, pred, idle)
         if pred.semi_disentangled and allow_extraction:
             term = termination_point or self.workspace.p_term
             if inset_depth > 0:
                 mask = pred.mask if pred.mask is not None else self._workspace_mask(image)
-                grip = self.inset(kp["right"].refined, mask, inset_depth)
-                r_xy = self._xy(grip)
-            grasp = ArmAction(
-                r_xy[0], r_xy[1], kp["right"].theta, term[0] - r_xy[0], term[1] - r_xy[1], True
+                r_xy = self._xy(self.inset(kp["right"].refined, mask, inset_depth))
+            action = cable_extraction_action(
+                Grip(*r_xy, kp["right"].theta), term, Grip(*l_xy, kp["left"].theta)
             )
-            pin = ArmAction(l_xy[0], l_xy[1], kp["left"].theta, 0.0, 0.0, False)
             # Both points on (nearly) one spot: the jaws would meet; extract without the pin.
             idle = (
                 frozenset({"left"}) if math.dist(r_xy, l_xy) < MIN_ARM_SEPARATION else frozenset()
             )
-            return Proposal("cable_extraction", BimanualAction(grasp, pin), pred, idle)
+            return Proposal("cable_extraction", action, pred, idle)
         h_xy, p_xy = self._xy(kp["hold"].refined), self._xy(kp["pull"].refined)
-        away = (p_xy[0] - h_xy[0], p_xy[1] - h_xy[1])
-        norm = math.hypot(*away) or 1.0
-        hold = ArmAction(h_xy[0], h_xy[1], kp["hold"].theta, 0.0, 0.0, True)
-        pull = ArmAction(
-            p_xy[0],
-            p_xy[1],
-            kp["pull"].theta,
-            PULL_DISTANCE * away[0] / norm,
-            PULL_DISTANCE * away[1] / norm,
-            True,
+        # Hold and pull on one spot (the heatmaps keep them apart, refinement may not): the
+        # pull has no direction, and the move is the old zero pull (length 0).
+        length = PULL_DISTANCE if math.dist(h_xy, p_xy) > 0.0 else 0.0
+        nd = node_deletion_action(
+            Grip(*h_xy, kp["hold"].theta),
+            Grip(*p_xy, kp["pull"].theta),
+            length,
+            fallback=(1.0, 0.0),
         )
-        action = BimanualAction(pull, hold) if pull.x >= hold.x else BimanualAction(hold, pull)
-        return Proposal("node_deletion", action, pred)
+        return Proposal("node_deletion", nd.action, pred, hold_arm=nd.hold_arm)
 
-
-def _wrap(theta: float) -> float:
-    while theta > math.pi / 2:
-        theta -= math.pi
-    while theta <= -math.pi / 2:
-        theta += math.pi
-    return theta
+    @property
+    def bounds(self) -> Bounds:
+        """The workspace bounds the actions are built for."""
+        return self.workspace.bounds

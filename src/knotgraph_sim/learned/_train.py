@@ -15,15 +15,14 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from PIL import Image
 
+from knotgraph.exceptions import InvalidActionError, SimulationError
 from knotgraph_sim._scene import Camera
-from knotgraph_sim.learned._dataset import KEYPOINTS, RESOLUTIONS, load_labels
+from knotgraph_sim.learned._dataset import load_labels
+from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, RESOLUTIONS, roi_input, to_input
 from knotgraph_sim.learned._infer import (
-    FULL_ROI,
     LearnedPerception,
     _to_batch,
     read_checkpoint,
-    roi_input,
-    to_input,
     write_checkpoint_sha256,
 )
 from knotgraph_sim.learned._models import GraspNet, KeypointNet, gaussian_targets
@@ -134,7 +133,7 @@ def _device(name: str) -> str:
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
     if name == "cuda" and not torch.cuda.is_available():
-        raise RuntimeError("device cuda requested but torch sees no CUDA device")
+        raise SimulationError("device cuda requested but torch sees no CUDA device")
     return name
 
 
@@ -190,7 +189,7 @@ def _load(
                     [math.cos(a), math.sin(a), c["offset"][0] / 32.0, c["offset"][1] / 32.0]
                 )
     if not images:
-        raise ValueError(f"no images in {dirs}")
+        raise InvalidActionError(f"no images in {dirs}")
     return _Arrays(
         np.stack(images),
         np.stack(points),
@@ -238,6 +237,41 @@ def _losses(
     return out
 
 
+def _networks(cfg: TrainConfig, device: str) -> tuple[KeypointNet, GraspNet]:
+    """Both networks on `device`, from `cfg.init`'s weights when given."""
+    net = KeypointNet(cfg.backbone, cfg.width).to(device)
+    gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
+    if cfg.init is not None:
+        blob = read_checkpoint(cfg.init, device)
+        net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
+        gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
+    return net, gnet
+
+
+def _optimiser(
+    cfg: TrainConfig, net: KeypointNet, gnet: GraspNet, total: int
+) -> tuple[torch.optim.Adam, torch.optim.lr_scheduler.LambdaLR]:
+    """Adam over both networks and its warm-up / decay schedule over `total` steps."""
+    params = list(net.parameters()) + list(gnet.parameters())
+    opt = torch.optim.Adam(params, lr=cfg.lr)
+    warmup = min(cfg.warmup_steps, max(total - 1, 0))
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: _lr_factor(s, total, warmup))
+    return opt, sched
+
+
+def _epoch_record(
+    epoch: int, step: int, seconds: float, batch: int, sums: dict[str, float], count: int
+) -> dict[str, Any]:
+    """One line of ``metrics.jsonl``: the epoch, its step, time, speed and mean losses."""
+    return {
+        "epoch": epoch + 1,
+        "step": step,
+        "seconds": round(seconds, 1),
+        "images_per_second": round(step * batch / max(seconds, 1e-9), 2),
+        "train_loss": {k: round(v / max(count, 1), 4) for k, v in sums.items()},
+    }
+
+
 def train(cfg: TrainConfig) -> dict[str, Any]:
     """Train both networks; write the checkpoint and metrics to `cfg.out`. Returns the last
     metrics record."""
@@ -250,21 +284,13 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     t_load = time.perf_counter()
     data = _load(cfg.data, cfg.resolution, cfg.crop, cfg.roi, cfg.stale, cfg.stale_keys)
     load_s = time.perf_counter() - t_load
-    net = KeypointNet(cfg.backbone, cfg.width).to(device)
-    gnet = GraspNet(cfg.backbone, cfg.crop).to(device)
-    if cfg.init is not None:
-        blob = read_checkpoint(cfg.init, device)
-        net.load_state_dict({k: v.float() for k, v in blob["keypoint"].items()})
-        gnet.load_state_dict({k: v.float() for k, v in blob["grasp"].items()})
-    params = list(net.parameters()) + list(gnet.parameters())
-    opt = torch.optim.Adam(params, lr=cfg.lr)
+    net, gnet = _networks(cfg, device)
     n = len(data.images)
     steps_per_epoch = max(1, math.ceil(n / cfg.batch))
     total = steps_per_epoch * cfg.epochs
     if cfg.max_steps is not None:
         total = min(total, cfg.max_steps)
-    warmup = min(cfg.warmup_steps, max(total - 1, 0))
-    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: _lr_factor(s, total, warmup))
+    opt, sched = _optimiser(cfg, net, gnet, total)
     rng = np.random.default_rng(cfg.seed)
     bar: Any = None
     if cfg.progress:
@@ -306,13 +332,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix({k: f"{v / count:.3f}" for k, v in sums.items()})
-        record: dict[str, Any] = {
-            "epoch": epoch + 1,
-            "step": step,
-            "seconds": round(time.perf_counter() - t0, 1),
-            "images_per_second": round(step * cfg.batch / max(time.perf_counter() - t0, 1e-9), 2),
-            "train_loss": {k: round(v / max(count, 1), 4) for k, v in sums.items()},
-        }
+        record = _epoch_record(epoch, step, time.perf_counter() - t0, cfg.batch, sums, count)
         _save(out / "checkpoint.pt", net, gnet, cfg, record)
         if cfg.keep_epochs:
             _save(out / f"checkpoint-e{epoch + 1}.pt", net, gnet, cfg, record)
