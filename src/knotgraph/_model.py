@@ -1003,6 +1003,19 @@ def _planar_map_ok(
     return bool((vertices[present] - edges[present] + count_faces[present] == 2).all())
 
 
+def _unique_sorted(values: _IntArray) -> _IntArray:
+    """The distinct `values`, ascending: ``np.unique(values)``, by one sort.
+
+    (numpy 2.3 and later make ``np.unique`` of integers hash first, which on the 1e5 to 1e6
+    pair keys of the geometric builder cost 10 to 50 times a sort.)
+    """
+    ordered = np.sort(values)
+    keep = np.ones(len(ordered), dtype=np.bool_)
+    np.not_equal(ordered[1:], ordered[:-1], out=keep[1:])
+    result: _IntArray = ordered[keep]
+    return result
+
+
 def _cycle_roots(nxt: _IntArray) -> _IntArray:
     """The smallest element of each cycle of the permutation `nxt` (pointer doubling)."""
     label = np.arange(len(nxt))
@@ -1026,7 +1039,7 @@ def _cable_components(n_cables: int, a: _IntArray, b: _IntArray) -> _IntArray:
             i = parent[i]
         return i
 
-    for pair in np.unique(a * n_cables + b).tolist():
+    for pair in _unique_sorted(a * n_cables + b).tolist():
         parent[find(pair // n_cables)] = find(pair % n_cables)
     return np.array([find(i) for i in range(n_cables)], dtype=np.int64)
 

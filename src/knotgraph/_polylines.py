@@ -29,7 +29,6 @@ import numbers
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from itertools import chain
-from operator import itemgetter
 from typing import Any, Literal, TypeAlias, TypeVar
 
 import numpy as np
@@ -48,6 +47,7 @@ from knotgraph._model import (
     Point,
     Polyline,
     _construct_typed,
+    _unique_sorted,
     check_coordinates,
 )
 from knotgraph.exceptions import GeometryError
@@ -252,7 +252,7 @@ def _segment_pairs(seg: _Segments) -> tuple[IntArray, IntArray]:
     a, b = a[keep], b[keep]
     # one pair per two segments (pieces of one segment give repeats), in a fixed order whatever
     # order the tree reports them in
-    key = np.unique(a * len(extent) + b)
+    key = _unique_sorted(a * len(extent) + b)
     return key // len(extent), key % len(extent)
 
 
@@ -618,12 +618,53 @@ class _Detection:
     run_s_in: FloatArray
     run_s_out: FloatArray
     run_segment: IntArray
-    #: the crossing clusters (>= 2 runs): per cluster, its kept events and its runs (run order)
-    cluster_events: list[list[int]]
-    cluster_runs: list[list[int]]
+    #: the crossing clusters (>= 2 runs): cluster c's kept events are
+    #: ``cluster_kept[cluster_start[c] : cluster_start[c] + cluster_size[c]]`` (flat arrays, not
+    #: a Python list per cluster: at 1e5 points there are 1e5 or more clusters)
+    cluster_kept: IntArray
+    cluster_start: IntArray
+    cluster_size: IntArray
     cluster_point: FloatArray  # (C, 2)
-    #: for a merged crossing, its (run, side) half-edges counter-clockwise as the cables leave it
-    cluster_exits: list[list[tuple[int, int]] | None]
+    #: per merged crossing c, its (run, side) half-edges counter-clockwise as the cables leave it
+    cluster_exits: dict[int, list[tuple[int, int]]]
+
+    def events_of(self, c: int) -> list[int]:
+        """Cluster `c`'s kept events."""
+        start = int(self.cluster_start[c])
+        events: list[int] = self.cluster_kept[start : start + int(self.cluster_size[c])].tolist()
+        return events
+
+    def runs_of(self, c: int) -> list[int]:
+        """Cluster `c`'s runs, ascending (in run order)."""
+        events = self.events_of(c)
+        return sorted(set(self.run_i[events].tolist()) | set(self.run_j[events].tolist()))
+
+
+@dataclass
+class _Stacked:
+    """Every crossing's runs top to bottom, flat: crossing c's are
+    ``runs[start[c] : start[c] + sizes[c]]``."""
+
+    runs: IntArray
+    sizes: IntArray
+
+    @functools.cached_property
+    def start(self) -> IntArray:
+        start = np.zeros(len(self.sizes), dtype=np.int64)
+        np.cumsum(self.sizes[:-1], out=start[1:])
+        return start
+
+    def of(self, c: int) -> list[int]:
+        """Crossing `c`'s runs, top to bottom."""
+        start = int(self.start[c])
+        runs: list[int] = self.runs[start : start + int(self.sizes[c])].tolist()
+        return runs
+
+    @classmethod
+    def from_lists(cls, stacks: Sequence[Sequence[int]]) -> _Stacked:
+        sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=len(stacks))
+        runs = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=int(sizes.sum()))
+        return cls(runs, sizes)
 
 
 def _improper_clusters(
@@ -896,7 +937,8 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
     inc_event = np.r_[np.arange(n_events), np.arange(n_events)].astype(np.int64)
     inc_cable = seg.cable[inc_seg]
     inc_s = seg.local[inc_seg] + inc_t
-    order = np.lexsort((inc_t, inc_seg, inc_cable))  # along the cables
+    # along the cables (segments are numbered in cable order)
+    order = np.lexsort((inc_t, inc_seg))
     if perturb and len(order) > 1:
         # crossings at one point of a segment (within TOUCH_TOLERANCE) are apart in the perturbed
         # input: put them in its order
@@ -997,17 +1039,10 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
         if len(kept)
         else np.zeros((0, 2))
     )
-    kept_list, ri, rj = kept.tolist(), run_i[kept].tolist(), run_j[kept].tolist()
-    cluster_events: list[list[int]] = []
-    cluster_runs: list[list[int]] = []
-    cluster_exits: list[list[tuple[int, int]] | None] = []
-    for s, n in zip(starts.tolist(), sizes.tolist(), strict=True):
-        cluster_events.append(kept_list[s : s + n])
-        cluster_exits.append(exits.get(int(cluster[kept_list[s]])))
-        if n == 1:
-            cluster_runs.append(sorted((ri[s], rj[s])))
-        else:
-            cluster_runs.append(sorted(set(ri[s : s + n]) | set(rj[s : s + n])))
+    # a merged crossing's exits, by its index among the clusters (ascending labels)
+    exit_labels = sorted(exits)
+    at = np.searchsorted(label[starts], np.array(exit_labels, dtype=np.int64)).tolist()
+    cluster_exits = {k: exits[c] for k, c in zip(at, exit_labels, strict=True)}
     # the segment each pass crosses on: a run's first incidence may be a dropped kink on an
     # earlier segment, whose direction says nothing about the crossing's planar map
     run_segment = inc_seg[first].copy() if n_runs else np.zeros(0, dtype=np.int64)
@@ -1022,8 +1057,9 @@ def _detect(seg: _Segments, merge_radius: float, degenerate: Degenerate = "raise
         run_s_in=inc_s[first],
         run_s_out=inc_s[last],
         run_segment=run_segment,
-        cluster_events=cluster_events,
-        cluster_runs=cluster_runs,
+        cluster_kept=kept,
+        cluster_start=starts,
+        cluster_size=sizes,
         cluster_point=cluster_point,
         cluster_exits=cluster_exits,
     )
@@ -1048,18 +1084,20 @@ def _rotation(runs: Sequence[int], tangent_angle: Sequence[float]) -> tuple[Half
 
 
 def _rotations(stacks: list[list[int]], tangent_angle: FloatArray) -> list[tuple[HalfEdge, ...]]:
-    """Per crossing, the counter-clockwise half-edges of passes (top to bottom) `stacks[c]`.
+    """Per crossing, the counter-clockwise half-edges of passes (top to bottom) `stacks[c]`."""
+    return _rotations_flat(_Stacked.from_lists(stacks), tangent_angle)
+
+
+def _rotations_flat(stacks: _Stacked, tangent_angle: FloatArray) -> list[tuple[HalfEdge, ...]]:
+    """Per crossing, the counter-clockwise half-edges of its passes (`stacks`, top to bottom).
 
     :func:`_rotation` for every crossing at once: each pass contributes the half-edge whose
     direction lies in ``[0, pi)`` (its side towards end 1 when the tangent does), sorted by that
     angle (ties by depth), followed by the opposite half-edges in the same order.
     """
-    sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=len(stacks))
-    total = int(sizes.sum())
-    runs = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=total)
-    cluster = np.repeat(np.arange(len(stacks)), sizes)
-    start = np.zeros(len(stacks), dtype=np.int64)
-    np.cumsum(sizes[:-1], out=start[1:])
+    sizes, runs, start = stacks.sizes, stacks.runs, stacks.start
+    total = len(runs)
+    cluster = np.repeat(np.arange(len(sizes)), sizes)
     depth = np.arange(total) - start[cluster]
     phi = tangent_angle[runs]
     towards_one = (phi >= 0.0) & (phi < math.pi)
@@ -1113,21 +1151,20 @@ def _gc_paused() -> Iterator[None]:
 
 
 def _assemble(
-    det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
+    det: _Detection, stacks: _Stacked, bounds: tuple[float, float, float, float] | None
 ) -> Configuration:
-    """Build the configuration; ``stacks[c]`` lists cluster ``c``'s runs top to bottom."""
+    """Build the configuration; `stacks` lists each cluster's runs top to bottom."""
     with _gc_paused():
         return _assemble_unpaused(det, stacks, bounds)
 
 
 def _assemble_unpaused(
-    det: _Detection, stacks: list[list[int]], bounds: tuple[float, float, float, float] | None
+    det: _Detection, stacks: _Stacked, bounds: tuple[float, float, float, float] | None
 ) -> Configuration:
     seg = det.seg
     n_runs = len(det.run_cable)
-    n_clusters = len(stacks)
-    sizes = np.fromiter(map(len, stacks), dtype=np.int64, count=n_clusters)
-    stacked = np.fromiter(chain.from_iterable(stacks), dtype=np.int64, count=int(sizes.sum()))
+    sizes, stacked = stacks.sizes, stacks.runs
+    n_clusters = len(sizes)
     run_cluster = np.full(n_runs, -1, dtype=np.int64)
     run_depth = np.zeros(n_runs, dtype=np.int64)
     run_cluster[stacked] = np.repeat(np.arange(n_clusters), sizes)
@@ -1143,11 +1180,10 @@ def _assemble_unpaused(
 
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
     tangent: FloatArray = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
-    rotations = _rotations(stacks, tangent)
-    for c, order in enumerate(det.cluster_exits):
-        if order is not None:
-            depth = {r: d for d, r in enumerate(stacks[c])}
-            rotations[c] = tuple(HalfEdge(depth[r], 1 if side else 0) for r, side in order)
+    rotations = _rotations_flat(stacks, tangent)
+    for c, order in det.cluster_exits.items():
+        depth = {r: d for d, r in enumerate(stacks.of(c))}
+        rotations[c] = tuple(HalfEdge(depth[r], 1 if side else 0) for r, side in order)
     planar_map = FrozenDict(zip(crossing_name, rotations, strict=True))
     point_list: list[Point] = list(map(tuple, det.cluster_point.tolist()))
     crossings = FrozenDict(
@@ -1243,15 +1279,13 @@ def _describe_runs(det: _Detection, runs: Iterable[int]) -> str:
     )
 
 
-def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> list[list[int]]:
+def _order_by_height(det: _Detection, z: list[FloatArray], tolerance: float) -> _Stacked:
     """Stack each crossing cluster by the heights of its passes (higher = top)."""
     with _gc_paused():  # a list per crossing, none in a cycle
         return _order_by_height_unpaused(det, z, tolerance)
 
 
-def _order_by_height_unpaused(
-    det: _Detection, z: list[FloatArray], tolerance: float
-) -> list[list[int]]:
+def _order_by_height_unpaused(det: _Detection, z: list[FloatArray], tolerance: float) -> _Stacked:
     seg, ev = det.seg, det.events
     zi = _height(seg, z, ev.i, ev.ti)
     zj = _height(seg, z, ev.j, ev.tj)
@@ -1266,16 +1300,22 @@ def _order_by_height_unpaused(
         )
     # a cluster of one pairwise crossing: the higher run on top
     # (the first event of every cluster: the stacks of the others are overwritten below)
-    single = np.fromiter(
-        map(itemgetter(0), det.cluster_events), dtype=np.int64, count=len(det.cluster_events)
-    )
+    single = det.cluster_kept[det.cluster_start]
     i_on_top = zi[single] > zj[single]
-    top = np.where(i_on_top, det.run_i[single], det.run_j[single]).tolist()
-    bottom = np.where(i_on_top, det.run_j[single], det.run_i[single]).tolist()
-    stacks = [[t, b] for t, b in zip(top, bottom, strict=True)]
-    for c, (events, runs) in enumerate(zip(det.cluster_events, det.cluster_runs, strict=True)):
-        if len(events) != 1:
-            stacks[c] = _order_cluster(det, events, runs, zi, zj)
+    top = np.where(i_on_top, det.run_i[single], det.run_j[single])
+    bottom = np.where(i_on_top, det.run_j[single], det.run_i[single])
+    merged = {
+        c: _order_cluster(det, det.events_of(c), det.runs_of(c), zi, zj)
+        for c in np.flatnonzero(det.cluster_size > 1).tolist()
+    }
+    sizes = np.full(len(single), 2, dtype=np.int64)
+    sizes[list(merged)] = list(map(len, merged.values()))
+    stacks = _Stacked(np.empty(int(sizes.sum()), dtype=np.int64), sizes)
+    pair = np.flatnonzero(det.cluster_size == 1)
+    stacks.runs[stacks.start[pair]] = top[pair]
+    stacks.runs[stacks.start[pair] + 1] = bottom[pair]
+    for c, order in merged.items():
+        stacks.runs[stacks.start[c] : stacks.start[c] + len(order)] = order
     return stacks
 
 
@@ -1579,7 +1619,7 @@ def _parse_entry(entry: Any, where: str) -> tuple[str, int | None]:
     )
 
 
-def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> list[list[int]]:
+def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> _Stacked:
     items = list(stacks.items()) if isinstance(stacks, Mapping) else list(stacks)
     names = det.seg.names
     points = det.cluster_point
@@ -1623,7 +1663,7 @@ def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> li
                 "stack-duplicate",
             )
         owner[c] = position
-        runs = det.cluster_runs[c]
+        runs = det.runs_of(c)
         occurrences: dict[str, list[int]] = {}
         for r in runs:
             occurrences.setdefault(names[int(det.run_cable[r])], []).append(r)
@@ -1664,11 +1704,11 @@ def _order_by_stacks(det: _Detection, stacks: Stacks, match_radius: float) -> li
         c = missing[0]
         raise _fail(
             f"the crossing detected at {_fmt(points[c])} (passes: "
-            f"{_describe_runs(det, det.cluster_runs[c])}) has no stack; "
+            f"{_describe_runs(det, det.runs_of(c))}) has no stack; "
             f"{len(missing)} detected crossing(s) lack one",
             "stack-missing",
         )
-    return [s for s in result if s is not None]
+    return _Stacked.from_lists([s for s in result if s is not None])
 
 
 def from_stacked_polylines(
@@ -1774,7 +1814,8 @@ def _call_stacks(
 ) -> list[tuple[tuple[float, float], Sequence[StackEntry]]]:
     names = det.seg.names
     result: list[tuple[tuple[float, float], Sequence[StackEntry]]] = []
-    for point, runs in zip(det.cluster_point.tolist(), det.cluster_runs, strict=True):
+    for c, point in enumerate(det.cluster_point.tolist()):
+        runs = det.runs_of(c)
         seen: dict[str, int] = {}
         passes: list[tuple[str, int]] = []
         for r in runs:
