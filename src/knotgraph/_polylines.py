@@ -572,13 +572,52 @@ def _clusters(points: FloatArray, radius: float) -> IntArray:
     if n < 2:
         return labels
     x, y = points[:, 0], points[:, 1]
-    reach = max(radius, TOUCH_TOLERANCE)
-    a, b = _overlapping_boxes(x, y, x + reach, y + reach)
+    a, b = _near_pairs(x, y, max(radius, TOUCH_TOLERANCE))
     distance = np.hypot(x[a] - x[b], y[a] - y[b])
     close = (distance < radius) | (distance <= TOUCH_TOLERANCE)
     if not close.any():
         return labels
     return _components(n, a[close], b[close])
+
+
+def _near_pairs(x: FloatArray, y: FloatArray, reach: float) -> tuple[IntArray, IntArray]:
+    """Pairs ``i < j`` of points that may be closer than `reach`: a superset of those pairs.
+
+    The points are sorted by the cell of a grid of side a little over `reach` (so that rounding
+    cannot put two such points two cells apart) and each is paired with the points of its own
+    cell and of four of its eight neighbours (each pair of cells once), looked up by sorted
+    search: ``O(N log N + K)`` for ``K`` pairs found, however the points crowd (the points of
+    one cell are all within ``sqrt(2)`` times `reach` of each other). No geometry objects are
+    built, which an ``STRtree`` query of one box per point spent most of its time on. A grid
+    too fine for an int64 cell key (a span over about 1e9 times `reach`) falls back to that
+    query.
+    """
+    side = reach * (1 + 1e-6)
+    cx = np.floor((x - x.min()) / side)
+    cy = np.floor((y - y.min()) / side)
+    rows = float(cy.max()) + 3  # one spare row above and below: neighbours never alias
+    if (float(cx.max()) + 2) * rows >= 2.0**62:
+        return _overlapping_boxes(x, y, x + reach, y + reach)
+    key = cx.astype(np.int64) * int(rows) + cy.astype(np.int64)
+    by_key = np.argsort(key, kind="stable")
+    sorted_key = key[by_key]
+    found_a: list[IntArray] = []
+    found_b: list[IntArray] = []
+    for offset in (0, 1, int(rows) - 1, int(rows), int(rows) + 1):  # cells (0, 0), (0, 1),
+        target = sorted_key + offset  # (1, -1), (1, 0), (1, 1) away; sorted, as sorted_key is
+        lo = np.searchsorted(sorted_key, target, "left")
+        count = np.searchsorted(sorted_key, target, "right") - lo
+        total = int(count.sum())
+        step = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
+        a = np.repeat(by_key, count)
+        b = by_key[np.repeat(lo, count) + step]
+        if offset == 0:  # within one cell: each pair once
+            keep = a < b
+            a, b = a[keep], b[keep]
+        found_a.append(a)
+        found_b.append(b)
+    a, b = np.concatenate(found_a), np.concatenate(found_b)
+    return np.minimum(a, b), np.maximum(a, b)
 
 
 def _components(n: int, a: IntArray, b: IntArray) -> IntArray:
