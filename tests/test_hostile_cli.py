@@ -105,7 +105,92 @@ def test_input_size_is_capped(tmp_path: Path) -> None:
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
 def test_dev_zero_is_a_one_line_error() -> None:
     code, _, err = run_cli(["validate", "/dev/zero"])
-    assert_one_line(code, err, 1, "/dev/zero", "larger than the limit")
+    assert_one_line(code, err, 1, "/dev/zero", "not a regular file but a character device")
+
+
+def _subprocess_cli(args: list[str], **kwargs: Any) -> subprocess.CompletedProcess[str]:
+    """``python -m knotgraph ARGS`` in a child process, killed after 60 s (a hang fails)."""
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]),
+    }
+    kwargs.setdefault("stdin", subprocess.DEVNULL)
+    return subprocess.run(
+        [sys.executable, "-m", "knotgraph", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
+        env=env,
+        **kwargs,
+    )
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+@pytest.mark.parametrize("command", ["validate", "plan"])
+def test_fifo_without_a_writer_is_refused_before_it_is_opened(tmp_path: Path, command: str) -> None:
+    """Opening a FIFO that no process writes blocks for ever; it is refused without opening."""
+    fifo = tmp_path / "pipe.json"
+    os.mkfifo(fifo)
+    done = _subprocess_cli([command, str(fifo)])
+    assert_one_line(done.returncode, done.stderr, 1, "pipe.json", "FIFO", "'-'")
+
+
+def test_directory_and_socket_are_one_line_errors(tmp_path: Path) -> None:
+    code, _, err = run_cli(["validate", str(tmp_path)])
+    assert_one_line(code, err, 1, str(tmp_path), "not a regular file but a directory")
+    if not hasattr(__import__("socket"), "AF_UNIX"):
+        return
+    import socket
+
+    with socket.socket(socket.AF_UNIX) as server:
+        server.bind(str(tmp_path / "s.sock"))
+        code, _, err = run_cli(["validate", str(tmp_path / "s.sock")])
+    assert_one_line(code, err, 1, "s.sock", "not a regular file but a socket")
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_knotgraph_sim_report_refuses_a_fifo_results_file(tmp_path: Path) -> None:
+    """``knotgraph-sim report DIR`` reads DIR/episodes.jsonl: a FIFO there is refused unopened."""
+    pytest.importorskip("pybullet")
+    os.mkfifo(tmp_path / "episodes.jsonl")
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from knotgraph.cli import sim_main; sys.exit(sim_main(sys.argv[1:]))",
+            "report",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+        env={
+            **os.environ,
+            "PYTHONPATH": os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]),
+        },
+        stdin=subprocess.DEVNULL,
+    )
+    # (pybullet prints its build time on import, not knotgraph's to control)
+    lines = [line for line in done.stderr.strip().splitlines() if "pybullet build" not in line]
+    assert done.returncode == 1, done.stderr
+    assert len(lines) == 1 and lines[0].startswith("knotgraph-sim: "), done.stderr
+    assert "episodes.jsonl" in lines[0] and "FIFO" in lines[0], done.stderr
+
+
+@pytest.mark.skipif(not Path("/dev/stdin").exists(), reason="needs /dev/stdin")
+def test_dev_stdin_is_read_when_it_is_a_file_and_refused_when_a_pipe(tmp_path: Path) -> None:
+    """``/dev/stdin`` follows to what standard input is: a redirected file is read; a pipe (as
+    is process substitution ``<(cmd)``) is refused, and the same bytes piped to ``-`` are read."""
+    source = tmp_path / "k.json"
+    source.write_text(VALID)
+    with source.open("rb") as redirected:
+        done = _subprocess_cli(["validate", "/dev/stdin"], stdin=redirected)
+    assert done.returncode == 0, done.stderr
+    piped = _subprocess_cli(["validate", "/dev/stdin"], stdin=None, input=VALID)
+    assert_one_line(piped.returncode, piped.stderr, 1, "/dev/stdin", "FIFO", "'-'")
+    assert _subprocess_cli(["validate", "-"], stdin=None, input=VALID).returncode == 0
 
 
 @pytest.mark.parametrize("dpi", ["100000", "0", "-5", "601"])

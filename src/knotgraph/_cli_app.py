@@ -18,7 +18,7 @@ from knotgraph._model import Bounds, Configuration
 from knotgraph._moves import CableExtraction, Done, NodeDeletion, Reidemeister
 from knotgraph._planner import PlannerState, plan_next_move, plan_next_move_hulk
 from knotgraph._reduce import classify
-from knotgraph.cli import VERBOSITY, configure_logging, logging_restored
+from knotgraph.cli import VERBOSITY, configure_logging, logging_restored, not_a_regular_file
 from knotgraph.exceptions import KnotGraphError
 
 __all__ = [
@@ -99,7 +99,11 @@ def _pyd(err: ValidationError) -> str:
 
 
 def _load(path: Path) -> Configuration:
-    """Read at most :data:`MAX_INPUT_BYTES` of UTF-8 JSON from `path` ('-': stdin) and parse it."""
+    """Read at most :data:`MAX_INPUT_BYTES` of UTF-8 JSON from `path` ('-': stdin) and parse it.
+
+    A path that is not a regular file (a FIFO, a device, a directory, a socket) is refused
+    before it is opened (:func:`knotgraph.cli.not_a_regular_file`).
+    """
     data: str | bytes
     if str(path) == "-":
         name = "<stdin>"
@@ -111,6 +115,9 @@ def _load(path: Path) -> Configuration:
         )
     else:
         name = str(path)
+        problem = not_a_regular_file(path)  # before any open: a FIFO's would block
+        if problem is not None:
+            raise _UserError(f"{name}: {problem}; give a file, or '-' to read standard input")
         with path.open("rb") as file:
             data = file.read(MAX_INPUT_BYTES + 1)
     if len(data) > MAX_INPUT_BYTES:

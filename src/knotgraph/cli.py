@@ -3,11 +3,14 @@
 Commands: ``validate FILE``, ``plan FILE``, ``solve FILE``, ``draw FILE -o OUT.png``,
 ``catalog list``, ``catalog show NAME`` and ``demo --output DIR``. ``FILE`` is a configuration in
 the JSON exchange format (:func:`knotgraph.from_json`; ``-`` reads standard input), UTF-8, at
-most 16 MiB (``MAX_INPUT_BYTES``). ``draw`` writes exactly ``OUT`` (PNG when it has no suffix),
-at ``--dpi`` 1 to 600 and at most 40 megapixels. ``--version`` prints the version; ``-v`` /
-``-vv`` / ``-q`` before the command choose what the library's :mod:`logging` records show on
-standard error (INFO / DEBUG / errors only; warnings by default). :func:`sim_main` is the
-``knotgraph-sim`` entry point (one line with the install hint without the ``sim`` extra).
+most 16 MiB (``MAX_INPUT_BYTES``), in a regular file: a FIFO, a device, a directory or a socket
+is refused before it is opened (:func:`not_a_regular_file`; so are ``/dev/stdin`` on a pipe and
+process substitution ``<(cmd)``: pipe such input to ``-``). ``draw`` writes exactly ``OUT``
+(PNG when it has no suffix), at ``--dpi`` 1 to 600 and at most 40 megapixels. ``--version``
+prints the version; ``-v`` / ``-vv`` / ``-q`` before the command choose what the library's
+:mod:`logging` records show on standard error (INFO / DEBUG / errors only; warnings by
+default). :func:`sim_main` is the ``knotgraph-sim`` entry point (one line with the install hint
+without the ``sim`` extra).
 
 Every error prints one line on standard error, starting ``knotgraph:``, and exits with:
 
@@ -27,10 +30,19 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
+import stat
 import sys
 from collections.abc import Iterator, Sequence
 
-__all__ = ["VERBOSITY", "configure_logging", "logging_restored", "main", "sim_main"]
+__all__ = [
+    "VERBOSITY",
+    "configure_logging",
+    "logging_restored",
+    "main",
+    "not_a_regular_file",
+    "sim_main",
+]
 
 #: The packages whose loggers the command lines configure.
 LOGGERS = ("knotgraph", "knotgraph_sim")
@@ -75,6 +87,53 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_:
         code = exit_.code
         return code if isinstance(code, int) else (0 if code is None else 1)
+
+
+_FILE_KINDS = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def not_a_regular_file(path: str | os.PathLike[str]) -> str | None:
+    """Why the command lines refuse to read `path`, or None when it is a regular file.
+
+    Decided by :func:`os.stat` alone, before any open: opening a FIFO without a writer blocks
+    for ever, and a device can stream without end. The link is followed, so ``/dev/stdin``
+    redirected from a file (``< k.json``) is that file and is read; ``/dev/stdin`` on a pipe,
+    and process substitution (``<(cmd)``, a pipe), are refused: pipe such input to ``-``
+    (standard input), which the commands read as they read a file. A missing or inaccessible
+    path raises the :class:`OSError` of :func:`os.stat`. (Only the check is atomic: a path
+    replaced by a FIFO between this check and the open would still block; that needs someone
+    changing the file system under the command.)
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The path given on the command line.
+
+    Returns
+    -------
+    str or None
+        A one-line reason naming what `path` is instead, or None.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from knotgraph.cli import not_a_regular_file
+    >>> folder = tempfile.mkdtemp()
+    >>> not_a_regular_file(folder)
+    'not a regular file but a directory'
+    >>> os.rmdir(folder)
+    """
+    mode = os.stat(path).st_mode
+    if stat.S_ISREG(mode):
+        return None
+    kind = next((name for test, name in _FILE_KINDS if test(mode)), "a special file")
+    return f"not a regular file but {kind}"
 
 
 def configure_logging(prog: str, verbose: int, quiet: bool) -> None:

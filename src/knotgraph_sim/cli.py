@@ -36,7 +36,7 @@ from functools import partial
 from typing import Any, NoReturn
 
 from knotgraph import plan_next_move, plan_next_move_hulk
-from knotgraph.cli import logging_restored
+from knotgraph.cli import logging_restored, not_a_regular_file
 from knotgraph.exceptions import InvalidActionError, KnotGraphError, ResultsFileError
 from knotgraph_sim._executors import TaskFailure, executor_from_options
 
@@ -207,10 +207,14 @@ def read_episodes(path: str) -> tuple[list[dict[str, Any]], tuple[int, int] | No
     ------
     knotgraph.exceptions.ResultsFileError
         A line (other than a cut-short last one) that is not JSON, not UTF-8, or not an episode
-        record (a JSON object with every field of :data:`RECORD_KEYS`).
+        record (a JSON object with every field of :data:`RECORD_KEYS`); or `path` is not a
+        regular file (a FIFO, a device, a directory), refused before it is opened.
     OSError
         The file cannot be read.
     """
+    problem = not_a_regular_file(path)  # before any open: a FIFO's would block
+    if problem is not None:
+        raise ResultsFileError(f"{path}: {problem}")
     with open(path, "rb") as fh:
         data = fh.read()
     records: list[dict[str, Any]] = []
