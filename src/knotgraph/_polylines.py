@@ -1587,9 +1587,11 @@ def from_polylines(
     search costs ``O(N log N + K)`` for ``N`` points and ``K`` pairs of overlapping boxes
     (about the crossings plus each segment's neighbours), however the segments crowd: many
     strands through one small spot cost what their crossings cost, not the square of their
-    count. Merging finds the pairs of crossings closer than `merge_radius` the same way and
-    joins them by vectorised hooking and pointer jumping. The assembly is ``O(N + P)`` work
-    for ``P`` passes, mostly making the passes, half-edges and edge polylines as Python tuples;
+    count. Merging finds the pairs of crossings closer than `merge_radius` from a sorted grid
+    of cells of that side (``O(C log C + K')`` for ``C`` crossings and ``K'`` pairs in
+    neighbouring cells) and joins them by vectorised hooking and pointer jumping. The assembly
+    is ``O(N + P)`` work for ``P`` passes, mostly making the passes, half-edges and edge
+    polylines as Python tuples;
     every rule of the :class:`~knotgraph.Configuration` is then checked in numpy, in
     ``O((N + P) log P)`` (the faces of the planar map are traced by pointer doubling).
 
