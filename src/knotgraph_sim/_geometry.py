@@ -6,12 +6,45 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "polyline_arc",
     "quat_from_z_to",
     "resample_polyline",
     "segment_distances",
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+def polyline_arc(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The segments of a polyline, their lengths and the cumulative arc length at each point.
+
+    The numpy counterpart, for (M, D) centrelines, of :func:`knotgraph._geometry.arc_lengths`
+    (pure Python, planar): the one copy the simulator's samplers and grasp refinement share.
+
+    Parameters
+    ----------
+    points : (M, D) array
+        The polyline, M >= 2.
+
+    Returns
+    -------
+    segments : (M - 1, D) array
+        ``points[k + 1] - points[k]``.
+    lengths : (M - 1,) array
+        Their Euclidean lengths.
+    arc : (M,) array
+        Arc length from the first point to each point (``arc[0] == 0``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from knotgraph_sim._geometry import polyline_arc
+    >>> polyline_arc(np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 5.0]]))[2].tolist()
+    [0.0, 5.0, 6.0]
+    """
+    segments = np.diff(np.asarray(points, dtype=float), axis=0)
+    lengths = np.linalg.norm(segments, axis=1)
+    return segments, lengths, np.concatenate([[0.0], np.cumsum(lengths)])
 
 
 def resample_polyline(points: FloatArray, count: int) -> FloatArray:
@@ -29,8 +62,7 @@ def resample_polyline(points: FloatArray, count: int) -> FloatArray:
     (count, D) array
     """
     pts = np.asarray(points, dtype=float)
-    steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(steps)])
+    arc = polyline_arc(pts)[2]
     targets = np.linspace(0.0, arc[-1], count)
     return np.stack([np.interp(targets, arc, pts[:, k]) for k in range(pts.shape[1])], axis=1)
 

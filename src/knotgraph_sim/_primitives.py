@@ -23,7 +23,7 @@ import pybullet as p
 from knotgraph import ArmAction, BimanualAction, Bounds
 from knotgraph._geometry import jaw_angle
 from knotgraph.exceptions import InvalidActionError
-from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._geometry import FloatArray, polyline_arc
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import CABLE_RADIUS, Scene
 
@@ -243,9 +243,7 @@ def loki_refine(
     for name, line in _cable_points(scene):
         if cable is not None and name != cable:
             continue
-        seg = np.diff(line, axis=0)
-        lengths = np.linalg.norm(seg, axis=1)
-        arc = np.concatenate([[0.0], np.cumsum(lengths)])
+        seg, lengths, arc = polyline_arc(line)
         a = line[:-1, :2]
         d = seg[:, :2]
         dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
