@@ -510,8 +510,7 @@ class Episode:
         knotgraph.exceptions.InvalidActionError
             When the episode is over (call :meth:`reset` first).
         """
-        if self.done:
-            raise InvalidActionError("the episode is over: call reset() before step()")
+        self._running()
         report: ActionReport | None = None
         try:
             report = self._execute(decision)
@@ -519,6 +518,27 @@ class Episode:
                 self._between_moves()
         except Exception as err:  # the physics or the executor: a reported failure
             self._end(FailureMode.SIM, _fault(err))
+        return self._outcome(report)
+
+    def reject(self, reason: str) -> StepResult:
+        """End the episode with ``"policy"`` for an answer its caller found invalid before it
+        became a :class:`Decision` (the gym wrapper's action that is no move); `reason` is the
+        note.
+
+        Raises
+        ------
+        knotgraph.exceptions.InvalidActionError
+            When the episode is over (call :meth:`reset` first).
+        """
+        self._running()
+        self._end(FailureMode.POLICY, reason)
+        return self._outcome(None)
+
+    def _running(self) -> None:
+        if self.done:
+            raise InvalidActionError("the episode is over: call reset() before step()")
+
+    def _outcome(self, report: ActionReport | None) -> StepResult:
         result = self.result
         mode = FailureMode(result.failure_mode) if result.failure_mode is not None else None
         return StepResult(self.observation(), self.done, result.success, mode, report)
