@@ -17,7 +17,7 @@ $(VENV)/.demo-stamp: $(BIN)/python pyproject.toml
 
 # Development install: every extra plus the dev dependency group (linters, test tools, cross-check packages).
 $(VENV)/.dev-stamp: $(BIN)/python pyproject.toml
-	$(BIN)/pip install -q -e ".[testing,plot,cli,sim,perception,distributed,knots,docs]" --group dev
+	$(BIN)/pip install -q -e ".[testing,plot,cli,sim,perception,distributed,gym,knots,docs]" --group dev
 	touch $@
 
 demo: $(VENV)/.demo-stamp
