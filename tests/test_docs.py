@@ -68,9 +68,11 @@ def _page_names(page: str, module: str) -> set[str]:
     return names
 
 
-@pytest.mark.parametrize("module", ["knotgraph_sim", "knotgraph_sim.learned"])
+@pytest.mark.parametrize("module", ["knotgraph_sim", "knotgraph_sim.learned", "knotgraph_sim.gym"])
 def test_simulator_page_covers_all(module: str) -> None:
     pytest.importorskip("pybullet")
+    if module == "knotgraph_sim.gym":
+        pytest.importorskip("gymnasium", reason="the gym extra is not installed")
     import importlib
 
     public = set(importlib.import_module(module).__all__)
