@@ -23,6 +23,11 @@ so far kept in the result and the fault (its type and message) in ``note``:
 ``"sim"``
     The physics or the executor raised (``pybullet.error`` or any other exception) while laying
     the cables, executing, recovering, rendering or refereeing.
+``"pass-through"``
+    The topology referee (:class:`~knotgraph_sim._topology.TopologyReferee`, sampling every few
+    physics steps from the laid knot on) saw cables pass through each other or themselves; the
+    episode ends after the action (or recovery) in which it happened. Every result records the
+    referee's ``pass_throughs``, ``first_pass_through``, ``min_clearance`` and ``max_stretch``.
 
 Arguments are checked before the episode starts: a negative or non-integer seed, budget or
 recovery limit, an unknown colour, or a malformed :class:`~knotgraph_sim.KnotSpec` raise
@@ -63,6 +68,7 @@ from knotgraph_sim._recorder import Recorder, action_record
 from knotgraph_sim._referee import FailureMode, escaped, needs_repose, referee_extractions
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import Scene
+from knotgraph_sim._topology import TopologyReferee
 
 _log = logging.getLogger(__name__)
 
@@ -124,6 +130,16 @@ class EpisodeResult:
     gif: str | None = None
     strip: str | None = None
     note: str = ""
+    pass_throughs: int = 0
+    """Pass-through events the topology referee saw (the episode ends at the first)."""
+    first_pass_through: dict[str, Any] | None = None
+    """The first event: its physics step, kind (``"flip"`` / ``"close"``), cables and links."""
+    min_clearance: float | None = None
+    """Smallest axis distance of non-adjacent links during the episode, in diameters."""
+    max_stretch: dict[str, float] = field(default_factory=dict)
+    """Per cable: its largest length during the episode over its rest length."""
+    referee_seconds: float = 0.0
+    """Wall time (s) the topology referee took."""
 
     def __repr__(self) -> str:
         outcome = "success" if self.success else f"failure {self.failure_mode}"
@@ -376,6 +392,7 @@ class Episode:
         self.robot: Robot | None = None
         self.executor: Executor | None = None
         self.recorder: Recorder | None = None
+        self.topology: TopologyReferee | None = None
         self.state = PlannerState()
         self.result = self._fresh_result()
         self.done = True
@@ -432,11 +449,14 @@ class Episode:
                 rng = np.random.default_rng(self.seed)
                 self.scene.lay_curves(jitter(self.spec.curves, rng), list(self.colours))
             self.robot = robot if robot is not None and scene is not None else Robot(self.scene)
+            self.topology = TopologyReferee(self.scene)
+            self.topology.attach()
             tick = self.recorder.tick if self.recorder.enabled else None
             self.executor = Executor(self.scene, self.robot, on_tick=tick)
             self.recorder.key()
             self.state = PlannerState(termination_point=self.scene.workspace.p_term)
             self._between_moves()
+            self._passed_through()
         except Exception as err:  # the physics: a reported failure, record kept
             self._end(FailureMode.SIM, _fault(err))
         return self.observation()
@@ -450,6 +470,8 @@ class Episode:
 
     def close(self) -> None:
         """Close the scene (when the episode made it); the result stays readable."""
+        if self.topology is not None:
+            self.topology.detach()
         if self.scene is not None and self._owned:
             self.scene.close()
         self.scene = None
@@ -517,6 +539,7 @@ class Episode:
             report = self._execute(decision)
             if not self.done:
                 self._between_moves()
+            self._passed_through()
         except Exception as err:  # the physics or the executor: a reported failure
             self._end(FailureMode.SIM, _fault(err))
         result = self.result
@@ -555,6 +578,8 @@ class Episode:
             return None
         self.state = decision.advance(self.state)
         self._record(decision, report)
+        if self._passed_through():
+            return report
         if report.jaw_collision:
             self._end(FailureMode.JAW_COLLISION)
         elif referee_extractions(scene):
@@ -589,6 +614,19 @@ class Episode:
             sum(cb.extracted for cb in scene.cables),
             len(scene.cables),
         )
+
+    def _passed_through(self) -> bool:
+        """End the episode with ``"pass-through"`` if the topology referee saw an event."""
+        first = self.topology.first if self.topology is not None else None
+        if first is None or self.done:
+            return first is not None
+        self._end(
+            FailureMode.PASS_THROUGH,
+            f"{first.kind} of cables {first.cables[0]}/{first.cables[1]} at links "
+            f"{first.links[0]}/{first.links[1]}, step {first.step}, "
+            f"clearance {first.clearance:.2f} of a diameter",
+        )
+        return True
 
     def _parts(self) -> tuple[Scene, Executor]:
         if self.scene is None or self.executor is None:
@@ -644,6 +682,13 @@ class Episode:
         result.total_actions = result.moves + result.recovery_actions
         if self.scene is not None:
             result.sim_time = self.scene.steps * self.scene.physics.time_step
+        if self.topology is not None:
+            summary = self.topology.summary()
+            result.pass_throughs = summary["pass_throughs"]
+            result.first_pass_through = summary["first_pass_through"]
+            result.min_clearance = summary["min_clearance"]
+            result.max_stretch = summary["max_stretch"]
+            result.referee_seconds = summary["referee_seconds"]
         if self.record is not None and self.recorder is not None:
             stem = f"{self.spec.name}-{self.policy_name}-seed{self.seed}"
             try:

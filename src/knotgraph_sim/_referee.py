@@ -53,6 +53,10 @@ class FailureMode(enum.StrEnum):
     :class:`~knotgraph_sim.Decision`, overran its time limit, or its pull guard raised."""
     SIM = "sim"
     """The physics or the executor raised."""
+    PASS_THROUGH = "pass-through"
+    """The simulated cables passed through each other or themselves (the topology referee,
+    :mod:`knotgraph_sim._topology`, saw an over/under flip or capsules overlapping by more than
+    a radius): a fault of the simulator, never a success."""
     EARLY_DONE = "early-done"
     """The policy said ``"done"`` with a cable still in play."""
     TASK_FAILED = "task-failed"

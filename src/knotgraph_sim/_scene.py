@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -15,7 +16,7 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from knotgraph import Bounds
-from knotgraph.exceptions import UnknownReferenceError
+from knotgraph.exceptions import InvalidArgumentError, UnknownReferenceError
 from knotgraph_sim._geometry import FloatArray, quat_from_z_to, resample_polyline, segment_distances
 
 __all__ = [
@@ -331,6 +332,7 @@ class Scene:
         self._build_stage()
         self._pair_cache: tuple[int, FloatArray, FloatArray] | None = None
         self._spring_cache: tuple[object, list[int], NDArray[np.int_]] | None = None
+        self._step_hooks: list[tuple[int, Callable[[], None]]] = []
 
     # -- construction ---------------------------------------------------------------------
 
@@ -465,13 +467,31 @@ class Scene:
     # -- stepping -------------------------------------------------------------------------
 
     def step(self, count: int = 1) -> None:
-        """Advance the physics by `count` steps (joint springs applied before each)."""
+        """Advance the physics by `count` steps (joint springs applied before each, step hooks
+        called after every step count that is a multiple of their interval)."""
         stiff = self.physics.bending_stiffness > 0 or self.physics.twisting_stiffness > 0
+        hooks = self._step_hooks
         for _ in range(count):
             if stiff:
                 self._apply_joint_springs()
             p.stepSimulation(physicsClientId=self.client)
             self.steps += 1
+            for every, hook in hooks:
+                if self.steps % every == 0:
+                    hook()
+
+    def add_step_hook(self, every: int, hook: Callable[[], None]) -> None:
+        """Call `hook` (which must only read the scene) after every `every`-th physics step,
+        whoever steps the physics (an action, a settle, a recovery): the topology referee."""
+        if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+            raise InvalidArgumentError(
+                f"a step hook's interval must be a positive int, not {every!r}"
+            )
+        self._step_hooks.append((every, hook))
+
+    def remove_step_hook(self, hook: Callable[[], None]) -> None:
+        """Stop calling `hook` (no error when it was not added)."""
+        self._step_hooks = [(e, h) for e, h in self._step_hooks if h != hook]
 
     def _apply_joint_springs(self) -> None:
         """Torques of the joints' bending and twisting springs on the cables in play.

@@ -415,6 +415,7 @@ def summarise(
                         "failure_modes": dict(
                             Counter(r["failure_mode"] for r in group if not r["success"])
                         ),
+                        **_physics_columns(group),
                         "median_wall_s": _median([int(r["wall_time"]) for r in group]),
                         "median_wall_per_action_s": _median_float(
                             [
@@ -426,6 +427,20 @@ def summarise(
                     }
                 )
     return rows
+
+
+def _physics_columns(group: list[dict[str, Any]]) -> dict[str, Any]:
+    """The topology referee's columns of a row: pass-through events (summed), the smallest
+    clearance (diameters) and the largest stretch (length over rest length) over its episodes;
+    ``None`` where no episode recorded them (records written before the referee)."""
+    clearances = [r["min_clearance"] for r in group if r.get("min_clearance") is not None]
+    stretches = [v for r in group for v in (r.get("max_stretch") or {}).values()]
+    counted = [r["pass_throughs"] for r in group if r.get("pass_throughs") is not None]
+    return {
+        "pass_throughs": sum(counted) if counted else None,
+        "min_clearance": round(min(clearances), 3) if clearances else None,
+        "max_stretch": round(max(stretches), 3) if stretches else None,
+    }
 
 
 def write_outputs(
@@ -445,8 +460,8 @@ def write_outputs(
         json.dump({"rows": rows, "episodes": results}, fh, indent=1)
     lines = [
         "| planner | tier | colours | success | Wilson 95% | disentangling | recovery | total "
-        "| s/action | failure modes |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| s/action | failure modes | pass-throughs | min clearance | max stretch |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lo, hi = r["wilson_95"]
@@ -454,12 +469,19 @@ def write_outputs(
         lines.append(
             f"| {r['planner']} | {r['tier']} | {r['colours']} | {r['successes']}/{r['trials']} "
             f"| {lo:.2f}-{hi:.2f} | {r['median_disentangling']} | {r['median_recovery']} "
-            f"| {r['median_total']} | {r['median_wall_per_action_s']} | {modes} |"
+            f"| {r['median_total']} | {r['median_wall_per_action_s']} | {modes} "
+            f"| {_cell(r['pass_throughs'])} | {_cell(r['min_clearance'])} "
+            f"| {_cell(r['max_stretch'])} |"
         )
     with open(os.path.join(output, "bench.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")
     _plot(rows, os.path.join(output, "bench.png"))
     return rows
+
+
+def _cell(value: object) -> str:
+    """A table cell: ``-`` for a value no episode recorded."""
+    return "-" if value is None else str(value)
 
 
 def _plot(rows: list[dict[str, Any]], path: str) -> None:
