@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -105,11 +106,14 @@ def builtin_knot(name: str) -> KnotSpec:
 BUILTIN_KNOTS = ("straight", "twist2", "overhand")
 
 
-def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
+def resolve_knot(
+    knot: str | KnotSpec, seed: int = 0, *, variant: Literal["loose", "dense"] = "loose"
+) -> KnotSpec:
     """A knot by catalogue name (``knotgraph.catalog``), built-in name, or as given.
 
     A name in both (``"overhand"``) means the catalogue's knot; :func:`builtin_knot` gives the
-    built-in scene.
+    built-in scene. `variant` is the catalogue variant (``"loose"``, the episodes' default, or
+    ``"dense"``); built-in scenes have one.
     """
     if isinstance(knot, KnotSpec):
         return knot
@@ -125,7 +129,7 @@ def resolve_knot(knot: str | KnotSpec, seed: int = 0) -> KnotSpec:
         return builtin_knot(knot)
     entry = catalog.get(knot)
     curves = _to_length(
-        [np.asarray(c, dtype=float) for c in entry.curves(variant="loose", seed=seed)]
+        [np.asarray(c, dtype=float) for c in entry.curves(variant=variant, seed=seed)]
     )
     return KnotSpec(knot, curves, int(getattr(entry, "tier", 1)))
 
