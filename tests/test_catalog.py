@@ -290,7 +290,7 @@ def test_seeds_keep_the_structure(name: str) -> None:
 @pytest.mark.parametrize("name", ["overhand", "figure_eight"])
 def test_single_cable_knots_have_their_chirality(name: str) -> None:
     small = _simplified(closure_pd(get(name).configuration("dense")))
-    v = {str(e): c for e, c in jones_polynomial(small).items()}
+    v = {str(e): c for e, c in jones_polynomial(small).to_dict().items()}
     if name == "overhand":  # the left-handed trefoil: -t^-4 + t^-3 + t^-1
         assert v == {"-4": -1, "-3": 1, "-1": 1}
     else:  # 4_1 (amphichiral)
@@ -302,7 +302,7 @@ def test_each_cable_alone_is_unknotted(name: str) -> None:
     for curve in get(name).curves():
         small = _simplified(closure_pd(from_polylines([curve])))
         if name in TREFOIL_CABLES:  # the left-handed trefoil: -t^-4 + t^-3 + t^-1
-            v = {str(e): c for e, c in jones_polynomial(small).items()}
+            v = {str(e): c for e, c in jones_polynomial(small).to_dict().items()}
             assert v == {"-4": -1, "-3": 1, "-1": 1}
         else:
             assert small == []
@@ -360,9 +360,9 @@ def test_square_knot_is_the_reef_not_the_granny() -> None:
     pd = closure_pd(from_polylines([_join(a, b)]))
     small = _simplified(pd)
     assert len(small) == 6
-    assert alexander_polynomial(small) == (1, -2, 3, -2, 1)
+    assert alexander_polynomial(small).coefficients == (1, -2, 3, -2, 1)
     v = jones_polynomial(small)
-    assert v == {-e: c for e, c in v.items()}  # amphichiral: 3_1 # 3_1*, not the granny
+    assert v == v.mirror()  # amphichiral: 3_1 # 3_1*, not the granny
     flipped = [np.column_stack([c[:, :2], 0.01 - c[:, 2]]) for c in (a, b)]  # the mirror image
     v_mirror = jones_polynomial(_simplified(closure_pd(from_polylines([_join(*flipped)]))))
     assert v_mirror == v

@@ -55,10 +55,10 @@ KNOTS = _knots(8)
 @pytest.mark.parametrize("row", KNOTS, ids=[r["name"] for r in KNOTS])
 def test_native_invariants_match_knotinfo(row: dict[str, str]) -> None:
     pd = ast.literal_eval(row["pd_notation"])
-    assert jones_polynomial(pd) == _parse(row["jones_polynomial"])
+    assert jones_polynomial(pd).to_dict() == _parse(row["jones_polynomial"])
     alexander = _parse(row["alexander_polynomial"])
     expected = tuple(alexander.get(Fraction(i), 0) for i in range(int(max(alexander)) + 1))
-    assert alexander_polynomial(pd) in (expected, tuple(-c for c in expected))
+    assert alexander_polynomial(pd).coefficients in (expected, tuple(-c for c in expected))
 
 
 def test_named_knots_are_covered() -> None:
@@ -117,7 +117,7 @@ def _link_type(config: knotgraph.Configuration, stacking: str) -> tuple[object, 
     link = spherogram.Link(pd)
     link.simplify("global")
     small = [tuple(x) for x in link.PD_code()]
-    jones = sorted(jones_polynomial(small).items()) if small else None  # type: ignore[arg-type]
+    jones = sorted(jones_polynomial(small).to_dict().items()) if small else None  # type: ignore[arg-type]
     return len(small), jones, linking_matrix(config, stacking=stacking)  # type: ignore[arg-type]
 
 

@@ -364,12 +364,14 @@ def test_merged_search_stays_exact_on_symmetric_configurations(
 # -- size limits before work starts -----------------------------------------------------------
 
 
-def test_jones_polynomial_refuses_large_diagrams_with_the_library_error() -> None:
-    big = [(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)] * 6  # 18 crossings: over the default 16
+def test_jones_polynomial_refuses_wide_diagrams_with_the_library_error() -> None:
+    trefoil = [(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)]  # contraction width 4
     with pytest.raises(SizeLimitError) as info:
-        jones_polynomial(big)
-    assert (info.value.size, info.value.limit) == (18, 16)
-    assert "18 crossings" in str(info.value) and "max_crossings=16" in str(info.value)
+        jones_polynomial(trefoil, max_width=3)
+    assert (info.value.size, info.value.limit) == (4, 3)
+    assert "width 4" in str(info.value) and "max_width=3" in str(info.value)
+    # a long chain of kinks is narrow: width, not crossings, is the limit
+    assert str(jones_polynomial(trefoil * 1, max_width=4)) == "t+ t^3-t^4"
 
 
 def test_from_pd_checks_a_huge_declared_cable_before_allocating() -> None:

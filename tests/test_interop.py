@@ -79,7 +79,7 @@ def test_every_table_knot_cut_open_reduced_and_closed_keeps_its_invariants(
     config = reduce(cut_open(pd, cut))
     assert len(config.cables) == 1
     closed = closure_pd(config)
-    alexander = alexander_polynomial(closed)
+    alexander = alexander_polynomial(closed).coefficients
     assert alexander == _table_alexander(row)
     determinant = abs(sum(c * (-1) ** i for i, c in enumerate(alexander)))
     assert determinant == int(row["determinant"])
@@ -114,7 +114,7 @@ def test_every_table_link_cut_open_and_closed_keeps_its_invariants(row: dict[str
     n = int(row["components"])
     assert len(config.cables) == n
     closed = closure_pd(config)
-    alexander = alexander_polynomial(closed)
+    alexander = alexander_polynomial(closed).coefficients
     determinant = abs(sum(c * (-1) ** i for i, c in enumerate(alexander)))
     assert determinant == int(row["determinant"])
     table = ast.literal_eval(row["linking_matrix"].replace("{", "[").replace("}", "]"))
@@ -251,14 +251,14 @@ def test_closure_gauss_and_dt_of_a_configuration() -> None:
     overhand = get("overhand").configuration()
     code = gauss_code(overhand)
     assert len(code.components) == 1 and len(code.signs) == len(closure_pd(overhand))
-    assert alexander_polynomial(pd_from_dt(dt_code(reduce(overhand)))) == (1, -1, 1)
+    assert alexander_polynomial(pd_from_dt(dt_code(reduce(overhand)))).coefficients == (1, -1, 1)
     with pytest.raises(InvalidCodeError, match="describes a knot"):
         dt_code(get("square_knot").configuration())
 
 
 def test_sublink_of_the_whitehead_link_is_an_unknot() -> None:
     pd, _ = [tuple(c) for c in spherogram.Link("L5a1").PD_code()], None
-    assert alexander_polynomial(sublink_pd(pd, [0])) == (1,)  # type: ignore[arg-type]
+    assert alexander_polynomial(sublink_pd(pd, [0])).coefficients == (1,)  # type: ignore[arg-type]
     assert alexander_polynomial(sublink_pd(pd, [0, 1])) == alexander_polynomial(pd)  # type: ignore[arg-type]
 
 
@@ -315,4 +315,4 @@ def test_any_cut_gives_the_same_knot(name: str, rng: random.Random) -> None:
     row = next(r for r in KNOTS if r["name"] == name)
     pd = [tuple(c) for c in ast.literal_eval(row["pd_notation"])]
     cut = [rng.choice(comp) for comp in _orient(pd).components]  # type: ignore[arg-type]
-    assert alexander_polynomial(closure_pd(cut_open(pd, cut))) == _table_alexander(row)  # type: ignore[arg-type]
+    assert alexander_polynomial(closure_pd(cut_open(pd, cut))).coefficients == _table_alexander(row)  # type: ignore[arg-type]

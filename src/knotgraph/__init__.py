@@ -22,8 +22,14 @@ from knotgraph._graph import (
     to_multigraph,
     walk_cable,
 )
-from knotgraph._invariants import alexander_polynomial, jones_polynomial, writhe
+from knotgraph._invariants import (
+    alexander_polynomial,
+    contraction_width,
+    jones_polynomial,
+    writhe,
+)
 from knotgraph._json import configuration_json_schema, from_json, to_json
+from knotgraph._laurent import LaurentPolynomial
 from knotgraph._model import (
     Bounds,
     Cable,
@@ -62,6 +68,7 @@ from knotgraph._reduce import (
     is_semi_disentangled,
     reduce,
 )
+from knotgraph._simplify import simplify_pd
 from knotgraph.exceptions import KnotGraphError
 
 __version__ = "0.1.0"
@@ -90,6 +97,7 @@ __all__ = [
     "Geometry",
     "HalfEdge",
     "KnotGraphError",
+    "LaurentPolynomial",
     "Move",
     "NoPlanarMapError",
     "NodeDeletion",
@@ -111,6 +119,7 @@ __all__ = [
     "closure_diagram",
     "closure_pd",
     "configuration_json_schema",
+    "contraction_width",
     "depth_label",
     "disentangle",
     "edge_labels",
@@ -129,6 +138,7 @@ __all__ = [
     "plan_next_move_hulk",
     "reduce",
     "rightmost_endpoint",
+    "simplify_pd",
     "to_json",
     "to_multigraph",
     "to_pd",

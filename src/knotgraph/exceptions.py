@@ -114,10 +114,10 @@ class SizeLimitError(KnotGraphError, ValueError):
     >>> from knotgraph import jones_polynomial
     >>> from knotgraph.exceptions import SizeLimitError
     >>> try:
-    ...     jones_polynomial([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)], max_crossings=2)
+    ...     jones_polynomial([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)], max_width=2)
     ... except SizeLimitError as err:
     ...     print(err.size, err.limit)
-    3 2
+    4 2
     """
 
     def __init__(self, message: str, *, limit: int, size: int) -> None:

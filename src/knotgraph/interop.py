@@ -40,7 +40,7 @@ trefoil again:
 >>> from knotgraph import alexander_polynomial, closure_pd
 >>> from knotgraph.interop import cut_open
 >>> arc = cut_open([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)])
->>> arc.crossing_count, alexander_polynomial(closure_pd(arc))
+>>> arc.crossing_count, alexander_polynomial(closure_pd(arc)).coefficients
 (3, (1, -1, 1))
 """
 
@@ -448,7 +448,7 @@ def from_spherogram(
     >>> import spherogram
     >>> from knotgraph import alexander_polynomial, closure_pd
     >>> arc = from_spherogram(spherogram.Link("4_1"))
-    >>> alexander_polynomial(closure_pd(arc))
+    >>> alexander_polynomial(closure_pd(arc)).coefficients
     (1, -3, 1)
     """
     return cut_open(link, cut, names=names)
@@ -726,7 +726,7 @@ def pd_from_dt(dt: Sequence[int]) -> PDCode:
     Examples
     --------
     >>> from knotgraph import alexander_polynomial
-    >>> alexander_polynomial(pd_from_dt((4, 6, 2)))
+    >>> alexander_polynomial(pd_from_dt((4, 6, 2))).coefficients
     (1, -1, 1)
     """
     spherogram = _require("spherogram", "pd_from_dt")
@@ -945,7 +945,7 @@ def identify(
 
 def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
     pd = _relabel(pd)
-    alexander = _normalised(alexander_polynomial(pd))
+    alexander = _normalised(alexander_polynomial(pd).coefficients)
     rows = _knot_rows()
     candidates = list(_knot_index().get(alexander, []))
     if len(candidates) > 1 and pd:
@@ -966,7 +966,7 @@ def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
     if len(candidates) > 1 and len(pd) > jones_max_crossings:
         pd = _simplified(pd)
     if len(candidates) > 1 and len(pd) <= jones_max_crossings:
-        jones = jones_polynomial(pd, max_crossings=jones_max_crossings) if pd else {Fraction(0): 1}
+        jones = jones_polynomial(pd).to_dict() if pd else {Fraction(0): 1}
         mirrored = {-e: c for e, c in jones.items()}
         candidates = [name for name in candidates if _jones_of_row(rows[name]) in (jones, mirrored)]
     return candidates
