@@ -90,7 +90,7 @@ def _invariants(config: knotgraph.Configuration, stacking: str) -> tuple[object,
     touched = {c for pair in diagram.components for c in pair}
     split = diagram.n_components > 1 and len(touched) < diagram.n_components
     return (
-        () if split else alexander_polynomial(pd),  # a component off the code: a split link
+        knotgraph.LaurentPolynomial() if split else alexander_polynomial(pd),  # a split link
         alexander_polynomial(small) if small else "unlink",
         _upper(knotgraph.linking_matrix(config, stacking=stacking)),  # type: ignore[arg-type]
     )
@@ -267,7 +267,7 @@ def test_closure_type_as_documented_and_equal_loose_dense(name: str) -> None:
     entry = get(name)
     loose, dense = entry.configuration(), entry.configuration("dense")
     ours = _invariants(loose, "cable")
-    assert ours[0] == ALEXANDER[name]
+    assert ours[0].coefficients == ALEXANDER[name]
     assert ours == _invariants(dense, "cable")
     if entry.n_cables > 1:
         assert ours[2] == LINKING[name]

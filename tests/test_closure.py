@@ -237,7 +237,7 @@ def _invariants(config: knotgraph.Configuration, stacking: str):  # type: ignore
     diagram = closure_diagram(config, stacking=stacking)  # type: ignore[arg-type]
     touched = {c for pair in diagram.components for c in pair}
     split = len(touched) < diagram.n_components and diagram.n_components > 1
-    alexander = () if split else alexander_polynomial(diagram.pd)
+    alexander = knotgraph.LaurentPolynomial() if split else alexander_polynomial(diagram.pd)
     return alexander, linking_matrix(config, stacking=stacking)  # type: ignore[arg-type]
 
 

@@ -451,7 +451,7 @@ class LaurentPolynomial:
             raise InputTypeError(f"parse takes a str, got {type(text).__name__}")
         if not re.fullmatch(r"[A-Za-z]", variable):
             raise InputTypeError(f"a variable is one letter, got {variable!r}")
-        compact = re.sub(r"\s+", "", text)
+        compact = re.sub(r"\s*([+-])\s*", r"\1", text.strip())  # spaces around signs only
         v = re.escape(variable)
         exponent = r"(?:\^(?:\((-?\d+(?:/\d+)?)\)|(-?\d+)))?"
         term = re.compile(rf"([+-]?)(?:(\d*)\*?{v}{exponent}|(\d*)/{v}{exponent}|(\d+))")
