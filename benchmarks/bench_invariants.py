@@ -145,9 +145,8 @@ def peer(kind: str, pd: PD, path: str, timeout: float) -> tuple[float | None, An
 
 
 def regina_laurent(text: str, half: bool) -> LaurentPolynomial:
-    """Regina prints ``-x^8 + x^6 + x^2`` (Jones in x = t^(1/2)) or ``t^2 - t + 1``."""
-    variable = "x" if half else "t"
-    return LaurentPolynomial.parse(text.replace(" ", ""), variable=variable, half=half)
+    """Regina prints ``-x^8 + x^6 + x^2`` (Jones in x = t^(1/2)) and ``2x^2-3x+2``."""
+    return LaurentPolynomial.parse(text.replace(" ", ""), variable="x", half=half)
 
 
 def fmt(seconds: float | None) -> str:
