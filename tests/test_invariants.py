@@ -281,16 +281,22 @@ def _euler(ranks: dict[tuple[int, int], int]) -> dict[int, int]:
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.integers(0, 10**6), st.integers(3, 30))
+@given(st.integers(0, 10**6), st.integers(3, 24))
 def test_alexander_equals_knot_floer_homologys_euler_characteristic(
     seed: int, crossings: int
 ) -> None:
     with _seeded(seed):
-        link = spherogram.random_link(crossings, num_components=1, simplify="basic")
+        link = spherogram.random_link(
+            crossings,
+            num_components=1,
+            initial_map_gives_link=True,
+            simplify=None,
+            prime_decomposition=False,
+            max_tries=1000,
+        )
     pd = [(a, b, c, d) for a, b, c, d in link.PD_code()]
-    if not pd:
-        return
     assert alexander_polynomial(pd) == _hfk_alexander(pd)
+    assert alexander_polynomial(pd, simplify=False) == _hfk_alexander(pd)
 
 
 # -- simplify_pd ------------------------------------------------------------------------------

@@ -484,7 +484,8 @@ def jones_polynomial(
     and ``S`` the largest number of states, instead of the state sum's ``2**n``. ``w`` is at most
     `max_width` (checked before work starts) and ``S`` at most `max_states` (checked after
     each step). At the default limits a step costs at most about ``2 * 2**20`` state updates;
-    the 60-crossing closures of the benchmarks have width 8 to 14 and take well under a second.
+    the 60-crossing diagrams of benchmarks/bench_invariants.py have width 8 to 10 and take under
+    0.1 s.
 
     Examples
     --------
