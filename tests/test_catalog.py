@@ -90,7 +90,7 @@ def _invariants(config: knotgraph.Configuration, stacking: str) -> tuple[object,
     touched = {c for pair in diagram.components for c in pair}
     split = diagram.n_components > 1 and len(touched) < diagram.n_components
     return (
-        () if split else alexander_polynomial(pd),  # a component off the code: a split link
+        knotgraph.LaurentPolynomial() if split else alexander_polynomial(pd),  # a split link
         alexander_polynomial(small) if small else "unlink",
         _upper(knotgraph.linking_matrix(config, stacking=stacking)),  # type: ignore[arg-type]
     )
@@ -267,7 +267,7 @@ def test_closure_type_as_documented_and_equal_loose_dense(name: str) -> None:
     entry = get(name)
     loose, dense = entry.configuration(), entry.configuration("dense")
     ours = _invariants(loose, "cable")
-    assert ours[0] == ALEXANDER[name]
+    assert ours[0].coefficients == ALEXANDER[name]
     assert ours == _invariants(dense, "cable")
     if entry.n_cables > 1:
         assert ours[2] == LINKING[name]
@@ -290,7 +290,7 @@ def test_seeds_keep_the_structure(name: str) -> None:
 @pytest.mark.parametrize("name", ["overhand", "figure_eight"])
 def test_single_cable_knots_have_their_chirality(name: str) -> None:
     small = _simplified(closure_pd(get(name).configuration("dense")))
-    v = {str(e): c for e, c in jones_polynomial(small).items()}
+    v = {str(e): c for e, c in jones_polynomial(small).to_dict().items()}
     if name == "overhand":  # the left-handed trefoil: -t^-4 + t^-3 + t^-1
         assert v == {"-4": -1, "-3": 1, "-1": 1}
     else:  # 4_1 (amphichiral)
@@ -302,7 +302,7 @@ def test_each_cable_alone_is_unknotted(name: str) -> None:
     for curve in get(name).curves():
         small = _simplified(closure_pd(from_polylines([curve])))
         if name in TREFOIL_CABLES:  # the left-handed trefoil: -t^-4 + t^-3 + t^-1
-            v = {str(e): c for e, c in jones_polynomial(small).items()}
+            v = {str(e): c for e, c in jones_polynomial(small).to_dict().items()}
             assert v == {"-4": -1, "-3": 1, "-1": 1}
         else:
             assert small == []
@@ -360,9 +360,9 @@ def test_square_knot_is_the_reef_not_the_granny() -> None:
     pd = closure_pd(from_polylines([_join(a, b)]))
     small = _simplified(pd)
     assert len(small) == 6
-    assert alexander_polynomial(small) == (1, -2, 3, -2, 1)
+    assert alexander_polynomial(small).coefficients == (1, -2, 3, -2, 1)
     v = jones_polynomial(small)
-    assert v == {-e: c for e, c in v.items()}  # amphichiral: 3_1 # 3_1*, not the granny
+    assert v == v.mirror()  # amphichiral: 3_1 # 3_1*, not the granny
     flipped = [np.column_stack([c[:, :2], 0.01 - c[:, 2]]) for c in (a, b)]  # the mirror image
     v_mirror = jones_polynomial(_simplified(closure_pd(from_polylines([_join(*flipped)]))))
     assert v_mirror == v

@@ -24,8 +24,14 @@ from knotgraph._graph import (
     to_multigraph,
     walk_cable,
 )
-from knotgraph._invariants import alexander_polynomial, jones_polynomial, writhe
+from knotgraph._invariants import (
+    alexander_polynomial,
+    contraction_width,
+    jones_polynomial,
+    writhe,
+)
 from knotgraph._json import configuration_json_schema, from_json, to_json
+from knotgraph._laurent import LaurentPolynomial
 from knotgraph._model import (
     Bounds,
     Cable,
@@ -64,6 +70,7 @@ from knotgraph._reduce import (
     is_semi_disentangled,
     reduce,
 )
+from knotgraph._simplify import simplify_pd
 from knotgraph.exceptions import KnotGraphError
 
 __version__ = "0.1.0"
@@ -92,6 +99,7 @@ __all__ = [
     "Geometry",
     "HalfEdge",
     "KnotGraphError",
+    "LaurentPolynomial",
     "Move",
     "NoPlanarMapError",
     "NodeDeletion",
@@ -114,6 +122,7 @@ __all__ = [
     "closure_diagram",
     "closure_pd",
     "configuration_json_schema",
+    "contraction_width",
     "depth_label",
     "disentangle",
     "edge_labels",
@@ -133,6 +142,7 @@ __all__ = [
     "plan_next_move_hulk",
     "reduce",
     "rightmost_endpoint",
+    "simplify_pd",
     "to_json",
     "to_multigraph",
     "to_pd",

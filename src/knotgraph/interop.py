@@ -40,7 +40,7 @@ trefoil again:
 >>> from knotgraph import alexander_polynomial, closure_pd
 >>> from knotgraph.interop import cut_open
 >>> arc = cut_open([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)])
->>> arc.crossing_count, alexander_polynomial(closure_pd(arc))
+>>> arc.crossing_count, alexander_polynomial(closure_pd(arc)).coefficients
 (3, (1, -1, 1))
 """
 
@@ -65,7 +65,7 @@ from knotgraph._closure import PDCode, Stacking, closure_diagram
 from knotgraph._invariants import _over_directions, alexander_polynomial, jones_polynomial
 from knotgraph._model import Configuration, HalfEdge
 from knotgraph._pd import OpenPD, from_pd
-from knotgraph.exceptions import InvalidCodeError, MissingDependencyError
+from knotgraph.exceptions import InvalidCodeError, MissingDependencyError, SizeLimitError
 
 __all__ = [
     "ClosedGauss",
@@ -456,7 +456,7 @@ def from_spherogram(
     >>> import spherogram
     >>> from knotgraph import alexander_polynomial, closure_pd
     >>> arc = from_spherogram(spherogram.Link("4_1"))
-    >>> alexander_polynomial(closure_pd(arc))
+    >>> alexander_polynomial(closure_pd(arc)).coefficients
     (1, -3, 1)
     """
     return cut_open(link, cut, names=names)
@@ -735,7 +735,7 @@ def pd_from_dt(dt: Sequence[int]) -> PDCode:
     Examples
     --------
     >>> from knotgraph import alexander_polynomial
-    >>> alexander_polynomial(pd_from_dt((4, 6, 2)))
+    >>> alexander_polynomial(pd_from_dt((4, 6, 2))).coefficients
     (1, -1, 1)
     """
     spherogram = _require("spherogram", "pd_from_dt")
@@ -886,7 +886,7 @@ def _jones_of_row(row: dict[str, str]) -> dict[Fraction, int]:
 def identify(
     knot: KnotLike | Configuration,
     *,
-    jones_max_crossings: int = 14,
+    jones_max_crossings: int = 100,
 ) -> list[str]:
     """Return the KnotInfo / LinkInfo names consistent with a closed knot's or link's invariants.
 
@@ -915,9 +915,11 @@ def identify(
     ----------
     knot : Configuration, PD code, ClosedGauss, str or spherogram Link
         A closed diagram, or a configuration.
-    jones_max_crossings : int, default 14
-        The largest diagram whose Jones polynomial (a ``2**n`` state sum) is used, after
-        spherogram's simplification where spherogram is installed.
+    jones_max_crossings : int, default 100
+        The largest diagram whose Jones polynomial is used, after spherogram's simplification
+        where spherogram is installed. A diagram past :func:`knotgraph.jones_polynomial`'s
+        width limit is left out too (the answer then stays a list of every candidate the other
+        invariants leave).
 
     Returns
     -------
@@ -1014,7 +1016,7 @@ def _same_up_to_renumbering(ours: list[list[int]], table: list[list[int]], sign:
 def _identify_link_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
     pd = _relabel(pd)
     n, linking = _linking_of(pd)
-    alexander = _normalised(alexander_polynomial(pd))
+    alexander = _normalised(alexander_polynomial(pd).coefficients)
     rows = _link_rows()
     candidates = [
         name
@@ -1025,7 +1027,7 @@ def _identify_link_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
     if candidates:
         small = _simplified(pd) if len(pd) > jones_max_crossings else pd
         if len(small) <= jones_max_crossings:
-            jones = jones_polynomial(small, max_crossings=jones_max_crossings)
+            jones = _jones(small)
     result = []
     for name in candidates:
         row = rows[name]
@@ -1043,7 +1045,7 @@ def _identify_link_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
 
 def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
     pd = _relabel(pd)
-    alexander = _normalised(alexander_polynomial(pd))
+    alexander = _normalised(alexander_polynomial(pd).coefficients)
     rows = _knot_rows()
     candidates = list(_knot_index().get(alexander, []))
     if len(candidates) > 1 and pd:
@@ -1063,11 +1065,21 @@ def _identify_pd(pd: PDCode, jones_max_crossings: int) -> list[str]:
         candidates = ["0_1"]
     if len(candidates) > 1 and len(pd) > jones_max_crossings:
         pd = _simplified(pd)
-    if len(candidates) > 1 and len(pd) <= jones_max_crossings:
-        jones = jones_polynomial(pd, max_crossings=jones_max_crossings) if pd else {Fraction(0): 1}
+    jones = _jones(pd) if len(candidates) > 1 and len(pd) <= jones_max_crossings else None
+    if jones is not None:
         mirrored = {-e: c for e, c in jones.items()}
         candidates = [name for name in candidates if _jones_of_row(rows[name]) in (jones, mirrored)]
     return candidates
+
+
+def _jones(pd: PDCode) -> dict[Fraction, int] | None:
+    """The Jones polynomial of `pd` by exponent, or None past its documented width limit."""
+    if not pd:
+        return {Fraction(0): 1}
+    try:
+        return jones_polynomial(pd).to_dict()
+    except SizeLimitError:
+        return None
 
 
 def _simplified(pd: PDCode) -> PDCode:
@@ -1082,7 +1094,7 @@ def _simplified(pd: PDCode) -> PDCode:
 
 
 def identify_components(
-    config: Configuration, *, jones_max_crossings: int = 14
+    config: Configuration, *, jones_max_crossings: int = 100
 ) -> tuple[list[str], ...]:
     """Return, per cable, the KnotInfo names consistent with its closure component's knot type.
 
