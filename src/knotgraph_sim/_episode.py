@@ -44,14 +44,15 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from knotgraph import KnotGraphError, PlannerState, plan_next_move
+from knotgraph import CableExtraction, KnotGraphError, PlannerState, plan_next_move
 from knotgraph.actions import MoveKind
 from knotgraph.exceptions import InvalidActionError, SimulationError
+from knotgraph_sim._adapt import LONE_CABLES, NODE_DELETIONS, loosened, soft_pinned
 from knotgraph_sim._decision import (
     Decision,
     Observation,
@@ -331,13 +332,24 @@ class Episode:
     recover : bool
         Run the between-move recoveries (wedge recovery, re-posing) and the A check; False
         (the dataset generator's pre-moves) executes decisions only.
+    node_deletion : {"pull-through", "loosen"}
+        ``"pull-through"`` (default): a Node Deletion runs as planned, the free end pulled
+        through the crossing. ``"loosen"``: the paper's short loosening pull, by
+        ``p_pull - p_hold`` (:func:`~knotgraph_sim._adapt.loosened`), for every Node Deletion
+        decision with an action and a holding arm (the planned move is recorded unchanged, the
+        executed motion under ``"executed"``).
+    lone_cable : {"park", "soft-pin"}
+        ``"park"`` (default): the extraction of the last cable leaves the left arm parked.
+        ``"soft-pin"``: the left arm soft-pins that cable's other end, as the paper does
+        (:func:`~knotgraph_sim._adapt.soft_pinned`; for decisions planned on a configuration
+        with geometry, the others run as decided).
 
     Raises
     ------
     knotgraph.exceptions.InvalidActionError
         For an argument out of range: a negative or non-integer `seed`, `budget` or
         `max_recoveries`, an unknown colour, a malformed :class:`KnotSpec`, a non-positive
-        `decision_timeout`.
+        `decision_timeout`, a `node_deletion` or `lone_cable` not among the choices.
     knotgraph.exceptions.UnknownReferenceError
         For a knot name that is neither a catalogue knot nor a built-in scene.
 
@@ -360,8 +372,16 @@ class Episode:
         policy_name: str = "policy",
         decision_timeout: float | None = DECISION_TIMEOUT,
         recover: bool = True,
+        node_deletion: str = "pull-through",
+        lone_cable: str = "park",
     ) -> None:
         _count(seed, "seed")
+        for name, value, choices in (
+            ("node_deletion", node_deletion, NODE_DELETIONS),
+            ("lone_cable", lone_cable, LONE_CABLES),
+        ):
+            if value not in choices:
+                raise InvalidActionError(f"{name} must be one of {choices}, not {value!r:.100}")
         _count(budget, "budget", optional=True)
         _count(max_recoveries, "max_recoveries")
         check_colours(colours)
@@ -388,6 +408,8 @@ class Episode:
         self.policy_name = policy_name
         self.decision_timeout = decision_timeout
         self.recover = recover
+        self.node_deletion = node_deletion
+        self.lone_cable = lone_cable
         self.scene: Scene | None = None
         self.robot: Robot | None = None
         self.executor: Executor | None = None
@@ -587,6 +609,7 @@ class Episode:
         if decision.action is None:
             self._end(FailureMode.PERCEPTION, f"{decision.kind} without an action tuple")
             return None
+        decision = self._primitive(decision)
         guard = _policy_guard(camera_guard(scene, decision.pull_guard))
         try:
             report = executor.execute(decision.plan(self.refiner, guard))
@@ -605,6 +628,33 @@ class Episode:
         elif referee_extractions(scene):
             self._end(FailureMode.DROPPED_ENTANGLED)
         return report
+
+    def _primitive(self, decision: Decision) -> Decision:
+        """`decision` as the episode's ``node_deletion`` and ``lone_cable`` options run it."""
+        action, move, config = decision.action, decision.move, decision.config
+        geometry = config.geometry if config is not None else None
+        if (
+            self.node_deletion == "loosen"
+            and decision.kind == MoveKind.NODE_DELETION
+            and action is not None
+            and decision.hold_arm is not None
+        ):
+            bounds = geometry.bounds if geometry is not None else None
+            loose = loosened(action, decision.hold_arm, bounds)
+            return replace(
+                decision, action=loose, info={**decision.info, "node_deletion": "loosen"}
+            )
+        if (
+            self.lone_cable == "soft-pin"
+            and isinstance(move, CableExtraction)
+            and config is not None
+            and geometry is not None
+            and (pinned := soft_pinned(move, config)) is not None
+        ):
+            cables = (decision.cables[0], move.cable)
+            info = {**decision.info, "lone_cable": "soft-pin"}
+            return replace(decision, action=pinned, idle=frozenset(), cables=cables, info=info)
+        return decision
 
     def _record(self, decision: Decision, report: ActionReport) -> None:
         result = self.result

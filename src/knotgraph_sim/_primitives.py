@@ -6,7 +6,10 @@ grasp attaches to the cable link the closing jaws touch) or press with open jaws
 force-bounded so cable can slip), lift grasping arms that move, move by (dx, dy), lower,
 release, retreat home, then let the cable settle. A grasping arm stops moving when the cable
 pulls back harder than its grasp holds (the grasped link trails the jaws by more than
-:data:`TENSION_LAG`), and loses the cable when it trails by more than :data:`SLIP_LAG`.
+:data:`TENSION_LAG`), and loses the cable (``slipped``) when it trails by more than the scene's
+:attr:`~knotgraph_sim.PhysicsParams.grasp_slip_lag`; the grasp constraint's force is bounded by
+:attr:`~knotgraph_sim.PhysicsParams.grasp_max_force` (today's defaults: 4 N, and a slip where the
+link is 25 mm from the tip).
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from knotgraph._geometry import jaw_angle
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._geometry import FloatArray, polyline_arc
 from knotgraph_sim._robot import Robot
-from knotgraph_sim._scene import CABLE_RADIUS, Scene
+from knotgraph_sim._scene import CABLE_RADIUS, PhysicsParams, Scene
 
 __all__ = [
     "ActionReport",
@@ -56,9 +59,13 @@ PIN_RADIUS = 0.005
 PIN_FORCE = 0.35
 """Per-link force bound (N) of a soft pin: pressing with about 0.6 N at friction 0.6."""
 PIN_SLIP = 0.0015
-GRASP_FORCE = 4.0
+GRASP_FORCE = PhysicsParams.grasp_max_force
+"""Today's grasp force limit (N), the default of :attr:`PhysicsParams.grasp_max_force`."""
 TENSION_LAG = 0.008
+"""A pulling arm stops where its grasped link trails the jaws by more than this (m)."""
 SLIP_LAG = 0.025
+"""Today's slip rule (``PhysicsParams.grasp_slip_lag = None``): a grasp slips where the grasped
+link's centre is farther than this (m) from the jaws' tip."""
 LOKI_RADIUS = 0.012
 END_INSET = 0.005
 GUARD_EVERY = 0.02
@@ -394,7 +401,7 @@ class Executor:
                 for side in watch:
                     tip = self.robot.tips[side]
                     lag = tip.grasp_lag()
-                    if lag > SLIP_LAG and tip.grasp is not None:
+                    if self._slips(side, lag):
                         tip.release()
                         report.arms[side].slipped = True
                         report.arms[side].grasped = False
@@ -406,6 +413,16 @@ class Executor:
             if guard is not None and k % guard_ticks == 0 and k < ticks and guard():
                 report.guard_stop = True
                 return
+
+    def _slips(self, side: str, lag: float) -> bool:
+        """Whether `side`'s grasp slips now (see :attr:`PhysicsParams.grasp_slip_lag`)."""
+        tip = self.robot.tips[side]
+        if tip.grasp is None:
+            return False
+        slip_lag = self.scene.physics.grasp_slip_lag
+        if slip_lag is None:
+            return lag > SLIP_LAG
+        return tip.grasp_drift() > slip_lag
 
     def _update_pin(self, side: str) -> None:
         tip = self.robot.tips[side]
@@ -446,7 +463,7 @@ class Executor:
             if mine:
                 touched = mine + [t for t in touched if t not in mine]
         top_z, body = touched[0]
-        tip.attach(body, GRASP_FORCE)
+        tip.attach(body, self.scene.physics.grasp_max_force)
         report.grasped = True
         cb = cable_of[body]
         report.grasped_cable = cb.name
@@ -479,7 +496,9 @@ class Executor:
                     [0, 0, 0],
                     physicsClientId=c,
                 )
-                p.changeConstraint(cid, maxForce=GRASP_FORCE, physicsClientId=c)
+                p.changeConstraint(
+                    cid, maxForce=self.scene.physics.grasp_max_force, physicsClientId=c
+                )
                 caught.append(cid)
             self._wedged[side] = caught
 

@@ -414,6 +414,8 @@ class ToolTip:
     body: int = field(init=False)
     grasp: tuple[int, int] | None = None
     """(constraint id, cable link body) while the jaws hold a link."""
+    anchor: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Where the grasp fixed the grasped link's centre, in the tool-tip frame."""
     pins: dict[int, tuple[int, FloatArray]] = field(default_factory=dict)
     """Per pinned link body: (constraint id, anchor in tool-tip frame)."""
     slipped: set[int] = field(default_factory=set)
@@ -455,6 +457,7 @@ class ToolTip:
         )
         p.changeConstraint(cid, maxForce=max_force, physicsClientId=c)
         self.grasp = (cid, link)
+        self.anchor = (float(rel_p[0]), float(rel_p[1]), float(rel_p[2]))
 
     def grasp_lag(self) -> float:
         """How far the grasped link trails the jaws (m); 0 without a grasp."""
@@ -464,6 +467,16 @@ class ToolTip:
         tip, _ = self.pose()
         link_pos = np.array(p.getBasePositionAndOrientation(self.grasp[1], physicsClientId=c)[0])
         return float(np.linalg.norm(link_pos - tip))
+
+    def grasp_drift(self) -> float:
+        """How far the grasped link has moved from where the grasp fixed it (m); 0 without."""
+        if self.grasp is None:
+            return 0.0
+        c = self.scene.client
+        gp, go = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
+        want = p.multiplyTransforms(gp, go, self.anchor, [0.0, 0.0, 0.0, 1.0])[0]
+        link_pos = p.getBasePositionAndOrientation(self.grasp[1], physicsClientId=c)[0]
+        return float(np.linalg.norm(np.array(link_pos) - np.array(want)))
 
     def release(self) -> None:
         """Open the jaws: drop the grasp and every pin."""

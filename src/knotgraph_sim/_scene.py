@@ -148,6 +148,31 @@ class PhysicsParams:
         (``I`` about 7e-10 kg m^2) cannot integrate at 240 Hz, and which straightens a laid
         knot that friction here cannot hold (1e-4 already does; see ``benchmarks/SIM_RESULTS.md``).
         Twisting is 2/3 of bending (rubber: ``GJ / EI = 1 / (1 + nu)``, ``nu`` about 0.5).
+    grasp_max_force : float
+        Force limit (N) of a grasp: the fixed constraint from the closed jaws to the grasped
+        link (PyBullet ``changeConstraint(..., maxForce=...)``). The default 4 N is today's.
+    grasp_slip_lag : float or None
+        ``None`` (today's rule): the grasp slips (the executor releases it and reports the arm
+        ``slipped``) where the grasped link's centre is more than ``SLIP_LAG`` (25 mm, in
+        :mod:`~knotgraph_sim._primitives`) from the jaws' tip. A number (m): it slips where the
+        link has moved more than that from where the jaws fixed it (the grasp's anchor, so
+        the link's offset from the tip at closing does not count), which bounds what the jaws
+        drag before letting go; a lag below ``TENSION_LAG`` (8 mm) slips before a pulling arm
+        would stop for tension.
+
+    Notes
+    -----
+    The force-extension the grasp options model (an assumption, not a measurement): a hair-tie
+    of 5 mm diameter is elastic, about ``EA = 15-30 N`` (rubber ``E`` about 1-1.5 MPa over
+    about 20 mm^2, a fabric sleeve stiffening it), so 1 N stretches it by 3-7 % and the 1.3-2x
+    the capsule chain reaches under an unbounded pull would take 10-30 N, more than the
+    friction of a needle driver's jaws holds (a clamp of 1-2 N at friction 0.6 slips at about
+    0.6-1.2 N). The capsule chain itself has no such law (its joints do not converge against
+    a kinematic grasp, see ``benchmarks/SIM_RESULTS.md``); a force-limited grasp with a slip
+    lag of a cable radius or so bounds what the jaws can pull instead: the grasp slips where a
+    real grasp would, before the cable stretches much. ``grasp_max_force = 1.0`` and
+    ``grasp_slip_lag = CABLE_RADIUS`` are that model; the defaults are today's behaviour.
+    ``benchmarks/SIM_RESULTS.md`` measures what they do.
     """
 
     links_per_cable: int = 30
@@ -161,6 +186,23 @@ class PhysicsParams:
     contact_breaking_threshold: float = 0.002
     bending_stiffness: float = 1e-5
     twisting_stiffness: float = 0.67e-5
+    grasp_max_force: float = 4.0
+    grasp_slip_lag: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("grasp_max_force", "grasp_slip_lag"):
+            value = getattr(self, name)
+            if name == "grasp_slip_lag" and value is None:
+                continue
+            if (
+                not isinstance(value, (int, float))
+                or isinstance(value, bool)
+                or not math.isfinite(value)
+                or value <= 0
+            ):
+                raise InvalidArgumentError(
+                    f"PhysicsParams.{name} must be a positive finite number, not {value!r:.100}"
+                )
 
 
 @dataclass

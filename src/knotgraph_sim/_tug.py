@@ -52,6 +52,9 @@ class TugResult:
     held : tuple of (str, int)
         The cable ends the move grasps (right arm's, left arm's).
     note : str
+    slipped : tuple of str
+        The arms whose grasp slipped during the pull (see
+        :attr:`~knotgraph_sim.PhysicsParams.grasp_slip_lag`).
     """
 
     knot: str
@@ -66,6 +69,7 @@ class TugResult:
     names: tuple[str, ...] = ()
     held: tuple[tuple[str, int], ...] = ()
     note: str = ""
+    slipped: tuple[str, ...] = ()
 
     def __repr__(self) -> str:
         return (
@@ -145,6 +149,8 @@ def opening_pull(
             seconds = time.perf_counter() - t0
         after, after_note = _invariants(scene)
         referee = episode.topology.summary() if episode.topology is not None else {}
+        pulls = [a for a in episode.result.actions if a["kind"] == MoveKind.REIDEMEISTER]
+        slipped = tuple(s for s, v in pulls[0]["slipped"].items() if v) if pulls else ()
         episode.close()
         return TugResult(
             spec.name,
@@ -159,6 +165,7 @@ def opening_pull(
             tuple(cb.name for cb in scene.cables),
             held,
             note or after_note or episode.result.note,
+            slipped,
         )
     finally:
         scene.close()
