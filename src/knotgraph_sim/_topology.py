@@ -448,6 +448,7 @@ def closure_invariants(lines: Sequence[FloatArray], merge_radius: float = 0.005)
         (:func:`knotgraph.cable_closures`); ``"linking"``: the linking matrix of the closure
         that joins each cable's ends (``stacking="cable"``); ``"closure"``: the Alexander
         polynomial of the default (``"auto"``) closure, preserved by every simplifying move.
+        Polynomials as coefficient tuples (``LaurentPolynomial.coefficients``).
 
     Examples
     --------
@@ -459,8 +460,9 @@ def closure_invariants(lines: Sequence[FloatArray], merge_radius: float = 0.005)
     config = knotgraph.from_polylines(list(lines), merge_radius=merge_radius)
     return {
         "cable_knots": [
-            knotgraph.alexander_polynomial(pd) for pd in knotgraph.cable_closures(config)
+            knotgraph.alexander_polynomial(pd).coefficients
+            for pd in knotgraph.cable_closures(config)
         ],
         "linking": knotgraph.linking_matrix(config, stacking="cable"),
-        "closure": knotgraph.alexander_polynomial(knotgraph.closure_pd(config)),
+        "closure": knotgraph.alexander_polynomial(knotgraph.closure_pd(config)).coefficients,
     }
