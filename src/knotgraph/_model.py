@@ -9,8 +9,8 @@ cannot disagree with itself.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
-from functools import cached_property
+from collections.abc import Iterator, Mapping, Sequence
+from functools import cached_property, partial
 from itertools import chain
 from operator import itemgetter
 from typing import Annotated, Any, Literal, NamedTuple, NoReturn, Self, TypeVar
@@ -898,72 +898,111 @@ def _valid_fast(config: Configuration, *, check_edges: bool = True) -> bool:
 def _valid_fast_unguarded(config: Configuration, check_edges: bool) -> bool:
     cables = config.cables
     names = [cable.name for cable in cables]
-    if not all(names) or not _is_text("".join(names)) or len(set(names)) != len(names):
-        return False
     n_cables = len(cables)
     per_cable = np.fromiter((len(c.passes) for c in cables), dtype=np.int64, count=n_cables)
     n_passes = int(per_cable.sum())
     flat = list(chain.from_iterable(cable.passes for cable in cables))
     crossing_names = list(map(itemgetter(0), flat))
     order = dict.fromkeys(crossing_names)  # crossing names by first appearance
-    if not all(order) or not _is_text("".join(order)):
+    if not _names_ok(names, list(order)):
         return False
     index = {name: i for i, name in enumerate(order)}
     cid = np.fromiter(map(index.__getitem__, crossing_names), dtype=np.int64, count=n_passes)
     depth = np.fromiter(map(itemgetter(1), flat), dtype=np.int64, count=n_passes)
-    if n_passes and int(depth.min()) < 0:
+    stacks = _stacks_ok(per_cable, cid, depth, len(order))
+    if stacks is None:
         return False
-    # strict stacks: per crossing the depths are 0..k-1 with k >= 2
-    n_crossings = len(order)
-    counts = np.bincount(cid, minlength=n_crossings).astype(np.int64)
-    if n_crossings and int(counts.min()) < 2:
-        return False
-    if (depth >= counts[cid]).any():
-        return False
-    stack_start = _offsets(counts)
-    pass_at = np.full(n_passes, -1, dtype=np.int64)  # stack slot -> pass (cable order)
-    pass_at[stack_start[cid] + depth] = np.arange(n_passes)
-    if (pass_at < 0).any():  # a slot held twice leaves another empty
-        return False
-    pass_cable = np.repeat(np.arange(n_cables), per_cable)
     planar_map = config.planar_map
-    if planar_map is not None and not _planar_map_ok(
-        planar_map, order, cid, depth, counts, stack_start, pass_at, pass_cable, per_cable
-    ):
-        return False
+    if planar_map is not None:
+        if planar_map.keys() != order.keys():
+            return False
+        rotations = [planar_map[name] for name in order]
+        lengths = np.fromiter(map(len, rotations), dtype=np.int64, count=len(rotations))
+        # each half-edge as its code 2 depth + side, looked up (a half-edge beyond the table is
+        # a KeyError: undecided here, refused by the one-by-one checks)
+        k_max = int(stacks.counts.max()) if len(rotations) else 0
+        code = {HalfEdge(d, s): 2 * d + s for d in range(k_max) for s in (0, 1)}
+        halves = np.fromiter(
+            map(code.__getitem__, chain.from_iterable(rotations)),
+            dtype=np.int64,
+            count=int(lengths.sum()),
+        )
+        if not _planar_map_ok(halves, lengths, cid, depth, per_cable, stacks):
+            return False
     geometry = config.geometry
     if geometry is None:
         return True
     return _geometry_ok(geometry, order, index, cid, per_cable, check_edges)
 
 
+def _names_ok(cable_names: list[str], crossing_names: list[str]) -> bool:
+    """The name rules of :func:`_check_names`: every name non-empty text, cable names unique
+    (and, for :func:`_construct_parts`, crossing names unique)."""
+    return (
+        all(cable_names)
+        and _is_text("".join(cable_names))
+        and len(set(cable_names)) == len(cable_names)
+        and all(crossing_names)
+        and _is_text("".join(crossing_names))
+        and len(set(crossing_names)) == len(crossing_names)
+    )
+
+
+class _StackArrays(NamedTuple):
+    """Per crossing its pass count and where its stack starts; per stack slot its pass."""
+
+    counts: _IntArray
+    stack_start: _IntArray
+    pass_at: _IntArray  # stack slot (stack_start[crossing] + depth) -> pass (in cable order)
+    pass_cable: _IntArray  # pass -> its cable
+
+
+def _stacks_ok(
+    per_cable: _IntArray, cid: _IntArray, depth: _IntArray, n_crossings: int
+) -> _StackArrays | None:
+    """The stack rules of :func:`_check_names` / :func:`_check_stacks` on passes (in cable
+    order, `per_cable` of them per cable) at crossings `cid` (indices below `n_crossings`) with
+    depths `depth`: the stacks' arrays if every rule holds, else ``None``."""
+    n_passes = len(cid)
+    if n_passes != int(per_cable.sum()) or len(depth) != n_passes:
+        return None
+    if n_passes and (int(depth.min()) < 0 or int(cid.min()) < 0 or int(cid.max()) >= n_crossings):
+        return None
+    # strict stacks: per crossing the depths are 0..k-1 with k >= 2
+    counts = np.bincount(cid, minlength=n_crossings).astype(np.int64)
+    if n_crossings and int(counts.min()) < 2:
+        return None
+    if (depth >= counts[cid]).any():
+        return None
+    stack_start = _offsets(counts)
+    pass_at = np.full(n_passes, -1, dtype=np.int64)
+    pass_at[stack_start[cid] + depth] = np.arange(n_passes)
+    if (pass_at < 0).any():  # a slot held twice leaves another empty
+        return None
+    pass_cable = np.repeat(np.arange(len(per_cable)), per_cable)
+    return _StackArrays(counts, stack_start, pass_at, pass_cable)
+
+
 def _planar_map_ok(
-    planar_map: Mapping[str, tuple[HalfEdge, ...]],
-    order: Mapping[str, None],
+    halves: _IntArray,
+    lengths: _IntArray,
     cid: _IntArray,
     depth: _IntArray,
-    counts: _IntArray,
-    stack_start: _IntArray,
-    pass_at: _IntArray,
-    pass_cable: _IntArray,
     per_cable: _IntArray,
+    stacks: _StackArrays,
 ) -> bool:
-    """The rotation rules and the genus rule of :func:`_check_planar_map` / :func:`_check_genus`."""
-    if planar_map.keys() != order.keys():
-        return False
-    rotations = [planar_map[name] for name in order]
-    n_crossings = len(rotations)
-    lengths = np.fromiter(map(len, rotations), dtype=np.int64, count=n_crossings)
-    if (lengths != 2 * counts).any():
+    """The rotation rules and the genus rule of :func:`_check_planar_map` / :func:`_check_genus`.
+
+    Crossing ``c``'s rotation is ``halves[s : s + lengths[c]]`` (``s`` the sum of the lengths
+    before it), each half-edge as its code ``2 depth + side``.
+    """
+    counts, stack_start, pass_at, pass_cable = stacks
+    n_crossings = len(counts)
+    if len(lengths) != n_crossings or (lengths != 2 * counts).any():
         return False
     n_halves = int(lengths.sum())
-    # each half-edge as its code 2 depth + side, looked up (a half-edge beyond the table is a
-    # KeyError: undecided here, refused by the one-by-one checks)
-    k_max = int(counts.max()) if n_crossings else 0
-    code = {HalfEdge(d, s): 2 * d + s for d in range(k_max) for s in (0, 1)}
-    halves = np.fromiter(
-        map(code.__getitem__, chain.from_iterable(rotations)), dtype=np.int64, count=n_halves
-    )
+    if len(halves) != n_halves or (n_halves and int(halves.min()) < 0):
+        return False
     hd, hs = halves >> 1, halves & 1
     hc = np.repeat(np.arange(n_crossings), lengths)
     k = counts[hc]
@@ -1070,12 +1109,8 @@ def _geometry_ok(
     ends = _points(chain.from_iterable(geometry.ends), 2 * n_cables).reshape(n_cables, 2, 2)
     if not (_coordinates_ok(placed) and _coordinates_ok(ends)):
         return False
-    if geometry.bounds is not None:
-        b = geometry.bounds
-        if not _coordinates_ok(np.array(tuple(b), dtype=np.float64)):
-            return False
-        if not (b.xmin < b.xmax and b.ymin < b.ymax):
-            return False
+    if not _bounds_ok(geometry.bounds):
+        return False
     if geometry.edges is None or not check_edges:
         return True
     edges = geometry.edges
@@ -1096,9 +1131,40 @@ def _geometry_ok(
     # the vertex each line starts and ends at: a cable end or a placed crossing (NaN: unplaced)
     crossing_at = np.full((len(order), 2), np.nan)
     crossing_at[[index[name] for name in geometry.crossings]] = placed
+    first_point = points[_offsets(sizes)]
+    last_point = points[_offsets(sizes) + sizes - 1]
+    return _line_ends_ok(ends, crossing_at, cid, per_cable, present, first_point, last_point)
+
+
+def _bounds_ok(bounds: Bounds | None) -> bool:
+    """The bounds' rules of :func:`_check_geometry` (``None``: no bounds, nothing to check)."""
+    if bounds is None:
+        return True
+    if not _coordinates_ok(np.array(tuple(bounds), dtype=np.float64)):
+        return False
+    return bool(bounds.xmin < bounds.xmax and bounds.ymin < bounds.ymax)
+
+
+def _line_ends_ok(
+    ends: _FloatArray,
+    crossing_at: _FloatArray,
+    cid: _IntArray,
+    per_cable: _IntArray,
+    present: npt.NDArray[np.bool_],
+    first_point: _FloatArray,
+    last_point: _FloatArray,
+) -> bool:
+    """Whether each known edge polyline starts and ends at its vertices (:func:`_check_edges`).
+
+    Per cable ``per_cable + 1`` lines, `present` saying which are known; `first_point` and
+    `last_point` are the known lines' first and last points, `ends` the cables' end positions
+    ``(cables, 2, 2)`` and `crossing_at` each crossing's position (NaN where not placed).
+    """
+    n_cables = len(per_cable)
+    n_lines = len(present)
     line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
-    segment = np.arange(len(lines)) - np.repeat(_offsets(per_cable + 1), per_cable + 1)
-    pass_of_line = np.arange(len(lines)) - line_cable  # the pass a line ends at (if any)
+    segment = np.arange(n_lines) - np.repeat(_offsets(per_cable + 1), per_cable + 1)
+    pass_of_line = np.arange(n_lines) - line_cable  # the pass a line ends at (if any)
     last = segment == per_cable[line_cable]
     start_vertex = ends[line_cable, 0].copy()
     inner = np.flatnonzero(segment > 0)
@@ -1106,8 +1172,6 @@ def _geometry_ok(
     end_vertex = ends[line_cable, 1].copy()
     before = np.flatnonzero(~last)
     end_vertex[before] = crossing_at[cid[pass_of_line[before]]]
-    first_point = points[_offsets(sizes)]
-    last_point = points[_offsets(sizes) + sizes - 1]
     limit = VERTEX_TOLERANCE * (1 - 1e-9)  # nearer the edge, the exact check decides
     for vertex, point in ((start_vertex[present], first_point), (end_vertex[present], last_point)):
         gap = np.hypot(*(vertex - point).T)
@@ -1136,3 +1200,166 @@ def _construct_typed(
     config = Configuration.model_construct(cables=cables, planar_map=planar_map, geometry=geometry)
     _check_configuration(config, typed=True, edges_by_construction=edges_by_construction)
     return config
+
+
+class _Parts(NamedTuple):
+    """A configuration as flat arrays, for :func:`_construct_parts` (which makes the objects).
+
+    Passes are listed cable after cable, each cable's from end 0; crossings are numbered by
+    their position in `crossing_names`; points are rows of `points`.
+    """
+
+    cable_names: list[str]
+    crossing_names: list[str]
+    per_cable: _IntArray  #: passes per cable
+    crossing: _IntArray  #: per pass, its crossing
+    depth: _IntArray  #: per pass, its depth
+    rotation: _IntArray  #: half-edges (codes 2 depth + side), crossing after crossing, CCW
+    rotation_lengths: _IntArray  #: per crossing, how many of `rotation` are its
+    points: _FloatArray  #: (P, 2), every point of the geometry
+    end_point: _IntArray  #: (cables, 2): the rows of `points` of each cable's end 0 and end 1
+    placed: _IntArray  #: the placed crossings, in the order of ``Geometry.crossings``
+    placed_point: _IntArray  #: per placed crossing, the row of `points` of its position
+    line_point: _IntArray  #: per edge polyline (``per_cable + 1`` per cable), its rows of points
+    line_lengths: _IntArray  #: per edge polyline, how many of `line_point` are its
+    bounds: Bounds | None
+
+
+def _construct_parts(parts: _Parts) -> Configuration:
+    """The configuration `parts` describe (with a planar map and geometry), every rule checked.
+
+    For builders that hold their configuration as arrays: the objects (passes, half-edges,
+    points, polylines) are made here from those arrays with their exact types (``str`` names
+    from `parts`' lists, ``int`` depths and sides and ``float`` coordinates from ``tolist``),
+    without pydantic's per-value type checks, and every rule of the model is checked on the
+    same arrays (:func:`_parts_ok`: the numpy checks of :func:`_valid_fast`, on the arrays the
+    objects are made of instead of reading them back from the objects). If that finds a broken
+    rule (or cannot decide), the objects are checked one by one (:func:`_check_configuration`),
+    which raises the same error as the public constructor.
+    """
+    points: list[Point] = list(zip(*(c.tolist() for c in parts.points.T), strict=True))
+    pass_name = list(map(parts.crossing_names.__getitem__, parts.crossing.tolist()))
+    pass_depth = parts.depth.tolist()
+    lines: list[Polyline] = _gather(points, parts.line_point, parts.line_lengths)
+    make_pass = partial(tuple.__new__, Pass)  # Pass(name, depth), without the checks
+    cables: list[Cable] = []
+    edges: list[tuple[Polyline | None, ...]] = []
+    first = _offsets(parts.per_cable).tolist()
+    for c, (name, a, n) in enumerate(
+        zip(parts.cable_names, first, parts.per_cable.tolist(), strict=True)
+    ):
+        passes = tuple(
+            map(make_pass, zip(pass_name[a : a + n], pass_depth[a : a + n], strict=True))
+        )
+        cables.append(Cable.model_construct(name=name, passes=passes))
+        edges.append(tuple(lines[a + c : a + n + c + 1]))
+    ends = [(points[i], points[j]) for i, j in parts.end_point.tolist()]
+    crossings = FrozenDict(
+        zip(
+            map(parts.crossing_names.__getitem__, parts.placed.tolist()),
+            map(points.__getitem__, parts.placed_point.tolist()),
+            strict=True,
+        )
+    )
+    k_table = int(parts.rotation.max()) // 2 + 1 if len(parts.rotation) else 0
+    table = [HalfEdge(d, s) for d in range(k_table) for s in (0, 1)]  # shared: tuples immutable
+    rotations = _gather(table, parts.rotation, parts.rotation_lengths)
+    planar_map = FrozenDict(zip(parts.crossing_names, rotations, strict=True))
+    geometry = Geometry.model_construct(
+        ends=tuple(ends), crossings=crossings, edges=tuple(edges), bounds=parts.bounds
+    )
+    config = Configuration.model_construct(
+        cables=tuple(cables), planar_map=planar_map, geometry=geometry
+    )
+    if not _parts_ok(parts):
+        _check_configuration(config)  # names the broken rule (or accepts what was undecided)
+    return config
+
+
+def _parts_ok(parts: _Parts) -> bool:
+    """Whether every rule of :func:`_check_configuration` holds for the configuration `parts`
+    describe (as :func:`_construct_parts` makes it), decided with numpy on `parts`' arrays;
+    like :func:`_valid_fast`, ``False`` where a rule is broken or it cannot decide."""
+    try:
+        return _parts_ok_unguarded(parts)
+    except (OverflowError, TypeError, ValueError, KeyError, IndexError):
+        return False
+
+
+def _parts_ok_unguarded(parts: _Parts) -> bool:
+    n_cables, n_crossings = len(parts.cable_names), len(parts.crossing_names)
+    per_cable, cid = parts.per_cable, parts.crossing
+    if len(per_cable) != n_cables or not _names_ok(parts.cable_names, parts.crossing_names):
+        return False
+    stacks = _stacks_ok(per_cable, cid, parts.depth, n_crossings)
+    if stacks is None:
+        return False
+    if not _planar_map_ok(
+        parts.rotation, parts.rotation_lengths, cid, parts.depth, per_cable, stacks
+    ):
+        return False
+    points = parts.points
+    if points.ndim != 2 or points.shape[1] != 2 or not _coordinates_ok(points):
+        return False  # every point of the geometry: ends, placed crossings and polylines
+    lengths, line_point = parts.line_lengths, parts.line_point
+    if (
+        parts.end_point.shape != (n_cables, 2)
+        or len(parts.placed) != len(parts.placed_point)
+        or len(lengths) != len(cid) + n_cables
+        or len(line_point) != int(lengths.sum())
+        or (lengths < 2).any()
+    ):
+        return False
+    for rows in (parts.end_point, parts.placed_point, line_point):
+        if rows.size and (int(rows.min()) < 0 or int(rows.max()) >= len(points)):
+            return False
+    placed = parts.placed
+    if placed.size and (int(placed.min()) < 0 or int(placed.max()) >= n_crossings):
+        return False
+    if len(_unique_sorted(placed)) != len(placed):  # a crossing placed twice: one key
+        return False
+    if not _bounds_ok(parts.bounds):
+        return False
+    crossing_at = np.full((n_crossings, 2), np.nan)
+    crossing_at[placed] = points[parts.placed_point]
+    starts = _offsets(lengths)
+    return _line_ends_ok(
+        points[parts.end_point],
+        crossing_at,
+        cid,
+        per_cable,
+        np.ones(len(lengths), dtype=np.bool_),
+        points[line_point[starts]],
+        points[line_point[starts + lengths - 1]],
+    )
+
+
+def _gather(items: Sequence[_T], flat: _IntArray, lengths: _IntArray) -> list[tuple[_T, ...]]:
+    """Per ``i``, the tuple of ``items[f]`` for the next ``lengths[i]`` indices ``f`` of `flat`.
+
+    Built a length at a time (``zip`` of columns), not a tuple at a time: fewer Python steps,
+    and there are at most ``sqrt(2 len(flat))`` distinct lengths; the tuples are then put back
+    in order by one ``map``.
+    """
+    n = len(lengths)
+    if not n:
+        return []
+    starts = _offsets(lengths)
+    by_length = np.argsort(lengths, kind="stable")
+    sizes = np.bincount(lengths)
+    built: list[tuple[_T, ...]] = []
+    lo = 0
+    for k in np.flatnonzero(sizes).tolist():
+        which = by_length[lo : lo + int(sizes[k])]
+        lo += int(sizes[k])
+        if k == 0:
+            built += [()] * len(which)
+            continue
+        rows = flat[starts[which, None] + np.arange(k)]
+        columns = [list(map(items.__getitem__, column)) for column in rows.T.tolist()]
+        built += zip(*columns, strict=True)
+    if np.array_equal(by_length, np.arange(n)):  # already in order
+        return built
+    position = np.empty(n, dtype=np.int64)
+    position[by_length] = np.arange(n)
+    return list(map(built.__getitem__, position.tolist()))

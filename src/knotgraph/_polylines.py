@@ -38,15 +38,12 @@ import shapely
 from knotgraph._model import (
     COORDINATE_LIMIT,
     Bounds,
-    Cable,
     Configuration,
-    FrozenDict,
-    Geometry,
     HalfEdge,
-    Pass,
     Point,
-    Polyline,
-    _construct_typed,
+    _construct_parts,
+    _gather,
+    _Parts,
     _unique_sorted,
     check_coordinates,
 )
@@ -1128,9 +1125,17 @@ def _rotations(stacks: list[list[int]], tangent_angle: FloatArray) -> list[tuple
 
 
 def _rotations_flat(stacks: _Stacked, tangent_angle: FloatArray) -> list[tuple[HalfEdge, ...]]:
-    """Per crossing, the counter-clockwise half-edges of its passes (`stacks`, top to bottom).
+    """Per crossing, the counter-clockwise half-edges of its passes (`stacks`, top to bottom)."""
+    sizes = stacks.sizes
+    k_max = int(sizes.max()) if len(sizes) else 0
+    table = [HalfEdge(d, s) for d in range(k_max) for s in (0, 1)]  # shared: tuples are immutable
+    return _gather(table, _rotation_codes(stacks, tangent_angle), 2 * sizes)
 
-    :func:`_rotation` for every crossing at once: each pass contributes the half-edge whose
+
+def _rotation_codes(stacks: _Stacked, tangent_angle: FloatArray) -> IntArray:
+    """:func:`_rotation` for every crossing at once, each half-edge as its code 2 depth + side.
+
+    Crossing after crossing (``2 k`` half-edges each), each pass contributes the half-edge whose
     direction lies in ``[0, pi)`` (its side towards end 1 when the tangent does), sorted by that
     angle (ties by depth), followed by the opposite half-edges in the same order.
     """
@@ -1147,29 +1152,7 @@ def _rotations_flat(stacks: _Stacked, tangent_angle: FloatArray) -> list[tuple[H
     out = np.empty(2 * total, dtype=np.int64)
     out[slot] = code
     out[slot + sizes[cluster]] = code ^ 1  # the opposite half-edge, k places on
-    k_max = int(sizes.max()) if total else 0
-    table = [HalfEdge(d, s) for d in range(k_max) for s in (0, 1)]  # shared: tuples are immutable
-    return _gather(table, out, 2 * sizes)
-
-
-def _gather(items: Sequence[_T], flat: IntArray, lengths: IntArray) -> list[tuple[_T, ...]]:
-    """Per ``i``, the tuple of ``items[f]`` for the next ``lengths[i]`` indices ``f`` of `flat`.
-
-    Built a length at a time (``zip`` of columns), not a tuple at a time: fewer Python steps,
-    and there are at most ``sqrt(2 len(flat))`` distinct lengths.
-    """
-    starts = np.zeros(len(lengths), dtype=np.int64)
-    np.cumsum(lengths[:-1], out=starts[1:])
-    result: list[tuple[_T, ...]] = [()] * len(lengths)
-    if not len(lengths):
-        return result
-    for k in np.flatnonzero(np.bincount(lengths)).tolist():
-        which = np.flatnonzero(lengths == k)
-        rows = flat[starts[which, None] + np.arange(k)]
-        columns = [list(map(items.__getitem__, column)) for column in rows.T.tolist()]
-        for i, row in zip(which.tolist(), zip(*columns, strict=True), strict=True):
-            result[i] = row
-    return result
+    return out
 
 
 @contextlib.contextmanager
@@ -1215,42 +1198,31 @@ def _assemble_unpaused(
     by_rank = np.argsort(first_seen, kind="stable")
     rank = np.empty(n_clusters, dtype=np.int64)
     rank[by_rank] = np.arange(n_clusters)
-    crossing_name = [f"x{r}" for r in rank.tolist()]
+    crossing_name = [f"x{r}" for r in rank.tolist()]  # per cluster
 
+    # the planar map: per cluster (in cluster order) its half-edges 2 depth + side
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
     tangent: FloatArray = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
-    rotations = _rotations_flat(stacks, tangent)
-    for c, order in det.cluster_exits.items():
-        depth = {r: d for d, r in enumerate(stacks.of(c))}
-        rotations[c] = tuple(HalfEdge(depth[r], 1 if side else 0) for r, side in order)
-    planar_map = FrozenDict(zip(crossing_name, rotations, strict=True))
-    point_list: list[Point] = list(map(tuple, det.cluster_point.tolist()))
-    crossings = FrozenDict(
-        zip(
-            [f"x{r}" for r in range(n_clusters)],
-            map(point_list.__getitem__, by_rank.tolist()),
-            strict=True,
-        )
-    )
+    rotation = _rotation_codes(stacks, tangent)
+    rotation_lengths = 2 * sizes
+    if det.cluster_exits:
+        rotation, rotation_lengths = _with_exits(stacks, rotation, det.cluster_exits)
 
     passes = passes[np.argsort(det.run_cable[passes], kind="stable")]  # by cable (no-op)
     n_passes, n_cables = len(passes), len(seg.names)
     per_cable = np.bincount(det.run_cable[passes], minlength=n_cables).astype(np.int64)
     first_pass = np.zeros(n_cables, dtype=np.int64)
     np.cumsum(per_cable[:-1], out=first_pass[1:])
-    pass_name = list(map(crossing_name.__getitem__, run_cluster[passes].tolist()))
-    pass_depth = run_depth[passes].tolist()
-    # Edge polylines. Line j of a cable runs from its pass j - 1 (or end 0) through the input
-    # points the runs leave between them (a run enters after point floor(s_in) and leaves before
-    # point floor(s_out) + 1) to its pass j (or end 1). `items` holds every input point, then
-    # every pass's crossing point; a line is a run of indices into it.
+    # Points: every input point, then every cluster's crossing point. Line j of a cable runs
+    # from its pass j - 1 (or end 0) through the input points the runs leave between them (a
+    # run enters after point floor(s_in) and leaves before point floor(s_out) + 1) to its pass
+    # j (or end 1); a line is a run of indices into the points.
     n_points = np.fromiter((len(xy) for xy in seg.xy), dtype=np.int64, count=n_cables)
     point_start = np.zeros(n_cables, dtype=np.int64)
     np.cumsum(n_points[:-1], out=point_start[1:])
-    xy_all = np.concatenate(seg.xy)
-    items: list[Point] = list(zip(xy_all[:, 0].tolist(), xy_all[:, 1].tolist(), strict=True))
-    vertex_count = len(items)
-    items += map(point_list.__getitem__, run_cluster[passes].tolist())
+    points = np.concatenate([*seg.xy, det.cluster_point.reshape(-1, 2)])
+    vertex_count = int(n_points.sum())
+    pass_point = vertex_count + run_cluster[passes]  # the point of each pass's crossing
     n_lines = n_passes + n_cables
     line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
     j = np.arange(n_lines) - (first_pass + np.arange(n_cables))[line_cable]
@@ -1266,38 +1238,58 @@ def _assemble_unpaused(
     start = np.zeros(n_lines, dtype=np.int64)
     np.cumsum(length[:-1], out=start[1:])
     flat = np.empty(int(length.sum()), dtype=np.int64)
-    flat[start] = np.where(first, point_start[line_cable], vertex_count + before)
-    flat[start + length - 1] = np.where(
-        last, point_start[line_cable] + n_points[line_cable] - 1, vertex_count + after
-    )
+    line_first = point_start[line_cable]  # end 0, or the pass the line starts at
+    line_first[~first] = pass_point[before[~first]]
+    line_last = point_start[line_cable] + n_points[line_cable] - 1  # end 1, or its next pass
+    line_last[~last] = pass_point[after[~last]]
+    flat[start] = line_first
+    flat[start + length - 1] = line_last
     step = np.arange(int(inner.sum())) - np.repeat(np.cumsum(inner) - inner, inner)
     flat[np.repeat(start + 1, inner) + step] = np.repeat(point_start[line_cable] + lo, inner) + step
-    lines: list[Polyline] = _gather(items, flat, length)
-
-    cables: list[Cable] = []
-    ends: list[tuple[Point, Point]] = []
-    edges: list[tuple[Polyline | None, ...]] = []
-    make_pass = functools.partial(tuple.__new__, Pass)  # Pass(name, depth), without the checks
-    for index, name in enumerate(seg.names):
-        a, b = int(first_pass[index]), int(first_pass[index] + per_cable[index])
-        cable_passes = tuple(map(make_pass, zip(pass_name[a:b], pass_depth[a:b], strict=True)))
-        cables.append(Cable.model_construct(name=name, passes=cable_passes))
-        p0 = int(point_start[index])
-        ends.append((items[p0], items[p0 + int(n_points[index]) - 1]))
-        edges.append(tuple(lines[a + index : b + index + 1]))
-    # Every value is made here with its exact type (str names, int depths and sides, float
-    # points, tuples), so pydantic's per-value type checks are skipped; every rule of the model
-    # is still checked (all at once, see _model._valid_fast) but those of the edge polylines,
-    # which are correct by construction: each starts and ends exactly at its vertices and holds
-    # input points already checked finite and in range (tests/test_polylines.py checks built
-    # configurations against full validation).
-    geometry = Geometry.model_construct(
-        ends=tuple(ends),
-        crossings=crossings,
-        edges=tuple(edges),
-        bounds=None if bounds is None else _bounds(bounds),
+    # Every object is made from these arrays with its exact type (str names, int depths and
+    # sides, float points, tuples), without pydantic's per-value type checks, and every rule
+    # of the model is checked on the same arrays (_model._construct_parts);
+    # tests/test_fast_validation.py checks built configurations against full validation.
+    return _construct_parts(
+        _Parts(
+            cable_names=seg.names,
+            crossing_names=crossing_name,
+            per_cable=per_cable,
+            crossing=run_cluster[passes],
+            depth=run_depth[passes],
+            rotation=rotation,
+            rotation_lengths=rotation_lengths,
+            points=points,
+            end_point=np.c_[point_start, point_start + n_points - 1],
+            placed=by_rank,  # geometry.crossings by name, x0, x1, ...
+            placed_point=vertex_count + by_rank,
+            line_point=flat,
+            line_lengths=length,
+            bounds=None if bounds is None else _bounds(bounds),
+        )
     )
-    return _construct_typed(tuple(cables), planar_map, geometry, edges_by_construction=True)
+
+
+def _with_exits(
+    stacks: _Stacked, rotation: IntArray, exits: Mapping[int, list[tuple[int, int]]]
+) -> tuple[IntArray, IntArray]:
+    """`rotation` (codes, ``2 k`` per cluster) with each merged cluster's half-edges replaced by
+    the order its cables leave it (`exits`: per cluster its (run, side) exits, CCW)."""
+    lengths = 2 * stacks.sizes
+    pieces: dict[int, list[int]] = {}
+    for c, order in exits.items():
+        depth = {r: d for d, r in enumerate(stacks.of(c))}
+        pieces[c] = [2 * depth[r] + (1 if side else 0) for r, side in order]
+    if all(len(codes) == lengths[c] for c, codes in pieces.items()):
+        rotation = rotation.copy()
+        for c, codes in pieces.items():
+            rotation[2 * stacks.start[c] : 2 * stacks.start[c] + len(codes)] = codes
+        return rotation, lengths
+    split = np.split(rotation, 2 * stacks.start[1:])  # (never seen: then the lengths change)
+    for c, codes in pieces.items():
+        split[c] = np.array(codes, dtype=np.int64)
+    new_lengths = np.fromiter(map(len, split), dtype=np.int64, count=len(split))
+    return np.concatenate([np.zeros(0, dtype=np.int64), *split]), new_lengths
 
 
 def _bounds(bounds: Any) -> Bounds:
