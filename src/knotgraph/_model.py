@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from functools import cached_property, partial
-from itertools import chain
+from functools import cached_property
+from itertools import chain, repeat
 from operator import itemgetter
 from typing import Annotated, Any, Literal, NamedTuple, NoReturn, Self, TypeVar
 
@@ -53,6 +53,7 @@ __all__ = [
 ]
 
 _T = TypeVar("_T")
+_S = TypeVar("_S", bound=np.generic)
 _K = TypeVar("_K")
 _V = TypeVar("_V")
 
@@ -1145,6 +1146,30 @@ def _bounds_ok(bounds: Bounds | None) -> bool:
     return bool(bounds.xmin < bounds.xmax and bounds.ymin < bounds.ymax)
 
 
+def _line_vertices(
+    ends: npt.NDArray[_S], crossing_at: npt.NDArray[_S], cid: _IntArray, per_cable: _IntArray
+) -> tuple[npt.NDArray[_S], npt.NDArray[_S]]:
+    """Per edge polyline (``per_cable + 1`` per cable), the vertices it starts and ends at.
+
+    `ends` holds per cable its two ends and `crossing_at` per crossing its vertex, as
+    positions (``(cables, 2, 2)`` and ``(crossings, 2)``) or as indices (``(cables, 2)`` and
+    ``(crossings,)``); the vertices come out alike.
+    """
+    n_cables = len(per_cable)
+    n_lines = int(per_cable.sum()) + n_cables
+    line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
+    segment = np.arange(n_lines) - np.repeat(_offsets(per_cable + 1), per_cable + 1)
+    pass_of_line = np.arange(n_lines) - line_cable  # the pass a line ends at (if any)
+    last = segment == per_cable[line_cable]
+    start_vertex = ends[line_cable, 0].copy()
+    inner = np.flatnonzero(segment > 0)
+    start_vertex[inner] = crossing_at[cid[pass_of_line[inner] - 1]]
+    end_vertex = ends[line_cable, 1].copy()
+    before = np.flatnonzero(~last)
+    end_vertex[before] = crossing_at[cid[pass_of_line[before]]]
+    return start_vertex, end_vertex
+
+
 def _line_ends_ok(
     ends: _FloatArray,
     crossing_at: _FloatArray,
@@ -1160,18 +1185,9 @@ def _line_ends_ok(
     `last_point` are the known lines' first and last points, `ends` the cables' end positions
     ``(cables, 2, 2)`` and `crossing_at` each crossing's position (NaN where not placed).
     """
-    n_cables = len(per_cable)
-    n_lines = len(present)
-    line_cable = np.repeat(np.arange(n_cables), per_cable + 1)
-    segment = np.arange(n_lines) - np.repeat(_offsets(per_cable + 1), per_cable + 1)
-    pass_of_line = np.arange(n_lines) - line_cable  # the pass a line ends at (if any)
-    last = segment == per_cable[line_cable]
-    start_vertex = ends[line_cable, 0].copy()
-    inner = np.flatnonzero(segment > 0)
-    start_vertex[inner] = crossing_at[cid[pass_of_line[inner] - 1]]
-    end_vertex = ends[line_cable, 1].copy()
-    before = np.flatnonzero(~last)
-    end_vertex[before] = crossing_at[cid[pass_of_line[before]]]
+    if len(present) != int(per_cable.sum()) + len(per_cable):
+        return False
+    start_vertex, end_vertex = _line_vertices(ends, crossing_at, cid, per_cable)
     limit = VERTEX_TOLERANCE * (1 - 1e-9)  # nearer the edge, the exact check decides
     for vertex, point in ((start_vertex[present], first_point), (end_vertex[present], last_point)):
         gap = np.hypot(*(vertex - point).T)
@@ -1238,26 +1254,24 @@ def _construct_parts(parts: _Parts) -> Configuration:
     which raises the same error as the public constructor.
     """
     points: list[Point] = list(zip(*(c.tolist() for c in parts.points.T), strict=True))
-    pass_name = list(map(parts.crossing_names.__getitem__, parts.crossing.tolist()))
+    pass_name = _pick(parts.crossing_names, parts.crossing)
     pass_depth = parts.depth.tolist()
     lines: list[Polyline] = _gather(points, parts.line_point, parts.line_lengths)
-    make_pass = partial(tuple.__new__, Pass)  # Pass(name, depth), without the checks
     cables: list[Cable] = []
     edges: list[tuple[Polyline | None, ...]] = []
     first = _offsets(parts.per_cable).tolist()
     for c, (name, a, n) in enumerate(
         zip(parts.cable_names, first, parts.per_cable.tolist(), strict=True)
     ):
-        passes = tuple(
-            map(make_pass, zip(pass_name[a : a + n], pass_depth[a : a + n], strict=True))
-        )
+        pairs = zip(pass_name[a : a + n], pass_depth[a : a + n], strict=True)
+        passes = tuple(map(tuple.__new__, repeat(Pass), pairs))  # Pass(name, depth), unchecked
         cables.append(Cable.model_construct(name=name, passes=passes))
         edges.append(tuple(lines[a + c : a + n + c + 1]))
     ends = [(points[i], points[j]) for i, j in parts.end_point.tolist()]
     crossings = FrozenDict(
         zip(
-            map(parts.crossing_names.__getitem__, parts.placed.tolist()),
-            map(points.__getitem__, parts.placed_point.tolist()),
+            _pick(parts.crossing_names, parts.placed),
+            _pick(points, parts.placed_point),
             strict=True,
         )
     )
@@ -1320,26 +1334,45 @@ def _parts_ok_unguarded(parts: _Parts) -> bool:
         return False
     if not _bounds_ok(parts.bounds):
         return False
+    starts = _offsets(lengths)
+    first_point, last_point = line_point[starts], line_point[starts + lengths - 1]
+    # a line that starts (ends) at the very point of its vertex starts (ends) there; only if
+    # one does not are the positions compared
+    crossing_point = np.full(n_crossings, -1, dtype=np.int64)
+    crossing_point[placed] = parts.placed_point
+    start_vertex, end_vertex = _line_vertices(parts.end_point, crossing_point, cid, per_cable)
+    if np.array_equal(start_vertex, first_point) and np.array_equal(end_vertex, last_point):
+        return True
     crossing_at = np.full((n_crossings, 2), np.nan)
     crossing_at[placed] = points[parts.placed_point]
-    starts = _offsets(lengths)
     return _line_ends_ok(
         points[parts.end_point],
         crossing_at,
         cid,
         per_cable,
         np.ones(len(lengths), dtype=np.bool_),
-        points[line_point[starts]],
-        points[line_point[starts + lengths - 1]],
+        points[first_point],
+        points[last_point],
     )
+
+
+def _pick(items: Sequence[_T], indices: _IntArray) -> tuple[_T, ...]:
+    """``items[i]`` for each of `indices`, as one tuple (one ``itemgetter`` call, not a Python
+    call per item)."""
+    at = indices.tolist()
+    if len(at) < 2:
+        return tuple(items[i] for i in at)  # itemgetter(i) gives the item, not a tuple
+    picked: tuple[_T, ...] = itemgetter(*at)(items)
+    return picked
 
 
 def _gather(items: Sequence[_T], flat: _IntArray, lengths: _IntArray) -> list[tuple[_T, ...]]:
     """Per ``i``, the tuple of ``items[f]`` for the next ``lengths[i]`` indices ``f`` of `flat`.
 
-    Built a length at a time (``zip`` of columns), not a tuple at a time: fewer Python steps,
-    and there are at most ``sqrt(2 len(flat))`` distinct lengths; the tuples are then put back
-    in order by one ``map``.
+    Built a length at a time (the items of all tuples of one length picked at once, then cut
+    into tuples by ``zip``), not a tuple at a time: fewer Python steps, and there are at most
+    ``sqrt(2 len(flat))`` distinct lengths; the tuples are then put back in order by one
+    ``map``.
     """
     n = len(lengths)
     if not n:
@@ -1355,9 +1388,8 @@ def _gather(items: Sequence[_T], flat: _IntArray, lengths: _IntArray) -> list[tu
         if k == 0:
             built += [()] * len(which)
             continue
-        rows = flat[starts[which, None] + np.arange(k)]
-        columns = [list(map(items.__getitem__, column)) for column in rows.T.tolist()]
-        built += zip(*columns, strict=True)
+        picked = iter(_pick(items, flat[starts[which, None] + np.arange(k)].ravel()))
+        built += zip(*[picked] * k, strict=True)  # consecutive k of `picked` per tuple
     if np.array_equal(by_length, np.arange(n)):  # already in order
         return built
     position = np.empty(n, dtype=np.int64)

@@ -1146,13 +1146,30 @@ def _rotation_codes(stacks: _Stacked, tangent_angle: FloatArray) -> IntArray:
     phi = tangent_angle[runs]
     towards_one = (phi >= 0.0) & (phi < math.pi)
     key = np.where(towards_one, phi, np.where(phi < 0, phi + math.pi, 0.0))
-    order = np.lexsort((depth, key, cluster))  # cluster, then angle, then depth
+    order = _order_in_clusters(key, sizes, start)  # cluster, then angle, then depth
     code = 2 * depth[order] + towards_one[order]  # half-edge (depth, side) as 2 * depth + side
     slot = 2 * start[cluster] + depth  # the j-th smallest of cluster c goes to 2 start_c + j
     out = np.empty(2 * total, dtype=np.int64)
     out[slot] = code
     out[slot + sizes[cluster]] = code ^ 1  # the opposite half-edge, k places on
     return out
+
+
+def _order_in_clusters(key: FloatArray, sizes: IntArray, start: IntArray) -> IntArray:
+    """The positions of `key` sorted by cluster, then key, then position (ties).
+
+    Cluster ``c`` holds positions ``start[c] : start[c] + sizes[c]``. ``np.lexsort((position,
+    key, cluster))``, with the clusters of two (nearly all of them) ordered by one comparison.
+    """
+    order = np.arange(len(key), dtype=np.int64)
+    pair = start[sizes == 2]
+    swap = pair[key[pair + 1] < key[pair]]  # a tie keeps the first position first
+    order[swap], order[swap + 1] = swap + 1, swap
+    others = np.flatnonzero(np.repeat(sizes != 2, sizes))  # whole clusters, in cluster order
+    if len(others):
+        cluster = np.repeat(np.arange(len(sizes)), sizes)[others]
+        order[others] = others[np.lexsort((others, key[others], cluster))]
+    return order
 
 
 @contextlib.contextmanager
