@@ -529,19 +529,15 @@ def _fail(
     raise cls(message, rule=rule)
 
 
-def _check_configuration(
-    config: Configuration, *, typed: bool = False, edges_by_construction: bool = False
-) -> None:
+def _check_configuration(config: Configuration, *, typed: bool = False) -> None:
     """Check every rule of the model; raise the first broken one.
 
     With `typed` (the fields have the exact types the schema validates: ``str`` names, ``int``
     depths and sides, tuples), the rules are first checked all at once in numpy
     (:func:`_valid_fast`); only if that finds a broken rule (or cannot decide) are they checked
     again one by one below, which names the first broken rule exactly as before.
-    `edges_by_construction` (only with `typed`) leaves the edge polylines out of the numpy
-    check, for a builder that makes each polyline from checked points, ending at its vertices.
     """
-    if typed and _valid_fast(config, check_edges=not edges_by_construction):
+    if typed and _valid_fast(config):
         return
     _check_names(config)
     depths = _check_stacks(config)
@@ -1194,28 +1190,6 @@ def _line_ends_ok(
         if (gap > limit).any():  # NaN (an unplaced crossing) compares False: not checked
             return False
     return True
-
-
-def _construct_typed(
-    cables: tuple[Cable, ...],
-    planar_map: Mapping[str, tuple[HalfEdge, ...]] | None,
-    geometry: Geometry | None,
-    *,
-    edges_by_construction: bool = False,
-) -> Configuration:
-    """A configuration from parts whose types the caller guarantees, every rule checked.
-
-    For builders that make each value with its exact type (``str`` names, ``int`` depths and
-    sides, tuples of :class:`Pass` / :class:`HalfEdge` / float points, :class:`Cable` and
-    :class:`Geometry` made with ``model_construct``): pydantic's per-value type checks are
-    skipped, while every rule of the model (:func:`_check_configuration`) is checked as by the
-    public constructor, and a broken one raises the same error -- except, with
-    `edges_by_construction`, the edge polylines' rules, which the caller then guarantees (each
-    polyline made of checked points, starting and ending exactly at its vertices).
-    """
-    config = Configuration.model_construct(cables=cables, planar_map=planar_map, geometry=geometry)
-    _check_configuration(config, typed=True, edges_by_construction=edges_by_construction)
-    return config
 
 
 class _Parts(NamedTuple):
