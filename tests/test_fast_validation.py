@@ -3,7 +3,7 @@
 ``Configuration`` checks its rules all at once in numpy (``_model._valid_fast``) and falls back
 to the one-by-one checks (which name the broken rule) only when that finds a broken rule;
 ``from_polylines`` assembles its configuration without pydantic's per-value type checks
-(``_model._construct_typed``). Here: every built configuration equals what full validation of
+(``_model._construct_parts``). Here: every built configuration equals what full validation of
 its dump gives, and the numpy check accepts exactly what the one-by-one checks accept.
 """
 
