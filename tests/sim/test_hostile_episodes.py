@@ -11,6 +11,7 @@ import json
 import math
 import os
 import tempfile
+import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -511,15 +512,23 @@ def test_bench_resumes_into_an_existing_folder_keeping_finished_episodes(
 # -- the watchdog ---------------------------------------------------------------------------
 
 
+_STOP_SPINNING = threading.Event()
+
+
 def _spins(observation: Observation) -> Decision:
-    while True:  # never returns; a policy's own `except Exception` must not stop the watchdog
+    # Never returns on its own; a policy's own `except Exception` must not stop the watchdog.
+    # The tests set _STOP_SPINNING afterwards, so that a policy thread the watchdog abandoned
+    # does not spin (and hold the GIL) for the rest of the test session.
+    while not _STOP_SPINNING.is_set():
         try:
             observation.state.model_dump()
         except Exception:
             continue
+    raise RuntimeError("stopped by the test")
 
 
 def test_a_policy_that_never_returns_ends_the_episode_with_policy() -> None:
+    _STOP_SPINNING.clear()
     result = run_episode("straight", budget=3, policy=_spins, decision_timeout=0.3)
     _check(result)
     assert "did not decide within 0.3 s" in result.note
@@ -527,19 +536,25 @@ def test_a_policy_that_never_returns_ends_the_episode_with_policy() -> None:
 
 
 def test_the_watchdog_also_ends_a_hanging_policy_outside_the_main_thread() -> None:
-    import threading
-
     results: list[EpisodeResult] = []
 
     def run() -> None:
         results.append(run_episode("straight", budget=3, policy=_spins, decision_timeout=0.3))
 
+    _STOP_SPINNING.clear()
     worker = threading.Thread(target=run)
     worker.start()
     worker.join(120)
-    assert not worker.is_alive() and len(results) == 1
-    _check(results[0])
-    assert "did not decide" in results[0].note
+    try:
+        assert not worker.is_alive() and len(results) == 1
+        _check(results[0])
+        assert "did not decide" in results[0].note
+    finally:
+        _STOP_SPINNING.set()  # end the abandoned policy thread
+        for thread in threading.enumerate():
+            if thread.name == "knotgraph-sim-policy":
+                thread.join(10)
+        assert not any(t.name == "knotgraph-sim-policy" for t in threading.enumerate())
 
 
 def test_the_watchdog_restores_the_alarm_handler_and_lets_quick_policies_through() -> None:
