@@ -29,6 +29,7 @@ from typing import Literal, NamedTuple
 import networkx as nx
 
 from knotgraph._model import Configuration, PassRef
+from knotgraph._moves import EndRef
 from knotgraph.exceptions import AmbiguousHalfEdgeError, UnknownReferenceError
 
 __all__ = [
@@ -45,11 +46,8 @@ __all__ = [
 ]
 
 
-class EndpointNode(NamedTuple):
-    """A cable endpoint as a graph vertex: the cable's name and which end (0 or 1)."""
-
-    cable: str
-    end: Literal[0, 1]
+EndpointNode = EndRef
+"""A cable endpoint as a graph vertex: the same type as a move's :class:`~knotgraph.EndRef`."""
 
 
 class CrossingNode(NamedTuple):
@@ -108,7 +106,7 @@ def segment_vertices(config: Configuration, cable: str, segment: int) -> tuple[V
     >>> from knotgraph import from_pass_sequences
     >>> twist = from_pass_sequences({"a": [("x", 0), ("y", 1)], "b": [("x", 1), ("y", 0)]})
     >>> segment_vertices(twist, "a", 0)
-    (EndpointNode(cable='a', end=0), CrossingNode(name='x'))
+    (EndRef(cable='a', end=0), CrossingNode(name='x'))
     """
     passes = config.cable(cable).passes
     _check_segment(config, cable, segment)

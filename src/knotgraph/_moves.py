@@ -33,10 +33,18 @@ Arm = Literal["right", "left"]
 
 
 class EndRef(NamedTuple):
-    """A cable endpoint: the cable's name and which end (0 or 1)."""
+    """A cable endpoint: the cable's name and which end (0 or 1).
+
+    The one type of an endpoint: a move's reference to it and, as
+    :data:`knotgraph.EndpointNode`, a vertex of the graph view.
+    """
 
     cable: str
-    end: int
+    end: Literal[0, 1]
+
+    def other(self) -> EndRef:
+        """The cable's other end."""
+        return EndRef(self.cable, 1 if self.end == 0 else 0)
 
 
 class ArmAction(NamedTuple):

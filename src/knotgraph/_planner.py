@@ -151,7 +151,7 @@ def _left_end(names: Sequence[str], config: Configuration | None, besides: str |
     others = [name for name in names if name != besides]
     if not others:
         assert besides is not None
-        return EndRef(besides, 1 - _right_end(names, config).end)
+        return _right_end(names, config).other()
     if config is None or config.geometry is None:
         return EndRef(others[0], 0)
     allowed = set(others)
@@ -551,7 +551,7 @@ def _node_deletion_action(
     if not ok and last_on_pull_side:
         s_other, ok_other = _spaced_grasp(line, centre, s_cross, -sign)
         if ok_other:
-            end, sign, s_grasp = EndRef(end.cable, 1 - end.end), -sign, s_other
+            end, sign, s_grasp = end.other(), -sign, s_other
     tangent = line.tangent_at(s_grasp)
     length = abs(s_grasp - (0.0 if end.end == 0 else line.total)) + PULL_MARGIN
     return end, node_deletion_action(

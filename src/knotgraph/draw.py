@@ -156,12 +156,7 @@ def _ends(cable: Cable) -> tuple[EndpointNode, EndpointNode]:
     return EndpointNode(cable.name, 0), EndpointNode(cable.name, 1)
 
 
-def _endpoint(ref: EndRef) -> EndpointNode:
-    """The graph vertex of a move's endpoint reference."""
-    return EndpointNode(ref.cable, 0 if ref.end == 0 else 1)
-
-
-def _end_name(node: EndpointNode | EndRef) -> str:
+def _end_name(node: EndRef) -> str:
     return f"{node.cable}:{node.end}"
 
 
@@ -379,9 +374,9 @@ def _vertices(config: Configuration, cable: int) -> list[Vertex]:
 
 def _rank(vertex: Vertex) -> tuple[int, str, int]:
     """A total order of vertices: endpoints (by cable, end) before crossings (by name)."""
-    if isinstance(vertex, EndpointNode):
-        return (0, vertex.cable, vertex.end)
-    return (1, vertex.name, 0)
+    if isinstance(vertex, CrossingNode):
+        return (1, vertex.name, 0)
+    return (0, vertex.cable, vertex.end)
 
 
 def _known_positions(config: Configuration) -> dict[Vertex, Point] | None:
@@ -585,7 +580,7 @@ def layout_diagram(config: Configuration, *, show_bounds: bool = True) -> Diagra
     >>> layout.geometric, len(layout.positions), len(layout.segments)
     (False, 6, 6)
     >>> list(layout.positions)[:3]
-    [CrossingNode(name='x'), CrossingNode(name='y'), EndpointNode(cable='a', end=0)]
+    [CrossingNode(name='x'), CrossingNode(name='y'), EndRef(cable='a', end=0)]
     >>> layout
     DiagramLayout(6 vertices, 6 segments, circular, frame=(-0.786, 0.786, -1.85, 1.85))
     """
@@ -830,7 +825,7 @@ def draw_endpoints(
     >>> from knotgraph import EndpointNode, from_pass_sequences
     >>> dots = draw_endpoints(from_pass_sequences({"a": [("x", 0)], "b": [("x", 1)]}))
     >>> list(dots)[:2]
-    [EndpointNode(cable='a', end=0), EndpointNode(cable='a', end=1)]
+    [EndRef(cable='a', end=0), EndRef(cable='a', end=1)]
     """
     layout, ax = _layer(config, layout, ax)
     dots: dict[EndpointNode, Line2D] = {}
@@ -1266,18 +1261,18 @@ def _symbolic_marks(
 
     if isinstance(move, Reidemeister):
         right, left = (
-            layout.positions[_endpoint(move.right)],
-            layout.positions[_endpoint(move.left)],
+            layout.positions[move.right],
+            layout.positions[move.left],
         )
         return [
             _Mark(right, "v_r", toward(right, (1.0, 0.0))),
             _Mark(left, "v_l", toward(left, (-1.0, 0.0))),
         ]
     if isinstance(move, CableExtraction):
-        grasp = layout.positions[_endpoint(move.grasp_end)]
+        grasp = layout.positions[move.grasp_end]
         marks = [_Mark(grasp, "grasp", toward(grasp, (1.0, 0.0)))]
         if move.pin_end is not None:
-            marks.append(_Mark(layout.positions[_endpoint(move.pin_end)], "soft pin"))
+            marks.append(_Mark(layout.positions[move.pin_end], "soft pin"))
         return marks
     centre = layout.positions[CrossingNode(move.crossing)]
     line = layout.segments[SegmentKey(move.cable, move.pull_segment)]

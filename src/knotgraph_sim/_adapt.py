@@ -24,7 +24,6 @@ from knotgraph import (
     Bounds,
     CableExtraction,
     Configuration,
-    EndRef,
     NodeDeletion,
     Reidemeister,
 )
@@ -162,7 +161,7 @@ def soft_pinned(move: CableExtraction, config: Configuration) -> BimanualAction 
     if move.pin_end is not None or move.action is None:
         return None
     right = move.action.right
-    pin = EndRef(move.cable, 1 - move.grasp_end.end)
+    pin = move.grasp_end.other()
     termination = (right.x + right.dx, right.y + right.dy)
     pinned = _extraction_action(config, move.grasp_end, pin, termination)
     return None if pinned is None else BimanualAction(right, pinned.left)
