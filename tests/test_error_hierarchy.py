@@ -29,6 +29,11 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("_model.py", "_strict_side"): "pydantic field validator",
     ("_execute.py", "_check_done"): "pydantic model validator",
     ("_moves.py", "_hold_arm_holds"): "pydantic model validator",
+    # Python's attribute protocol for an immutable value, as dataclasses.FrozenInstanceError.
+    ("_laurent.py", "__setattr__"): "immutable value",
+    ("_laurent.py", "__delattr__"): "immutable value",
+    # An internal invariant of the bracket contraction: raised only by a bug, never by input.
+    ("_invariants.py", "_divide_by_loop"): "internal invariant",
 }
 
 BUILTIN_ERRORS = {

@@ -20,7 +20,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from fractions import Fraction
 from typing import TypeAlias
 
-from knotgraph.exceptions import InputTypeError, InvalidCodeError
+from knotgraph.exceptions import InputTypeError, InvalidArgumentError, InvalidCodeError
 
 __all__ = ["Exponent", "LaurentPolynomial"]
 
@@ -178,16 +178,16 @@ class LaurentPolynomial:
 
     @property
     def min_exponent(self) -> Fraction:
-        """The lowest exponent with a non-zero coefficient (``ValueError`` for zero)."""
+        """The lowest exponent with a non-zero coefficient (InvalidArgumentError for zero)."""
         if not self._terms:
-            raise ValueError("the zero polynomial has no exponents")
+            raise InvalidArgumentError("the zero polynomial has no exponents")
         return _from_doubled(self._terms[0][0])
 
     @property
     def max_exponent(self) -> Fraction:
-        """The highest exponent with a non-zero coefficient (``ValueError`` for zero)."""
+        """The highest exponent with a non-zero coefficient (InvalidArgumentError for zero)."""
         if not self._terms:
-            raise ValueError("the zero polynomial has no exponents")
+            raise InvalidArgumentError("the zero polynomial has no exponents")
         return _from_doubled(self._terms[-1][0])
 
     @property
@@ -206,7 +206,7 @@ class LaurentPolynomial:
             return ()
         low = self._terms[0][0]
         if any((e2 - low) % 2 for e2, _ in self._terms):
-            raise ValueError(f"{self} mixes integer and half-integer exponents")
+            raise InvalidArgumentError(f"{self} mixes integer and half-integer exponents")
         dense = [0] * ((self._terms[-1][0] - low) // 2 + 1)
         for e2, c in self._terms:
             dense[(e2 - low) // 2] = c
@@ -235,7 +235,7 @@ class LaurentPolynomial:
         self, other: object
     ) -> tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...]]:
         if not isinstance(other, LaurentPolynomial):
-            raise TypeError(
+            raise InputTypeError(
                 f"LaurentPolynomial is ordered only against LaurentPolynomial, not "
                 f"{type(other).__name__}"
             )
@@ -315,7 +315,7 @@ class LaurentPolynomial:
             return NotImplemented
         if power < 0:
             if len(self._terms) != 1 or abs(self._terms[0][1]) != 1:
-                raise ValueError(f"only a unit +-t^k has an inverse; {self} has none")
+                raise InvalidArgumentError(f"only a unit +-t^k has an inverse; {self} has none")
             e2, c = self._terms[0]
             return self._make([(e2 * power, c if power % 2 else 1)])
         result, base = self._make([(0, 1)]), self

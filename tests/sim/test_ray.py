@@ -23,7 +23,7 @@ from . import _faults
 pytest.importorskip("ray")  # the local_ray fixture is in conftest.py
 
 #: Fields that time an episode: the only ones allowed to differ between runs.
-TIMING = {"wall_time", "cpu_time", "timings"}
+TIMING = {"wall_time", "cpu_time", "timings", "referee_seconds"}
 
 
 def _ours_running_a_task(token: str) -> list[int]:
