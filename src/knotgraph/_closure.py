@@ -440,7 +440,7 @@ def cable_closures(config: Configuration) -> tuple[PDCode, ...]:
     >>> from knotgraph import alexander_polynomial, from_pass_sequences
     >>> from knotgraph.catalog import get
     >>> knots = cable_closures(get("fishermans_knot").configuration())
-    >>> [alexander_polynomial(k) for k in knots]
+    >>> [alexander_polynomial(k).coefficients for k in knots]
     [(1, -1, 1), (1, -1, 1)]
     """
     diagram = closure_diagram(config, stacking="cable")
