@@ -66,6 +66,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from knotgraph._disjoint import DisjointSets
 from knotgraph._model import Cable, Configuration, Geometry, HalfEdge, Pass, Point, Polyline
 from knotgraph.exceptions import SizeLimitError
 
@@ -277,23 +278,16 @@ class _Structure:
 
     def _components(self, used: set[int], names: Mapping[str, int]) -> list[list[int]]:
         """The cables not `used`, in components joined by crossings not in `names`."""
-        parent = {p: p for p in self.positions if p not in used}
-
-        def find(p: int) -> int:
-            while parent[p] != p:
-                parent[p] = parent[parent[p]]
-                p = parent[p]
-            return p
-
+        sets = DisjointSets(p for p in self.positions if p not in used)
         for crossing, cables in self.meeting.items():
             if crossing in names or len(cables) < 2:
                 continue
-            root = find(cables[0])
+            root = sets.find(cables[0])
             for other in cables[1:]:
-                parent[find(other)] = root
+                sets.union(other, root)
         groups: dict[int, list[int]] = {}
-        for p in sorted(parent):
-            groups.setdefault(find(p), []).append(p)
+        for p in sorted(sets):
+            groups.setdefault(sets.find(p), []).append(p)
         return list(groups.values())
 
     def state_key(

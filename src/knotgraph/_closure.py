@@ -60,6 +60,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal, TypeAlias
 
+from knotgraph._disjoint import DisjointSets
 from knotgraph._model import Configuration, HalfEdge
 from knotgraph.exceptions import InvalidArgumentError, NoPlanarMapError
 
@@ -444,13 +445,7 @@ def cable_closures(config: Configuration) -> tuple[PDCode, ...]:
     [(1, -1, 1), (1, -1, 1)]
     """
     diagram = closure_diagram(config, stacking="cable")
-    parent: dict[int, int] = {}
-
-    def find(e: int) -> int:
-        while parent.setdefault(e, e) != e:
-            parent[e] = parent[parent[e]]
-            e = parent[e]
-        return e
+    sets = DisjointSets()
 
     kept: dict[int, list[tuple[int, int, int, int]]] = {}
     for (under, over), crossing in zip(diagram.components, diagram.pd, strict=True):
@@ -458,8 +453,8 @@ def cable_closures(config: Configuration) -> tuple[PDCode, ...]:
             kept.setdefault(under, []).append(crossing)
             continue
         a, b, c, d = crossing  # another cable's strand goes: join the edges it separated
-        parent[find(a)] = find(c)
-        parent[find(b)] = find(d)
+        sets.union(a, c)
+        sets.union(b, d)
     result: list[PDCode] = []
     for cable in range(diagram.n_components):
         crossings = kept.get(cable, [])
@@ -467,12 +462,12 @@ def cable_closures(config: Configuration) -> tuple[PDCode, ...]:
         smallest: dict[int, int] = {}
         for crossing in crossings:
             for e in crossing:
-                root = find(e)
+                root = sets.find(e)
                 smallest[root] = min(smallest.get(root, e), e)
         rank = {root: i + 1 for i, root in enumerate(sorted(smallest, key=smallest.__getitem__))}
         result.append(
             [
-                (rank[find(a)], rank[find(b)], rank[find(c)], rank[find(d)])
+                (rank[sets.find(a)], rank[sets.find(b)], rank[sets.find(c)], rank[sets.find(d)])
                 for a, b, c, d in crossings
             ]
         )
@@ -491,15 +486,8 @@ def _linking(diagram: ClosureDiagram) -> list[list[int]]:
 
 def _components_of(pd: Sequence[tuple[int, int, int, int]]) -> int:
     """The number of components of a PD code (those with crossings)."""
-    parent: dict[int, int] = {}
-
-    def find(x: int) -> int:
-        while parent.setdefault(x, x) != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
+    sets = DisjointSets()
     for a, b, c, d in pd:
-        parent[find(a)] = find(c)
-        parent[find(b)] = find(d)
-    return len({find(x) for x in parent})
+        sets.union(a, c)
+        sets.union(b, d)
+    return len({sets.find(x) for x in sets})

@@ -45,6 +45,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from knotgraph._disjoint import DisjointSets
 from knotgraph._laurent import LaurentPolynomial
 from knotgraph.exceptions import InvalidCodeError, SizeLimitError
 
@@ -574,25 +575,18 @@ def _alexander_matrix(pd: Sequence[Crossing], order: _Order) -> _AlexanderMatrix
     split diagram, a column of zeros, more columns than rows to pivot on)."""
     n = len(pd)
     forward = _over_directions(pd)
-    parent: dict[int, int] = {}
-
-    def find(e: int) -> int:
-        while parent.setdefault(e, e) != e:
-            parent[e] = parent[parent[e]]
-            e = parent[e]
-        return e
-
+    sets = DisjointSets()
     for _, b, _, d in pd:
-        parent[find(b)] = find(d)
+        sets.union(b, d)
     for a, _, c, _ in pd:
-        find(a), find(c)
-    arcs = {find(e) for e in parent}
+        sets.find(a), sets.find(c)
+    arcs = {sets.find(e) for e in sets}
     if len(arcs) != n:  # a component without under-passes: the diagram is split
         return None
     rows: list[dict[int, tuple[int, int]]] = []
     for x in order.crossings[:-1]:
         a, b, c, _ = pd[x]
-        o, i, j = find(b), find(a), find(c)
+        o, i, j = sets.find(b), sets.find(a), sets.find(c)
         if forward[x]:  # negative crossing: x_c = x_o^-1 x_a x_o: (t - 1) x_o + x_a - t x_c
             entries = ((o, -1, 1), (i, 1, 0), (j, 0, -1))
         else:  # positive crossing: x_c = x_o x_a x_o^-1: (1 - t) x_o + t x_a - x_c
@@ -602,7 +596,7 @@ def _alexander_matrix(pd: Sequence[Crossing], order: _Order) -> _AlexanderMatrix
             p, q = row.get(col, (0, 0))
             row[col] = (p + u, q + v)
         rows.append(row)
-    dropped = find(pd[order.crossings[-1]][1])  # the columns sum to zero: drop any one
+    dropped = sets.find(pd[order.crossings[-1]][1])  # the columns sum to zero: drop any one
     last: dict[int, int] = {}
     for k, row in enumerate(rows):
         for col in row:

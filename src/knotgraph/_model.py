@@ -29,6 +29,7 @@ from pydantic import (
     model_validator,
 )
 
+from knotgraph._disjoint import DisjointSets
 from knotgraph.exceptions import (
     GeometryError,
     InvalidConfigurationError,
@@ -843,19 +844,12 @@ def _check_genus(config: Configuration, planar_map: Mapping[str, tuple[HalfEdge,
 
 def _components(config: Configuration) -> list[int]:
     """Per cable, the index of its connected piece (cables joined by shared crossings)."""
-    parent = list(range(len(config.cables)))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
+    sets = DisjointSets(range(len(config.cables)))
     for stack in config._stacks.values():
-        first = find(config._cable_index[stack[0].cable])
+        first = sets.find(config._cable_index[stack[0].cable])
         for ref in stack[1:]:
-            parent[find(config._cable_index[ref.cable])] = first
-    return [find(i) for i in range(len(config.cables))]
+            sets.union(config._cable_index[ref.cable], first)
+    return [sets.find(i) for i in range(len(config.cables))]
 
 
 # -- the same rules, checked all at once --------------------------------------------------------
@@ -1069,17 +1063,10 @@ def _cycle_roots(nxt: _IntArray) -> _IntArray:
 
 def _cable_components(n_cables: int, a: _IntArray, b: _IntArray) -> _IntArray:
     """Per cable, a label of its connected piece, cables `a[i]` and `b[i]` being joined."""
-    parent = list(range(n_cables))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
+    sets = DisjointSets(range(n_cables))
     for pair in _unique_sorted(a * n_cables + b).tolist():
-        parent[find(pair // n_cables)] = find(pair % n_cables)
-    return np.array([find(i) for i in range(n_cables)], dtype=np.int64)
+        sets.union(pair // n_cables, pair % n_cables)
+    return np.array([sets.find(i) for i in range(n_cables)], dtype=np.int64)
 
 
 def _points(points: Any, count: int) -> _FloatArray:

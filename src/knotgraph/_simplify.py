@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from knotgraph._disjoint import DisjointSets
 from knotgraph.exceptions import InvalidCodeError
 
 __all__ = ["simplify_pd"]
@@ -99,18 +100,12 @@ def _simplify(pd: Sequence[Sequence[int]], *, free: bool) -> tuple[PDList, int]:
     def remove(doomed: set[int], joins: list[tuple[int, int]]) -> bool:
         """Remove crossings `doomed`, joining the edges of each pair through them."""
         nonlocal freed
-        parent = {e: e for pair in joins for e in pair}
-
-        def find(e: int) -> int:
-            while parent[e] != e:
-                e = parent[e]
-            return e
-
+        sets = DisjointSets(e for pair in joins for e in pair)
         for u, v in joins:
-            parent[find(u)] = find(v)
+            sets.union(u, v)
         classes: dict[int, list[int]] = {}
-        for e in parent:
-            classes.setdefault(find(e), []).append(e)
+        for e in sets:
+            classes.setdefault(sets.find(e), []).append(e)
         plan: list[tuple[int, list[End], End]] = []
         loops = 0
         for members in classes.values():

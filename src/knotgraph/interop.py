@@ -62,6 +62,7 @@ from pydantic import BaseModel, ConfigDict
 
 from knotgraph._builders import from_pass_sequences
 from knotgraph._closure import PDCode, Stacking, closure_diagram
+from knotgraph._disjoint import DisjointSets
 from knotgraph._invariants import _over_directions, alexander_polynomial, jones_polynomial
 from knotgraph._model import Configuration, HalfEdge
 from knotgraph._pd import OpenPD, from_pd
@@ -224,17 +225,10 @@ def _check_planar(pd: Sequence[tuple[int, int, int, int]]) -> None:
             seen.add(d)
             y, q = other[d]
             d = (y, (q + 1) % 4)
-    parent = list(range(n))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
+    sets = DisjointSets(range(n))
     for (x, _), (y, _) in other.items():
-        parent[find(x)] = find(y)
-    pieces = len({find(i) for i in range(n)})
+        sets.union(x, y)
+    pieces = len({sets.find(i) for i in range(n)})
     if n - 2 * n + faces != 2 * pieces:
         raise InvalidCodeError(
             f"the code is not planar: its {n} crossings and {2 * n} edges bound {faces} faces, "
@@ -763,23 +757,17 @@ def sublink_pd(pd: Sequence[Sequence[int]], keep: Sequence[int]) -> PDCode:
     oriented = _orient(pd)
     component_of = {e: i for i, comp in enumerate(oriented.components) for e in comp}
     kept = set(keep)
-    parent: dict[int, int] = {}
-
-    def find(e: int) -> int:
-        while parent.setdefault(e, e) != e:
-            parent[e] = parent[parent[e]]
-            e = parent[e]
-        return e
-
+    sets = DisjointSets()
     out = []
     for a, b, c, d in oriented.pd:
         under_in, over_in = component_of[a] in kept, component_of[b] in kept
         if under_in and over_in:
             out.append((a, b, c, d))
         elif under_in:
-            parent[find(a)] = find(c)
+            sets.union(a, c)
         elif over_in:
-            parent[find(b)] = find(d)
+            sets.union(b, d)
+    find = sets.find
     return _relabel([(find(a), find(b), find(c), find(d)) for a, b, c, d in out])
 
 
