@@ -68,10 +68,9 @@ DEFAULT_MAX_STATES = 1 << 20
 """The most Temperley-Lieb states :func:`jones_polynomial` keeps at one step by default."""
 
 
-def _check_pd(pd: PD) -> list[Crossing]:
-    """`pd` as a list of 4-tuples of ints, each label on exactly two crossing positions."""
+def _pd_crossings(pd: PD) -> list[Crossing]:
+    """`pd` as a list of 4-tuples of ints (rule ``pd-crossing-size`` otherwise)."""
     out: list[Crossing] = []
-    count: dict[int, int] = {}
     for x, crossing in enumerate(pd):
         labels = tuple(crossing)
         if len(labels) != 4 or not all(type(v) is int for v in labels):
@@ -79,9 +78,17 @@ def _check_pd(pd: PD) -> list[Crossing]:
                 f"crossing {x} {list(labels)} of a closed PD code must be four integer edge labels",
                 rule="pd-crossing-size",
             )
+        out.append((labels[0], labels[1], labels[2], labels[3]))
+    return out
+
+
+def _check_pd(pd: PD) -> list[Crossing]:
+    """`pd` as a list of 4-tuples of ints, each label on exactly two crossing positions."""
+    out = _pd_crossings(pd)
+    count: dict[int, int] = {}
+    for labels in out:
         for e in labels:
             count[e] = count.get(e, 0) + 1
-        out.append((labels[0], labels[1], labels[2], labels[3]))
     for e, k in count.items():
         if k != 2:
             raise InvalidCodeError(

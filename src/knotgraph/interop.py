@@ -63,7 +63,13 @@ from pydantic import BaseModel, ConfigDict
 from knotgraph._builders import from_pass_sequences
 from knotgraph._closure import PDCode, Stacking, closure_diagram
 from knotgraph._disjoint import DisjointSets
-from knotgraph._invariants import _over_directions, alexander_polynomial, jones_polynomial
+from knotgraph._invariants import (
+    _check_pd,
+    _over_directions,
+    _pd_crossings,
+    alexander_polynomial,
+    jones_polynomial,
+)
 from knotgraph._model import Configuration, HalfEdge
 from knotgraph._pd import OpenPD, from_pd
 from knotgraph.exceptions import InvalidCodeError, MissingDependencyError, SizeLimitError
@@ -131,32 +137,12 @@ class _Oriented:
     components: list[list[int]]  # edges in walking order, each from its smallest label
 
 
-def _as_pd(pd: Sequence[Sequence[int]]) -> list[tuple[int, int, int, int]]:
-    out: list[tuple[int, int, int, int]] = []
-    for x, crossing in enumerate(pd):
-        labels = tuple(crossing)
-        if len(labels) != 4 or not all(type(v) is int for v in labels):
-            raise InvalidCodeError(
-                f"crossing {x} {list(labels)} of a closed PD code must be four integer edge labels",
-                rule="pd-crossing-size",
-            )
-        out.append((labels[0], labels[1], labels[2], labels[3]))
-    return out
-
-
 def _orient(pd: Sequence[Sequence[int]]) -> _Oriented:
-    crossings = _as_pd(pd)
+    crossings = _check_pd(pd)
     where: dict[int, list[tuple[int, int]]] = {}
     for x, labels in enumerate(crossings):
         for p, e in enumerate(labels):
             where.setdefault(e, []).append((x, p))
-    for e, places in where.items():
-        if len(places) != 2:
-            raise InvalidCodeError(
-                f"edge {e} appears {len(places)} times; in a closed PD code every edge joins "
-                "two crossing positions",
-                rule="pd-edge-twice",
-            )
     forward = _over_directions(crossings)
 
     def incoming(x: int, p: int) -> bool:
@@ -261,11 +247,11 @@ def _table_pd(name: str) -> tuple[list[tuple[int, int, int, int]], int]:
         return [], 1
     knots = _knot_rows()
     if name in knots:
-        return _as_pd(ast.literal_eval(knots[name]["pd_notation"])), 0
+        return _pd_crossings(ast.literal_eval(knots[name]["pd_notation"])), 0
     links = _link_rows()
     if name in links:
         text = links[name]["pd_notation_vector"].replace("{", "[").replace("}", "]")
-        return _as_pd(ast.literal_eval(text)), 0
+        return _pd_crossings(ast.literal_eval(text)), 0
     raise InvalidCodeError(
         f"no knot or link named {name!r} in KnotInfo / LinkInfo (names look like '3_1', "
         "'10_132', 'L2a1{0}')",
@@ -282,11 +268,11 @@ def _closed(knot: Any, stacking: Stacking = "auto") -> tuple[list[tuple[int, int
     if isinstance(knot, Configuration):
         diagram = closure_diagram(knot, stacking=stacking)
         visible = {c for pair in diagram.components for c in pair}
-        return _as_pd(diagram.pd), diagram.n_components - len(visible)
+        return _pd_crossings(diagram.pd), diagram.n_components - len(visible)
     if hasattr(knot, "PD_code"):  # a spherogram Link
-        pd = _as_pd([tuple(c) for c in knot.PD_code()])
+        pd = _pd_crossings([tuple(c) for c in knot.PD_code()])
         return pd, int(getattr(knot, "unlinked_unknot_components", 0))
-    return _as_pd(knot), 0
+    return _pd_crossings(knot), 0
 
 
 # --------------------------------------------------------------------------------------------
@@ -936,7 +922,7 @@ def identify(
 
             knot = reduce(knot)
         diagram = closure_diagram(knot, stacking="cable")
-        pd = _as_pd(diagram.pd)
+        pd = _pd_crossings(diagram.pd)
         visible = {c for pair in diagram.components for c in pair}
         count, unknots = diagram.n_components, diagram.n_components - len(visible)
     else:
