@@ -33,11 +33,13 @@ from knotgraph.actions import (
     PULL_GRASP_DISTANCE,
     PULL_MARGIN,
     Grip,
+    MoveKind,
     NodeDeletionAction,
     cable_extraction_action,
     node_deletion_action,
     reidemeister_action,
 )
+from knotgraph.exceptions import InvalidArgumentError
 
 _log = logging.getLogger(__name__)
 
@@ -90,18 +92,42 @@ class PlannerState(BaseModel):
     extractions: int = 0
     termination_point: Point | None = None
 
-    def advance(self, move: AnyMove) -> PlannerState:
-        """The state after `move` has been made."""
-        if isinstance(move, Done):
+    def advance(self, move: AnyMove | MoveKind) -> PlannerState:
+        """The state after `move` has been made.
+
+        Only the move's kind counts, so a caller that knows the kind but has no graph move (a
+        pixels-only policy) passes the :class:`~knotgraph.actions.MoveKind`.
+
+        Examples
+        --------
+        >>> from knotgraph import PlannerState
+        >>> from knotgraph.actions import MoveKind
+        >>> state = PlannerState().advance(MoveKind.REIDEMEISTER).advance(MoveKind.NODE_DELETION)
+        >>> state.reidemeister_done, state.moves, state.node_deletions
+        (True, 2, 1)
+        """
+        kind = _kind_of(move)
+        if kind is MoveKind.DONE:
             return self
         return self.model_copy(
             update={
-                "reidemeister_done": self.reidemeister_done or isinstance(move, Reidemeister),
+                "reidemeister_done": self.reidemeister_done or kind is MoveKind.REIDEMEISTER,
                 "moves": self.moves + 1,
-                "node_deletions": self.node_deletions + isinstance(move, NodeDeletion),
-                "extractions": self.extractions + isinstance(move, CableExtraction),
+                "node_deletions": self.node_deletions + (kind is MoveKind.NODE_DELETION),
+                "extractions": self.extractions + (kind is MoveKind.CABLE_EXTRACTION),
             }
         )
+
+
+def _kind_of(move: object) -> MoveKind:
+    """The kind of a move, or of a :class:`MoveKind` itself."""
+    if isinstance(move, MoveKind):
+        return move
+    if isinstance(move, Reidemeister | NodeDeletion | CableExtraction | Done):
+        return MoveKind(move.kind)
+    raise InvalidArgumentError(
+        f"PlannerState.advance takes a knotgraph move or a MoveKind, not {move!r:.100}"
+    )
 
 
 Planner = Callable[..., AnyMove]

@@ -22,14 +22,12 @@ from knotgraph import (
     CableExtraction,
     Configuration,
     Done,
-    EndRef,
     KnotGraphError,
     NodeDeletion,
     PlannerState,
     Reidemeister,
     plan_next_move,
 )
-from knotgraph._model import PassRef
 from knotgraph.actions import Arm, MoveKind
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
@@ -56,23 +54,6 @@ __all__ = [
 
 Move = Reidemeister | NodeDeletion | CableExtraction | Done
 """A typed knotgraph move."""
-
-_PLACEHOLDER = EndRef("?", 0)
-_STAND_INS: dict[str, Move] = {
-    MoveKind.REIDEMEISTER: Reidemeister(right=_PLACEHOLDER, left=EndRef("?", 1)),
-    MoveKind.NODE_DELETION: NodeDeletion(
-        cable="?",
-        end=_PLACEHOLDER,
-        crossing="?",
-        target=PassRef("?", 0),
-        hold=PassRef("?", 1),
-        pull_segment=0,
-    ),
-    MoveKind.CABLE_EXTRACTION: CableExtraction(cable="?", grasp_end=_PLACEHOLDER),
-    MoveKind.DONE: Done(),
-}
-"""Per kind, a move of that kind for :meth:`PlannerState.advance` when a decision has no graph
-move (a pixels-only policy): ``advance`` reads only the move's type."""
 
 
 @dataclass(frozen=True)
@@ -261,9 +242,9 @@ class Decision:
         )
 
     def advance(self, state: PlannerState) -> PlannerState:
-        """The planner state after this decision's move (:meth:`PlannerState.advance`)."""
-        move = self.move if self.move is not None else _STAND_INS[MoveKind(self.kind)]
-        return state.advance(move)
+        """The planner state after this decision's move (:meth:`PlannerState.advance` of its
+        kind, which a pixels-only decision has without a graph move)."""
+        return state.advance(MoveKind(self.kind))
 
     def problem(self) -> str | None:
         """What is wrong with this decision, or None; the action's numbers, reach, arms and
