@@ -68,7 +68,7 @@ from knotgraph_sim._primitives import ActionReport, Executor, GraspRefiner, loki
 from knotgraph_sim._recorder import Recorder, action_record
 from knotgraph_sim._referee import FailureMode, escaped, needs_repose, referee_extractions
 from knotgraph_sim._robot import Robot
-from knotgraph_sim._scene import Scene
+from knotgraph_sim._scene import PhysicsParams, Scene
 from knotgraph_sim._topology import TopologyReferee
 
 _log = logging.getLogger(__name__)
@@ -343,13 +343,17 @@ class Episode:
         ``"soft-pin"``: the left arm soft-pins that cable's other end, as the paper does
         (:func:`~knotgraph_sim._adapt.soft_pinned`; for decisions planned on a configuration
         with geometry, the others run as decided).
+    physics : PhysicsParams, optional
+        The scene's physics (:class:`~knotgraph_sim.PhysicsParams` defaults by default); not
+        used by :meth:`reset` given a scene of its own.
 
     Raises
     ------
     knotgraph.exceptions.InvalidActionError
         For an argument out of range: a negative or non-integer `seed`, `budget` or
         `max_recoveries`, an unknown colour, a malformed :class:`KnotSpec`, a non-positive
-        `decision_timeout`, a `node_deletion` or `lone_cable` not among the choices.
+        `decision_timeout`, a `node_deletion` or `lone_cable` not among the choices, a
+        `physics` that is not a :class:`~knotgraph_sim.PhysicsParams`.
     knotgraph.exceptions.UnknownReferenceError
         For a knot name that is neither a catalogue knot nor a built-in scene.
 
@@ -374,8 +378,13 @@ class Episode:
         recover: bool = True,
         node_deletion: str = "pull-through",
         lone_cable: str = "park",
+        physics: PhysicsParams | None = None,
     ) -> None:
         _count(seed, "seed")
+        if physics is not None and not isinstance(physics, PhysicsParams):
+            raise InvalidActionError(
+                f"physics must be a PhysicsParams or None, not {type(physics).__name__}"
+            )
         for name, value, choices in (
             ("node_deletion", node_deletion, NODE_DELETIONS),
             ("lone_cable", lone_cable, LONE_CABLES),
@@ -410,6 +419,7 @@ class Episode:
         self.recover = recover
         self.node_deletion = node_deletion
         self.lone_cable = lone_cable
+        self.physics = physics if physics is not None else PhysicsParams()
         self.scene: Scene | None = None
         self.robot: Robot | None = None
         self.executor: Executor | None = None
@@ -465,7 +475,7 @@ class Episode:
         self.done = False
         self._owned = scene is None
         try:
-            self.scene = scene if scene is not None else Scene()
+            self.scene = scene if scene is not None else Scene(physics=self.physics)
             self.recorder = Recorder(self.scene, self.record is not None)
             if scene is None:
                 rng = np.random.default_rng(self.seed)
@@ -805,7 +815,8 @@ def run_episode(
         Stored as the result's ``planner`` (default: the planner's name).
     **options
         The other arguments of :class:`Episode` (`seed`, `budget`, `colours`, `record`,
-        `max_recoveries`, `refiner`, `decision_timeout`, `recover`).
+        `max_recoveries`, `refiner`, `decision_timeout`, `recover`, `node_deletion`,
+        `lone_cable`, `physics`).
 
     Returns
     -------

@@ -185,9 +185,12 @@ class ArmReport:
     target: tuple[float, float]
     grasped: bool = False
     grasped_cable: str | None = None
+    grasped_link: int | None = None
+    """Index (from end 0) of the grasped link in its cable."""
     wedged: bool = False
     tension_stop: bool = False
     slipped: bool = False
+    max_tension: float = 0.0
     reach_error: float = 0.0
 
 
@@ -401,11 +404,13 @@ class Executor:
                 for side in watch:
                     tip = self.robot.tips[side]
                     lag = tip.grasp_lag()
-                    if self._slips(side, lag):
+                    tension = self._tension(side)
+                    report.arms[side].max_tension = max(report.arms[side].max_tension, tension)
+                    if self._slips(side, lag, tension):
                         tip.release()
                         report.arms[side].slipped = True
                         report.arms[side].grasped = False
-                    elif lag > TENSION_LAG and side not in stopped:
+                    elif self._taut(lag, tension) and side not in stopped:
                         stopped[side] = tip.pose()[0]
                         report.arms[side].tension_stop = True
             if report.jaw_collision:
@@ -414,12 +419,33 @@ class Executor:
                 report.guard_stop = True
                 return
 
-    def _slips(self, side: str, lag: float) -> bool:
-        """Whether `side`'s grasp slips now (see :attr:`PhysicsParams.grasp_slip_lag`)."""
+    def _tension(self, side: str) -> float:
+        """The tension (N) `side`'s jaws feel: the strain of the grasped cable on the longer
+        side of the grasp (the tail beyond it is not pulled) times the axial stiffness
+        (:attr:`PhysicsParams.axial_stiffness`); 0 without a grasp."""
+        tip = self.robot.tips[side]
+        cable = None if tip.grasp is None else self.scene.owner(tip.grasp[1])
+        if cable is None or tip.grasp is None:
+            return 0.0
+        i = cable.links.index(tip.grasp[1])
+        start, stop = (0, i + 1) if 2 * i >= len(cable.links) else (i, None)
+        return self.scene.physics.axial_stiffness * self.scene.strain(cable, start, stop)
+
+    def _taut(self, lag: float, tension: float) -> bool:
+        """Whether a pulling arm stops for tension (see :attr:`PhysicsParams.tension_stop`)."""
+        stop = self.scene.physics.tension_stop
+        return lag > TENSION_LAG if stop is None else tension > stop
+
+    def _slips(self, side: str, lag: float, tension: float = 0.0) -> bool:
+        """Whether `side`'s grasp slips now (see :attr:`PhysicsParams.grasp_slip_lag` and
+        :attr:`PhysicsParams.tension_stop`)."""
         tip = self.robot.tips[side]
         if tip.grasp is None:
             return False
-        slip_lag = self.scene.physics.grasp_slip_lag
+        physics = self.scene.physics
+        if physics.tension_stop is not None and tension > physics.grasp_max_force:
+            return True
+        slip_lag = physics.grasp_slip_lag
         if slip_lag is None:
             return lag > SLIP_LAG
         return tip.grasp_drift() > slip_lag
@@ -468,6 +494,7 @@ class Executor:
         cb = cable_of[body]
         report.grasped_cable = cb.name
         idx = cb.links.index(body)
+        report.grasped_link = idx
         others = []
         for z, other in touched[1:]:
             oc = cable_of[other]

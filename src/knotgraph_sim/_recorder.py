@@ -74,6 +74,8 @@ def action_record(
         "wedged": {s: a.wedged for s, a in report.arms.items()},
         "slipped": {s: a.slipped for s, a in report.arms.items()},
         "grasped_cable": {s: a.grasped_cable for s, a in report.arms.items()},
+        "grasped_link": {s: a.grasped_link for s, a in report.arms.items()},
+        "max_tension": {s: round(a.max_tension, 4) for s, a in report.arms.items()},
         "targets": {s: [round(v, 4) for v in a.target] for s, a in report.arms.items()},
     }
     if config is not None:

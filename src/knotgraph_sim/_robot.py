@@ -567,9 +567,21 @@ class Robot:
         return self.right if side == "right" else self.left
 
     def sync(self, side: str) -> None:
-        """Put the tool-tip body where the arm's forward kinematics puts the tip."""
+        """Put the tool-tip body where the arm's forward kinematics puts the tip.
+
+        The jaws are symmetric under a half turn about the tool axis, so of the two equivalent
+        orientations the one nearer the tip's current one is taken: the wrist's solution may
+        flip by a half turn between two ticks, which would spin a grasped link with it.
+        """
         pos, orn = self.arm(side).tip_pose()
-        self.tips[side].place(pos, orn)
+        tip = self.tips[side]
+        _, now = tip.pose()
+        x, y, z, w = orn
+        # orn * (0, 0, 1, 0): the same jaws turned by pi about their own z axis.
+        turned = (y, -x, w, -z)
+        if abs(float(np.dot(now, turned))) > abs(float(np.dot(now, orn))):
+            orn = turned
+        tip.place(pos, orn)
 
     def command(self, side: str, position: FloatArray, theta: float) -> float:
         """Drive `side`'s tip toward `position` by IK; return the remaining position error."""

@@ -118,19 +118,31 @@ NDBool = np.ndarray
 
 @dataclass(frozen=True)
 class PhysicsParams:
-    """The measured-stable PyBullet settings for capsule-chain cables (see module docs).
+    """The PyBullet settings and the cable and grasp model of the simulated scene.
 
     Attributes
     ----------
     links_per_cable : int
         Capsule bodies per 15 cm cable (30 gives 5 mm segments).
     time_step : float
-        Physics step, seconds (240 Hz).
+        Physics step, seconds (240 Hz); control ticks, step hooks and ``Scene.steps`` count
+        these.
+    sub_steps : int
+        PyBullet steps per physics step, each ``time_step / sub_steps`` long (1 to 16), the
+        joint springs applied before each. The constraint solver does not converge on a
+        30-link chain in one 240 Hz step: a straight cable dragged by one end at the pull speed
+        (9 cm/s) stretches 8.6 % at 1 sub-step, 2.0 % at 2, 0.7 % at 3 and 0.24 % at 4 (the
+        default), against about 0.1 % for a real hair-tie (its friction drag, about 0.02 N,
+        over ``axial_stiffness``). Each sub-step costs about one step of the same solver
+        iterations (``benchmarks/SIM_RESULTS.md``).
     solver_iterations : int
-        Constraint solver iterations per step.
+        Constraint solver iterations per PyBullet step. 40 by default: at 20, strands pulled
+        tight against each other in a knot were squeezed to under half a diameter between their
+        axes (the referee's pass-through) in 3 of 96 benchmark episodes; 40 removed all three
+        at about 1.4x the cost of a step (``benchmarks/SIM_RESULTS.md``).
     joint_max_force : float
-        Force limit of the point-to-point constraints joining links (N); above it the cable
-        stretches, which is what makes it behave like an elastic hair-tie.
+        Force limit of the point-to-point constraints joining links (N). It is never reached:
+        the chain's stretch is the solver's, see `sub_steps`.
     cable_mass : float
         Mass of one cable, kg (a rubber hair-tie of this size weighs about 3 g).
     cable_friction, table_friction : float
@@ -141,43 +153,42 @@ class PhysicsParams:
         Contact breaking threshold (m); PyBullet's 2 cm default halves the speed.
     bending_stiffness, twisting_stiffness : float
         Linear angular springs (N m / rad) at every joint towards a straight, untwisted rest
-        shape, applied as equal and opposite torques on the two joined links before every step
-        (the point-to-point constraints carry no stiffness of their own). 1e-5 bends a link by
-        about a radian under the weight of a few centimetres of cable; a real hair-tie's
-        ``EI / segment`` is about 1e-2, which an explicit spring on links this light
-        (``I`` about 7e-10 kg m^2) cannot integrate at 240 Hz, and which straightens a laid
-        knot that friction here cannot hold (1e-4 already does; see ``benchmarks/SIM_RESULTS.md``).
+        shape, applied as equal and opposite torques on the two joined links before every
+        PyBullet step (the point-to-point constraints carry no stiffness of their own). 1e-5
+        bends a link by about a radian under the weight of a few centimetres of cable; a real
+        hair-tie's ``EI / segment`` is about 1e-2, which straightens a laid knot that friction
+        here cannot hold (1e-4 already does; see ``benchmarks/SIM_RESULTS.md``).
         Twisting is 2/3 of bending (rubber: ``GJ / EI = 1 / (1 + nu)``, ``nu`` about 0.5).
+    axial_stiffness : float
+        ``EA`` (N) of the cable's force-extension law, ``tension = EA * strain``: what the
+        jaws feel (see `tension_stop`). A 5 mm elastic hair-tie: rubber ``E`` about 1-1.5 MPa
+        over about 20 mm^2, a fabric sleeve stiffening it, about 15-30 N; 20 N by default.
+        The capsule chain's own stretch is the solver's (`sub_steps`), so the law is applied
+        by the robot's sensing, not by the physics: the grasp stops or lets go before the
+        chain is stretched further than the law allows at the grasp's force.
+    tension_stop : float or None
+        A pulling arm stops where the tension it feels (`axial_stiffness` times the strain of
+        the grasped cable on the longer side of the grasp) exceeds this (N, default 0.3: 1.5 %
+        strain), and its grasp slips (is released, the arm reports ``slipped``) where the
+        tension exceeds `grasp_max_force`. ``None``: the former lag rule (stop where the
+        grasped link trails the jaws by ``TENSION_LAG``, slip by `grasp_slip_lag`), which on a
+        capsule chain never fires before the cable has stretched by up to 1.8x.
     grasp_max_force : float
         Force limit (N) of a grasp: the fixed constraint from the closed jaws to the grasped
-        link (PyBullet ``changeConstraint(..., maxForce=...)``). The default 4 N is today's.
+        link (PyBullet ``changeConstraint(..., maxForce=...)``), and with `tension_stop` the
+        tension at which the grasp slips. Default 1 N: a needle driver's clamp of 1-2 N at
+        friction 0.6 holds about 0.6-1.2 N along the cable.
     grasp_slip_lag : float or None
-        ``None`` (today's rule): the grasp slips (the executor releases it and reports the arm
-        ``slipped``) where the grasped link's centre is more than ``SLIP_LAG`` (25 mm, in
-        :mod:`~knotgraph_sim._primitives`) from the jaws' tip. A number (m): it slips where the
-        link has moved more than that from where the jaws fixed it (the grasp's anchor, so
-        the link's offset from the tip at closing does not count), which bounds what the jaws
-        drag before letting go; a lag below ``TENSION_LAG`` (8 mm) slips before a pulling arm
-        would stop for tension.
-
-    Notes
-    -----
-    The force-extension the grasp options model (an assumption, not a measurement): a hair-tie
-    of 5 mm diameter is elastic, about ``EA = 15-30 N`` (rubber ``E`` about 1-1.5 MPa over
-    about 20 mm^2, a fabric sleeve stiffening it), so 1 N stretches it by 3-7 % and the 1.3-2x
-    the capsule chain reaches under an unbounded pull would take 10-30 N, more than the
-    friction of a needle driver's jaws holds (a clamp of 1-2 N at friction 0.6 slips at about
-    0.6-1.2 N). The capsule chain itself has no such law (its joints do not converge against
-    a kinematic grasp, see ``benchmarks/SIM_RESULTS.md``); a force-limited grasp with a slip
-    lag of a cable radius or so bounds what the jaws can pull instead: the grasp slips where a
-    real grasp would, before the cable stretches much. ``grasp_max_force = 1.0`` and
-    ``grasp_slip_lag = CABLE_RADIUS`` are that model; the defaults are today's behaviour.
-    ``benchmarks/SIM_RESULTS.md`` measures what they do.
+        With ``tension_stop=None`` only. ``None``: the grasp slips where the grasped link's
+        centre is more than ``SLIP_LAG`` (25 mm, in :mod:`~knotgraph_sim._primitives`) from the
+        jaws' tip. A number (m): it slips where the link has moved more than that from where
+        the jaws fixed it.
     """
 
     links_per_cable: int = 30
     time_step: float = 1.0 / 240.0
-    solver_iterations: int = 20
+    solver_iterations: int = 40
+    sub_steps: int = 4
     joint_max_force: float = 20.0
     cable_mass: float = 0.003
     cable_friction: float = 0.6
@@ -186,13 +197,23 @@ class PhysicsParams:
     contact_breaking_threshold: float = 0.002
     bending_stiffness: float = 1e-5
     twisting_stiffness: float = 0.67e-5
-    grasp_max_force: float = 4.0
+    grasp_max_force: float = 1.0
     grasp_slip_lag: float | None = None
+    axial_stiffness: float = 20.0
+    tension_stop: float | None = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("grasp_max_force", "grasp_slip_lag"):
+        if isinstance(self.sub_steps, bool) or not isinstance(self.sub_steps, int):
+            raise InvalidArgumentError(
+                f"PhysicsParams.sub_steps must be an int, not {type(self.sub_steps).__name__}"
+            )
+        if not 1 <= self.sub_steps <= 16:
+            raise InvalidArgumentError(
+                f"PhysicsParams.sub_steps must lie in [1, 16], not {self.sub_steps}"
+            )
+        for name in ("grasp_max_force", "grasp_slip_lag", "axial_stiffness", "tension_stop"):
             value = getattr(self, name)
-            if name == "grasp_slip_lag" and value is None:
+            if name in ("grasp_slip_lag", "tension_stop") and value is None:
                 continue
             if (
                 not isinstance(value, (int, float))
@@ -364,7 +385,7 @@ class Scene:
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics.time_step,
+            fixedTimeStep=self.physics.time_step / self.physics.sub_steps,
             numSolverIterations=self.physics.solver_iterations,
             numSubSteps=0,
             erp=0.2,
@@ -375,6 +396,7 @@ class Scene:
         self._pair_cache: tuple[int, FloatArray, FloatArray] | None = None
         self._spring_cache: tuple[object, list[int], NDArray[np.int_]] | None = None
         self._step_hooks: list[tuple[int, Callable[[], None]]] = []
+        self._owner: dict[int, CableBody] = {}
 
     # -- construction ---------------------------------------------------------------------
 
@@ -474,6 +496,7 @@ class Scene:
             joints.append(cid)
         cable = CableBody(name, colour, links, joints, seg)
         self.cables.append(cable)
+        self._owner.update(dict.fromkeys(links, cable))
         self._pair_cache = None
         return cable
 
@@ -509,14 +532,17 @@ class Scene:
     # -- stepping -------------------------------------------------------------------------
 
     def step(self, count: int = 1) -> None:
-        """Advance the physics by `count` steps (joint springs applied before each, step hooks
-        called after every step count that is a multiple of their interval)."""
+        """Advance the physics by `count` steps, each ``physics.sub_steps`` PyBullet steps of
+        ``time_step / sub_steps`` (joint springs applied before each of those, step hooks called
+        after every step count that is a multiple of their interval)."""
         stiff = self.physics.bending_stiffness > 0 or self.physics.twisting_stiffness > 0
         hooks = self._step_hooks
+        sub = self.physics.sub_steps
         for _ in range(count):
-            if stiff:
-                self._apply_joint_springs()
-            p.stepSimulation(physicsClientId=self.client)
+            for _ in range(sub):
+                if stiff:
+                    self._apply_joint_springs()
+                p.stepSimulation(physicsClientId=self.client)
             self.steps += 1
             for every, hook in hooks:
                 if self.steps % every == 0:
@@ -665,6 +691,23 @@ class Scene:
         centres, axes = self.link_frames(cable)
         half = axes * (cable.segment_length / 2)
         return centres - half, centres + half
+
+    def owner(self, body: int) -> CableBody | None:
+        """The cable whose link `body` is (``None`` for any other body)."""
+        return self._owner.get(body)
+
+    def strain(self, cable: CableBody, start: int = 0, stop: int | None = None) -> float:
+        """How far `cable`'s links ``start:stop`` are stretched: the gaps at the joints between
+        them over their rest length (0 at rest, ``0.05`` at 5 % longer).
+
+        The links are rigid, so a capsule chain lengthens only at its joints.
+        """
+        a, b = self.link_segments(cable)
+        a, b = a[start:stop], b[start:stop]
+        if len(a) < 2:
+            return 0.0
+        gaps = float(np.linalg.norm(a[1:] - b[:-1], axis=1).sum())
+        return gaps / (cable.segment_length * len(a))
 
     def centreline(self, cable: CableBody) -> FloatArray:
         """The cable's centreline from end 0 to end 1: (links + 1, 3) points.

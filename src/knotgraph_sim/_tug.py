@@ -1,10 +1,12 @@
 """The tug: lay a knot as an episode does, pull its opening Reidemeister move to the end, and
 compare the closure invariants of the simulated centrelines before and after.
 
-A physically faithful cable keeps its topology under that pull (both ends are held above the
-knot, as the overpass closure's arc runs above it), so each cable's own closure
-(:func:`knotgraph.cable_closures`), the linking matrix and the closure's Alexander polynomial
-are unchanged, and the topology referee sees no pass-through. ``tests/sim/test_tug.py`` runs it
+A physically faithful cable keeps its topology under that pull: the topology referee sees no
+pass-through, and the arc of a cable between the move's two grasps on it keeps its closure
+invariants (:func:`~knotgraph_sim._topology.closure_invariants`: each cable's own closure, the
+linking matrix and the closure's Alexander polynomial). The whole scene's invariants are
+recorded too, but may change legitimately: a tail beyond a grasp, or a cable's free end, can
+slip out under a strand. ``tests/sim/test_tug.py`` runs it
 on every catalogue knot; ``benchmarks/sim_physics.py`` on candidate physics settings.
 """
 
@@ -55,6 +57,11 @@ class TugResult:
     slipped : tuple of str
         The arms whose grasp slipped during the pull (see
         :attr:`~knotgraph_sim.PhysicsParams.grasp_slip_lag`).
+    held_before, held_after : tuple of dict
+        Per cable the pull grasps twice (a one-cable knot's two ends): the closure invariants
+        of its arc between the two grasped links, before and after the pull. The tails beyond
+        the grasps may legitimately slip out of the knot (which changes ``before`` /
+        ``after``); the held arc cannot change without a pass-through.
     """
 
     knot: str
@@ -70,6 +77,8 @@ class TugResult:
     held: tuple[tuple[str, int], ...] = ()
     note: str = ""
     slipped: tuple[str, ...] = ()
+    held_before: tuple[dict[str, Any], ...] = ()
+    held_after: tuple[dict[str, Any], ...] = ()
 
     def __repr__(self) -> str:
         return (
@@ -83,17 +92,22 @@ class TugResult:
         """Whether the invariants were read before and after and are equal."""
         return self.before is not None and self.before == self.after
 
-    def held_cables(self) -> list[int]:
-        """Indices (in :attr:`names`) of the cables the move holds at both ends: their own
-        closures cannot change without a pass-through (a free end may legitimately slip under a
-        strand, which changes the overpass closure of its cable)."""
-        both = [name for name, _ in self.held if (name, 0) in self.held and (name, 1) in self.held]
-        return sorted({self.names.index(name) for name in both})
-
     @property
     def clean(self) -> bool:
-        """Unchanged invariants and no pass-through event."""
-        return self.unchanged and self.referee["pass_throughs"] == 0
+        """No pass-through event and every held arc's invariants unchanged."""
+        return self.referee["pass_throughs"] == 0 and self.held_before == self.held_after
+
+
+def _held_arcs(
+    lines: dict[str, np.ndarray], grasps: dict[str, tuple[str | None, int | None]]
+) -> tuple[dict[str, Any], ...]:
+    """Closure invariants of each cable's arc between its two grasped links (see TugResult)."""
+    out = []
+    for name in sorted({c for c, _ in grasps.values() if c is not None}):
+        links = sorted(i for c, i in grasps.values() if c == name and i is not None)
+        if len(links) == 2 and links[1] - links[0] >= 3:
+            out.append(closure_invariants([lines[name][links[0] : links[1] + 2]]))
+    return tuple(out)
 
 
 def _invariants(scene: Scene) -> tuple[dict[str, Any] | None, str]:
@@ -136,6 +150,7 @@ def opening_pull(
         episode = Episode(spec, seed=seed, decision_timeout=None)
         observation = episode.reset(scene=scene)
         before, note = _invariants(scene)
+        lines_before = scene.centrelines()
         kind, seconds = "none", 0.0
         held: tuple[tuple[str, int], ...] = ()
         if observation is not None:
@@ -151,6 +166,10 @@ def opening_pull(
         referee = episode.topology.summary() if episode.topology is not None else {}
         pulls = [a for a in episode.result.actions if a["kind"] == MoveKind.REIDEMEISTER]
         slipped = tuple(s for s, v in pulls[0]["slipped"].items() if v) if pulls else ()
+        first = pulls[0] if pulls else {"grasped_cable": {}, "grasped_link": {}}
+        grasps = {s: (c, first["grasped_link"][s]) for s, c in first["grasped_cable"].items()}
+        held_before = _held_arcs(lines_before, grasps)
+        held_after = _held_arcs(scene.centrelines(), grasps)
         episode.close()
         return TugResult(
             spec.name,
@@ -166,6 +185,8 @@ def opening_pull(
             held,
             note or after_note or episode.result.note,
             slipped,
+            held_before,
+            held_after,
         )
     finally:
         scene.close()

@@ -1,18 +1,17 @@
 """The tug test: every catalogue knot, loose and dense, its opening Reidemeister pull to the end.
 
 A cable that behaves like a cable keeps its topology under that pull: the topology referee
-sees no pass-through, and a cable the move holds at both ends keeps its own closure (its
-Alexander polynomial). Multi-cable knots are held by one end of two cables: a free end may
-slip out under a strand, which legitimately changes overpass-closure invariants (the
-fisherman's knot's tails slip out with no strand ever nearer than 0.7 of a diameter), so for
-them the referee is the check and the invariants are compared only for cables held at both
-ends.
+sees no pass-through, and the arc of a cable between the move's two grasps on it (a one-cable
+knot's ends) keeps its closure invariants (its Alexander polynomial). The tails beyond the
+grasps, and the free ends of multi-cable knots (held by one end of two cables), may slip out
+under a strand, which legitimately changes the overpass closure (the fisherman's knot's tails
+slip out with no strand ever nearer than 0.7 of a diameter); for those the referee is the
+check.
 
-Today's physics (issue #14) passes cables through each other under the pull in the cases
-marked ``xfail(strict=True)``: a fix of the physics turns them into XPASS, a red test, and the
-mark must then be removed. One seed per knot and variant, chosen where today's outcome has a
-margin (the smallest clearance at least 0.05 of a diameter from the referee's 0.5, see
-``benchmarks/SIM_RESULTS.md``), keeps the file near a minute.
+Before issue #14's physics (one PyBullet step per 240 Hz step, a grasp that stopped on the
+grasped link's lag) 7 of these 26 pulls passed cables through each other;
+:func:`test_the_tug_fails_on_the_former_physics` keeps one of them, so the test is seen to
+fail on cables that do. One seed per knot and variant keeps the file near a minute and a half.
 """
 
 from __future__ import annotations
@@ -24,54 +23,70 @@ import pytest
 pytest.importorskip("pybullet")
 pytest.importorskip("knotgraph.catalog")
 
-from knotgraph_sim._tug import opening_pull
+from knotgraph_sim import PhysicsParams
+from knotgraph_sim._tug import TugResult, opening_pull
 
 pytestmark = pytest.mark.sim
 
-PASS_THROUGH = pytest.mark.xfail(
-    strict=True, reason="issue #14: cables pass through each other under the opening pull"
-)
-
-#: (knot, variant, seed, fails today) and today's smallest clearance (diameters), for the reader.
-TODAY = [
-    ("figure_eight", "loose", 0, True),  # 0.00, unties
-    ("figure_eight", "dense", 1, True),  # 0.07, unties
-    ("overhand", "loose", 0, True),  # 0.03, unties
-    ("overhand", "dense", 0, True),  # 0.40
-    ("carrick_bend", "loose", 1, False),  # 0.67
-    ("carrick_bend", "dense", 1, True),  # 0.43
-    ("sheet_bend", "loose", 0, False),  # 0.73
-    ("sheet_bend", "dense", 0, True),  # 0.10, an a/b flip
-    ("square_knot", "loose", 1, False),  # 0.83
-    ("square_knot", "dense", 0, False),  # 0.74
-    ("two_cable_twist", "loose", 0, False),  # 0.83
-    ("two_cable_twist", "dense", 1, False),  # 0.80
-    ("crown_knot", "loose", 0, False),  # 0.62
-    ("crown_knot", "dense", 2, False),  # 0.66
-    ("fishermans_knot", "loose", 0, False),  # 0.76
-    ("fishermans_knot", "dense", 0, False),  # 0.79
-    ("two_cable_overhand", "loose", 1, False),  # 0.58
-    ("two_cable_overhand", "dense", 1, True),  # 0.40
-    ("three_cable_braid", "loose", 0, False),  # 0.86
-    ("three_cable_braid", "dense", 0, False),  # 0.86
-    ("three_cable_carrick_bend", "loose", 1, False),  # 0.75
-    ("three_cable_carrick_bend", "dense", 0, False),  # 0.66
-    ("three_cable_sheet_bend", "loose", 0, False),  # 0.63
-    ("three_cable_sheet_bend", "dense", 1, False),  # 0.60
-    ("three_cable_square_knot", "loose", 1, False),  # 0.69
-    ("three_cable_square_knot", "dense", 1, False),  # 0.82
-]
+#: (knot, variant, seed); the comment: the smallest clearance (diameters) on the former physics,
+#: "fails" where it passed cables through each other.
 CASES = [
-    pytest.param(knot, variant, seed, marks=[PASS_THROUGH] if fails else [])
-    for knot, variant, seed, fails in TODAY
+    ("figure_eight", "loose", 0),  # 0.00, unties: fails
+    ("figure_eight", "dense", 1),  # 0.07, unties: fails
+    ("overhand", "loose", 0),  # 0.03, unties: fails
+    ("overhand", "dense", 0),  # 0.40: fails
+    ("carrick_bend", "loose", 1),  # 0.67
+    ("carrick_bend", "dense", 1),  # 0.43: fails
+    ("sheet_bend", "loose", 0),  # 0.73
+    ("sheet_bend", "dense", 0),  # 0.10, an a/b flip: fails
+    ("square_knot", "loose", 1),  # 0.83
+    ("square_knot", "dense", 0),  # 0.74
+    ("two_cable_twist", "loose", 0),  # 0.83
+    ("two_cable_twist", "dense", 1),  # 0.80
+    ("crown_knot", "loose", 0),  # 0.62
+    ("crown_knot", "dense", 2),  # 0.66
+    ("fishermans_knot", "loose", 0),  # 0.76
+    ("fishermans_knot", "dense", 0),  # 0.79
+    ("two_cable_overhand", "loose", 1),  # 0.58
+    ("two_cable_overhand", "dense", 1),  # 0.40: fails
+    ("three_cable_braid", "loose", 0),  # 0.86
+    ("three_cable_braid", "dense", 0),  # 0.86
+    ("three_cable_carrick_bend", "loose", 1),  # 0.75
+    ("three_cable_carrick_bend", "dense", 0),  # 0.66
+    ("three_cable_sheet_bend", "loose", 0),  # 0.63
+    ("three_cable_sheet_bend", "dense", 1),  # 0.60
+    ("three_cable_square_knot", "loose", 1),  # 0.69
+    ("three_cable_square_knot", "dense", 1),  # 0.82
 ]
+
+#: The physics before issue #14: one PyBullet step per step, a 4 N grasp stopped and slipped
+#: by the grasped link's lag behind the jaws.
+FORMER = PhysicsParams(sub_steps=1, tension_stop=None, grasp_max_force=4.0)
+
+
+def _problems(tug: TugResult) -> list[str]:
+    """What is wrong with `tug` for a cable that behaves like a cable (empty: nothing)."""
+    out = []
+    if tug.kind != "reidemeister":
+        out.append(f"the first move is {tug.kind}")
+    if tug.before is None or tug.after is None:
+        out.append(f"the knot cannot be read: {tug.note}")
+    referee = tug.referee
+    if referee["pass_throughs"]:
+        out.append(
+            f"{referee['pass_throughs']} pass-throughs, the first "
+            f"{referee['first_pass_through']}, min clearance {referee['min_clearance']:.2f}"
+        )
+    if tug.held_before != tug.held_after:
+        out.append(f"a held arc changed: {tug.held_before} -> {tug.held_after}")
+    return out
 
 
 def test_every_catalogue_knot_and_variant_is_tugged() -> None:
     from knotgraph import catalog
 
     wanted = {(k, v) for k in catalog.list_knots() for v in ("loose", "dense")}
-    assert {(knot, variant) for knot, variant, _, _ in TODAY} == wanted
+    assert {(knot, variant) for knot, variant, _ in CASES} == wanted
 
 
 @pytest.mark.parametrize(("knot", "variant", "seed"), CASES)
@@ -79,13 +94,10 @@ def test_the_opening_pull_keeps_the_topology(
     knot: str, variant: Literal["loose", "dense"], seed: int
 ) -> None:
     tug = opening_pull(knot, variant=variant, seed=seed)
-    assert tug.kind == "reidemeister", tug
-    assert tug.before is not None, tug.note
-    assert tug.after is not None, f"the pulled knot cannot be read: {tug.note}"
-    referee = tug.referee
-    assert referee["pass_throughs"] == 0, (
-        f"{referee['pass_throughs']} pass-throughs, the first {referee['first_pass_through']}, "
-        f"min clearance {referee['min_clearance']:.2f}"
-    )
-    for k in tug.held_cables():
-        assert tug.after["cable_knots"][k] == tug.before["cable_knots"][k], (k, tug)
+    assert not _problems(tug), _problems(tug)
+
+
+def test_the_tug_fails_on_the_former_physics() -> None:
+    tug = opening_pull("figure_eight", variant="loose", seed=0, physics=FORMER)
+    problems = _problems(tug)
+    assert problems and "pass-throughs" in problems[0], problems
