@@ -38,7 +38,7 @@ AnyMove = Reidemeister | NodeDeletion | CableExtraction | Done
 #: The demo's fallback when the catalogue is missing: DESIGN's overhand worked example.
 OVERHAND = {"rope": [("c1", 0), ("c2", 1), ("c3", 0), ("c1", 1), ("c2", 0), ("c3", 1)]}
 #: The catalogue knot the demo solves by default, when it exists.
-DEMO_KNOT = "square_knot"
+DEMO_KNOT = "figure_eight"
 #: The workspace bounds (metres) given to catalogue knots by ``catalog show`` and ``demo``: a
 #: 20 cm square centred on the origin. The catalogue's knots lie within about 7.5 cm of it, so
 #: every side keeps at least 2.5 cm, and Reidemeister and Cable Extraction moves get actions.

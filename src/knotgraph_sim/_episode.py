@@ -840,15 +840,21 @@ def run_episode(
     return episode.run(policy or planner_policy(perception, planner))
 
 
+DEMO_KNOT = "figure_eight"
+"""The demo's knot: on today's physics its seed 0 needs three Node Deletions after the opening
+Reidemeister pull (a knot pulled from its ends tightens instead of coming undone)."""
+
+
 def demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0) -> str:
     """Run one short recorded episode and return the path of its GIF.
 
     Raises :class:`~knotgraph.exceptions.SimulationError` when the episode recorded no frame
     (it failed before the robot was in place).
 
-    Uses a Tier 1 catalogue knot when ``knotgraph.catalog`` is available, else the built-in
-    two-cable twist. The PNG strip of key frames is written beside the GIF. See
-    :func:`run_demo_episode` for the whole result (whether the episode succeeded).
+    Uses the catalogue's figure-eight (``DEMO_KNOT``) when ``knotgraph.catalog`` is
+    available, else the built-in two-cable twist. The PNG strip of key frames is written
+    beside the GIF. See :func:`run_demo_episode` for the whole result (whether the episode
+    succeeded).
     """
     return str(run_demo_episode(output_dir, knot=knot, seed=seed).gif)
 
@@ -861,7 +867,7 @@ def run_demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0)
     output_dir : str
         Where the GIF and the PNG strip of key frames are written.
     knot : str, optional
-        A catalogue knot or built-in scene; by default the first Tier 1 catalogue knot (the
+        A catalogue knot or built-in scene; by default ``DEMO_KNOT``, the figure-eight (the
         built-in two-cable twist without the catalogue).
     seed : int
         The episode's seed.
@@ -883,9 +889,8 @@ def run_demo_episode(output_dir: str, *, knot: str | None = None, seed: int = 0)
         try:
             from knotgraph import catalog  # type: ignore[attr-defined,unused-ignore]
 
-            tier1 = [k for k in catalog.list_knots() if catalog.get(k).tier == 1]
-            if tier1:
-                name = tier1[0]
+            if DEMO_KNOT in catalog.list_knots():
+                name = DEMO_KNOT
         except ImportError:
             pass
     result = run_episode(name, seed=seed, record=output_dir, budget=12)
