@@ -23,6 +23,7 @@ __all__ = [
     "CABLE_COLOURS",
     "CABLE_LENGTH",
     "CABLE_RADIUS",
+    "FORMER_PHYSICS",
     "CableBody",
     "Camera",
     "PhysicsParams",
@@ -224,6 +225,13 @@ class PhysicsParams:
                 raise InvalidArgumentError(
                     f"PhysicsParams.{name} must be a positive finite number, not {value!r:.100}"
                 )
+
+
+FORMER_PHYSICS = PhysicsParams(
+    sub_steps=1, solver_iterations=20, tension_stop=None, grasp_max_force=4.0
+)
+"""The physics before issue #14 (one PyBullet step per step, 20 iterations, a 4 N grasp stopped and
+slipped by the grasped link's lag): kept to show what the tug test and the benchmarks reject."""
 
 
 @dataclass

@@ -26,7 +26,39 @@ from knotgraph_sim._knots import colours_for, jitter, resolve_knot
 from knotgraph_sim._scene import PhysicsParams, Scene
 from knotgraph_sim._topology import closure_invariants
 
-__all__ = ["TugResult", "opening_pull"]
+__all__ = ["TUG_CASES", "TugResult", "opening_pull"]
+
+#: The tug test's cases: one seed per catalogue knot and variant, (knot, variant, seed). The
+#: comment: the smallest clearance (diameters) under the pull on the physics before issue #14,
+#: "fails" where it passed cables through each other.
+TUG_CASES: list[tuple[str, Literal["loose", "dense"], int]] = [
+    ("figure_eight", "loose", 0),  # 0.00, unties: fails
+    ("figure_eight", "dense", 1),  # 0.07, unties: fails
+    ("overhand", "loose", 0),  # 0.03, unties: fails
+    ("overhand", "dense", 0),  # 0.40: fails
+    ("carrick_bend", "loose", 1),  # 0.67
+    ("carrick_bend", "dense", 1),  # 0.43: fails
+    ("sheet_bend", "loose", 0),  # 0.73
+    ("sheet_bend", "dense", 0),  # 0.10, an a/b flip: fails
+    ("square_knot", "loose", 1),  # 0.83
+    ("square_knot", "dense", 0),  # 0.74
+    ("two_cable_twist", "loose", 0),  # 0.83
+    ("two_cable_twist", "dense", 1),  # 0.80
+    ("crown_knot", "loose", 0),  # 0.62
+    ("crown_knot", "dense", 2),  # 0.66
+    ("fishermans_knot", "loose", 0),  # 0.76
+    ("fishermans_knot", "dense", 0),  # 0.79
+    ("two_cable_overhand", "loose", 1),  # 0.58
+    ("two_cable_overhand", "dense", 1),  # 0.40: fails
+    ("three_cable_braid", "loose", 0),  # 0.86
+    ("three_cable_braid", "dense", 0),  # 0.86
+    ("three_cable_carrick_bend", "loose", 1),  # 0.75
+    ("three_cable_carrick_bend", "dense", 0),  # 0.66
+    ("three_cable_sheet_bend", "loose", 0),  # 0.63
+    ("three_cable_sheet_bend", "dense", 1),  # 0.60
+    ("three_cable_square_knot", "loose", 1),  # 0.69
+    ("three_cable_square_knot", "dense", 1),  # 0.82
+]
 
 
 @dataclass(frozen=True)

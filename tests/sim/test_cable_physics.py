@@ -19,10 +19,9 @@ from knotgraph import ArmAction, BimanualAction
 from knotgraph.exceptions import InvalidActionError, InvalidArgumentError
 from knotgraph_sim import Episode, PhysicsParams, Robot, Scene
 from knotgraph_sim._primitives import ActionReport, ExecutionPlan, Executor
+from knotgraph_sim._scene import FORMER_PHYSICS
 
 pytestmark = pytest.mark.sim
-
-FORMER = PhysicsParams(sub_steps=1, solver_iterations=20, tension_stop=None, grasp_max_force=4.0)
 
 
 def _pull_held_cable(physics: PhysicsParams, pull: float = 0.04) -> tuple[ActionReport, float]:
@@ -60,7 +59,7 @@ def test_a_pulled_cable_held_at_its_other_end_stops_for_tension_before_it_stretc
 
 
 def test_the_former_physics_stretches_the_held_cable() -> None:
-    _, strain = _pull_held_cable(FORMER)
+    _, strain = _pull_held_cable(FORMER_PHYSICS)
     assert strain > 0.15
 
 

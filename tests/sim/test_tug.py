@@ -23,45 +23,10 @@ import pytest
 pytest.importorskip("pybullet")
 pytest.importorskip("knotgraph.catalog")
 
-from knotgraph_sim import PhysicsParams
-from knotgraph_sim._tug import TugResult, opening_pull
+from knotgraph_sim._scene import FORMER_PHYSICS
+from knotgraph_sim._tug import TUG_CASES, TugResult, opening_pull
 
 pytestmark = pytest.mark.sim
-
-#: (knot, variant, seed); the comment: the smallest clearance (diameters) on the former physics,
-#: "fails" where it passed cables through each other.
-CASES = [
-    ("figure_eight", "loose", 0),  # 0.00, unties: fails
-    ("figure_eight", "dense", 1),  # 0.07, unties: fails
-    ("overhand", "loose", 0),  # 0.03, unties: fails
-    ("overhand", "dense", 0),  # 0.40: fails
-    ("carrick_bend", "loose", 1),  # 0.67
-    ("carrick_bend", "dense", 1),  # 0.43: fails
-    ("sheet_bend", "loose", 0),  # 0.73
-    ("sheet_bend", "dense", 0),  # 0.10, an a/b flip: fails
-    ("square_knot", "loose", 1),  # 0.83
-    ("square_knot", "dense", 0),  # 0.74
-    ("two_cable_twist", "loose", 0),  # 0.83
-    ("two_cable_twist", "dense", 1),  # 0.80
-    ("crown_knot", "loose", 0),  # 0.62
-    ("crown_knot", "dense", 2),  # 0.66
-    ("fishermans_knot", "loose", 0),  # 0.76
-    ("fishermans_knot", "dense", 0),  # 0.79
-    ("two_cable_overhand", "loose", 1),  # 0.58
-    ("two_cable_overhand", "dense", 1),  # 0.40: fails
-    ("three_cable_braid", "loose", 0),  # 0.86
-    ("three_cable_braid", "dense", 0),  # 0.86
-    ("three_cable_carrick_bend", "loose", 1),  # 0.75
-    ("three_cable_carrick_bend", "dense", 0),  # 0.66
-    ("three_cable_sheet_bend", "loose", 0),  # 0.63
-    ("three_cable_sheet_bend", "dense", 1),  # 0.60
-    ("three_cable_square_knot", "loose", 1),  # 0.69
-    ("three_cable_square_knot", "dense", 1),  # 0.82
-]
-
-#: The physics before issue #14: one PyBullet step per step, a 4 N grasp stopped and slipped
-#: by the grasped link's lag behind the jaws.
-FORMER = PhysicsParams(sub_steps=1, tension_stop=None, grasp_max_force=4.0)
 
 
 def _problems(tug: TugResult) -> list[str]:
@@ -86,10 +51,10 @@ def test_every_catalogue_knot_and_variant_is_tugged() -> None:
     from knotgraph import catalog
 
     wanted = {(k, v) for k in catalog.list_knots() for v in ("loose", "dense")}
-    assert {(knot, variant) for knot, variant, _ in CASES} == wanted
+    assert {(knot, variant) for knot, variant, _ in TUG_CASES} == wanted
 
 
-@pytest.mark.parametrize(("knot", "variant", "seed"), CASES)
+@pytest.mark.parametrize(("knot", "variant", "seed"), TUG_CASES)
 def test_the_opening_pull_keeps_the_topology(
     knot: str, variant: Literal["loose", "dense"], seed: int
 ) -> None:
@@ -98,6 +63,6 @@ def test_the_opening_pull_keeps_the_topology(
 
 
 def test_the_tug_fails_on_the_former_physics() -> None:
-    tug = opening_pull("figure_eight", variant="loose", seed=0, physics=FORMER)
+    tug = opening_pull("figure_eight", variant="loose", seed=0, physics=FORMER_PHYSICS)
     problems = _problems(tug)
     assert problems and "pass-throughs" in problems[0], problems
