@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "joint_gaps",
     "polyline_arc",
     "quat_from_z_to",
     "resample_polyline",
@@ -13,6 +14,21 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+def joint_gaps(a0: FloatArray, a1: FloatArray) -> float:
+    """Total distance from each link's end ``a1[i]`` to the next link's start ``a0[i + 1]``:
+    how much longer than its rigid links a capsule chain is (0 for fewer than two links).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> joint_gaps(np.array([[0.0, 0, 0], [1.5, 0, 0]]), np.array([[1.0, 0, 0], [2.5, 0, 0]]))
+    0.5
+    """
+    if len(a0) < 2:
+        return 0.0
+    return float(np.linalg.norm(a0[1:] - a1[:-1], axis=1).sum())
 
 
 def polyline_arc(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

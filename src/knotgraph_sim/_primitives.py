@@ -423,11 +423,11 @@ class Executor:
         """The tension (N) `side`'s jaws feel: the strain of the grasped cable on the longer
         side of the grasp (the tail beyond it is not pulled) times the axial stiffness
         (:attr:`PhysicsParams.axial_stiffness`); 0 without a grasp."""
-        tip = self.robot.tips[side]
-        cable = None if tip.grasp is None else self.scene.owner(tip.grasp[1])
-        if cable is None or tip.grasp is None:
+        grasp = self.robot.tips[side].grasp
+        if grasp is None:
             return 0.0
-        i = cable.links.index(tip.grasp[1])
+        cable = self.scene.owner(grasp[1])
+        i = cable.links.index(grasp[1])
         start, stop = (0, i + 1) if 2 * i >= len(cable.links) else (i, None)
         return self.scene.physics.axial_stiffness * self.scene.strain(cable, start, stop)
 
@@ -483,21 +483,21 @@ class Executor:
         self.robot.arm(side).set_jaw(0.0)
         if not touched:
             return
-        cable_of = {b: cb for cb in self.scene.cables for b in cb.links}
+        cable_of = self.scene.owner
         if cable is not None:
-            mine = [t for t in touched if cable_of[t[1]].name == cable]
+            mine = [t for t in touched if cable_of(t[1]).name == cable]
             if mine:
                 touched = mine + [t for t in touched if t not in mine]
         top_z, body = touched[0]
         tip.attach(body, self.scene.physics.grasp_max_force)
         report.grasped = True
-        cb = cable_of[body]
+        cb = cable_of(body)
         report.grasped_cable = cb.name
         idx = cb.links.index(body)
         report.grasped_link = idx
         others = []
         for z, other in touched[1:]:
-            oc = cable_of[other]
+            oc = cable_of(other)
             beside = abs(z - top_z) < CABLE_RADIUS  # side by side, not the strand underneath
             if beside and (oc is not cb or abs(oc.links.index(other) - idx) > 3):
                 others.append(other)

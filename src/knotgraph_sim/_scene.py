@@ -17,7 +17,13 @@ from numpy.typing import NDArray
 
 from knotgraph import Bounds
 from knotgraph.exceptions import InvalidArgumentError, UnknownReferenceError
-from knotgraph_sim._geometry import FloatArray, quat_from_z_to, resample_polyline, segment_distances
+from knotgraph_sim._geometry import (
+    FloatArray,
+    joint_gaps,
+    quat_from_z_to,
+    resample_polyline,
+    segment_distances,
+)
 
 __all__ = [
     "CABLE_COLOURS",
@@ -132,10 +138,11 @@ class PhysicsParams:
         PyBullet steps per physics step, each ``time_step / sub_steps`` long (1 to 16), the
         joint springs applied before each. The constraint solver does not converge on a
         30-link chain in one 240 Hz step: a straight cable dragged by one end at the pull speed
-        (9 cm/s) stretches 8.6 % at 1 sub-step, 2.0 % at 2, 0.7 % at 3 and 0.24 % at 4 (the
-        default), against about 0.1 % for a real hair-tie (its friction drag, about 0.02 N,
-        over ``axial_stiffness``). Each sub-step costs about one step of the same solver
-        iterations (``benchmarks/SIM_RESULTS.md``).
+        (9 cm/s) stretches 9.6 % at 1 sub-step, 2.1 % at 2, 0.74 % at 3 and 0.25 % at 4 (20
+        solver iterations; 0.03 % at the default 4 sub-steps and 40 iterations), against
+        about 0.1 % for a real hair-tie (its friction drag, about 0.02 N, over
+        ``axial_stiffness``). Each sub-step costs about one step of the same solver iterations
+        (``benchmarks/sim_physics.py --drag``, ``benchmarks/SIM_RESULTS.md``).
     solver_iterations : int
         Constraint solver iterations per PyBullet step. 40 by default: at 20, strands pulled
         tight against each other in a knot were squeezed to under half a diameter between their
@@ -180,10 +187,11 @@ class PhysicsParams:
         tension at which the grasp slips. Default 1 N: a needle driver's clamp of 1-2 N at
         friction 0.6 holds about 0.6-1.2 N along the cable.
     grasp_slip_lag : float or None
-        With ``tension_stop=None`` only. ``None``: the grasp slips where the grasped link's
-        centre is more than ``SLIP_LAG`` (25 mm, in :mod:`~knotgraph_sim._primitives`) from the
-        jaws' tip. A number (m): it slips where the link has moved more than that from where
-        the jaws fixed it.
+        The lag rule of slipping, which applies beside the tension rule (with `tension_stop`
+        a grasp also slips past `grasp_max_force`). ``None``: the grasp slips where the grasped
+        link's centre is more than ``SLIP_LAG`` (25 mm, in :mod:`~knotgraph_sim._primitives`)
+        from the jaws' tip. A number (m): it slips where the link has moved more than that from
+        where the jaws fixed it.
     """
 
     links_per_cable: int = 30
@@ -700,9 +708,12 @@ class Scene:
         half = axes * (cable.segment_length / 2)
         return centres - half, centres + half
 
-    def owner(self, body: int) -> CableBody | None:
-        """The cable whose link `body` is (``None`` for any other body)."""
-        return self._owner.get(body)
+    def owner(self, body: int) -> CableBody:
+        """The cable whose link `body` is; :class:`UnknownReferenceError` for another body."""
+        cable = self._owner.get(body)
+        if cable is None:
+            raise UnknownReferenceError(f"body {body!r:.100} is not a cable link of the scene")
+        return cable
 
     def strain(self, cable: CableBody, start: int = 0, stop: int | None = None) -> float:
         """How far `cable`'s links ``start:stop`` are stretched: the gaps at the joints between
@@ -712,10 +723,7 @@ class Scene:
         """
         a, b = self.link_segments(cable)
         a, b = a[start:stop], b[start:stop]
-        if len(a) < 2:
-            return 0.0
-        gaps = float(np.linalg.norm(a[1:] - b[:-1], axis=1).sum())
-        return gaps / (cable.segment_length * len(a))
+        return joint_gaps(a, b) / (cable.segment_length * max(len(a), 1))
 
     def centreline(self, cable: CableBody) -> FloatArray:
         """The cable's centreline from end 0 to end 1: (links + 1, 3) points.

@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 import knotgraph
 from knotgraph.exceptions import InvalidArgumentError
-from knotgraph_sim._geometry import FloatArray, segment_distances
+from knotgraph_sim._geometry import FloatArray, joint_gaps, segment_distances
 from knotgraph_sim._scene import CABLE_RADIUS, Scene
 
 __all__ = [
@@ -230,8 +230,7 @@ def chain_stretch(a0: FloatArray, a1: FloatArray, rest: float) -> float:
     1.25
     """
     links = float(np.linalg.norm(a1 - a0, axis=1).sum())
-    gaps = float(np.linalg.norm(a0[1:] - a1[:-1], axis=1).sum()) if len(a0) > 1 else 0.0
-    return (links + gaps) / rest
+    return (links + joint_gaps(a0, a1)) / rest
 
 
 def sample_segments(scene: Scene, bodies: list[int], half: FloatArray) -> tuple[FloatArray, ...]:
