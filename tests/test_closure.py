@@ -287,7 +287,7 @@ def _default_closure_jones(config: knotgraph.Configuration) -> dict[Fraction, in
         pd = [tuple(c) for c in link.PD_code()] if link.crossings else []
     if len(pd) > 12:
         return None
-    jones = jones_polynomial(pd) if pd else {Fraction(0): 1}
+    jones = jones_polynomial(pd).to_dict() if pd else {Fraction(0): 1}
     for _ in range(free):
         jones = _times_unknot(jones)
     return jones
