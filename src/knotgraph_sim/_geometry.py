@@ -11,6 +11,7 @@ __all__ = [
     "quat_from_z_to",
     "resample_polyline",
     "segment_distances",
+    "segments_enter_box",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -129,3 +130,36 @@ def segment_distances(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatA
     p = a0 + d1 * s[:, None]
     q = b0 + d2 * t[:, None]
     return np.asarray(np.linalg.norm(p - q, axis=1), dtype=float)
+
+
+def segments_enter_box(
+    a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray
+) -> NDArray[np.bool_]:
+    """Whether each segment ``a[i] -> b[i]`` (both (n, 3)) meets the box ``lo <= x <= hi``.
+
+    Liang-Barsky clipping: the part of the segment inside each slab ``lo[k] <= x[k] <= hi[k]``
+    is an interval of its parameter; the segment meets the box where the three intervals and
+    ``[0, 1]`` overlap. A segment touching the box's surface meets it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.array([[-2.0, 0.5, 0.5], [-2.0, 2.0, 0.5]])
+    >>> b = np.array([[2.0, 0.5, 0.5], [2.0, 2.0, 0.5]])
+    >>> segments_enter_box(a, b, np.zeros(3), np.ones(3)).tolist()
+    [True, False]
+    """
+    d = b - a
+    t0 = np.zeros(len(a))
+    t1 = np.ones(len(a))
+    inside = np.ones(len(a), dtype=bool)
+    for k in range(3):
+        dk = d[:, k]
+        flat = np.abs(dk) < 1e-15
+        inside &= ~flat | ((a[:, k] >= lo[k]) & (a[:, k] <= hi[k]))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e0 = np.where(flat, -np.inf, (lo[k] - a[:, k]) / dk)
+            e1 = np.where(flat, np.inf, (hi[k] - a[:, k]) / dk)
+        t0 = np.maximum(t0, np.minimum(e0, e1))
+        t1 = np.minimum(t1, np.maximum(e0, e1))
+    return np.asarray(inside & (t0 <= t1), dtype=bool)

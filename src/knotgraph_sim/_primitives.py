@@ -27,7 +27,7 @@ from knotgraph import ArmAction, BimanualAction, Bounds
 from knotgraph._geometry import jaw_angle
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._geometry import FloatArray, polyline_arc
-from knotgraph_sim._robot import Robot
+from knotgraph_sim._robot import JAW_OPEN, Robot
 from knotgraph_sim._scene import CABLE_RADIUS, PhysicsParams, Scene
 
 __all__ = [
@@ -461,6 +461,7 @@ class Executor:
             # past the pinned end, and pinning it too held it back until it tore apart.
             mine = set(self.scene.cable(name).links)
             bodies = [body for body in bodies if body in mine]
+        self.robot.hold_off(side, bodies)
         tip.update_pins(bodies, PIN_FORCE, PIN_SLIP)
 
     def _hold(self, seconds: float, report: ActionReport) -> None:
@@ -471,15 +472,24 @@ class Executor:
                     self._update_pin(side)
             self._tick(True, report)
 
+    def _touched(self, side: str) -> list[tuple[float, int]]:
+        """The links `side`'s closing jaws take, as (height, body), highest first: those
+        between the jaws (:meth:`Robot.between_jaws`) where the jaws are collision bodies, else
+        (the former tools) those within :data:`JAW_REACH` of the tip in the plane."""
+        if self.scene.physics.jaw_collisions:
+            return self.robot.between_jaws(side)
+        pos, _ = self.robot.tips[side].pose()
+        return self.robot.links_near(pos, JAW_REACH, pos[2] + 2 * CABLE_RADIUS)
+
     def _close(self, side: str, report: ArmReport, cable: str | None = None) -> None:
-        """Close the jaws: grasp the highest link they touch (and note a wedge).
+        """Close the jaws: grasp the highest link between them (and note a wedge).
 
         With `cable`, the highest touched link of that cable wins when the jaws touch it (the
         jaws close around the strand they were centred on, not a strand brushing their side).
+        Nothing between the jaws: the grasp misses (``report.grasped`` stays False).
         """
         tip = self.robot.tips[side]
-        pos, _ = tip.pose()
-        touched = self.robot.links_near(pos, JAW_REACH, pos[2] + 2 * CABLE_RADIUS)
+        touched = self._touched(side)
         self.robot.arm(side).set_jaw(0.0)
         if not touched:
             return
@@ -490,6 +500,7 @@ class Executor:
                 touched = mine + [t for t in touched if t not in mine]
         top_z, body = touched[0]
         tip.attach(body, self.scene.physics.grasp_max_force)
+        self.robot.hold_off(side, [b for _, b in touched])
         report.grasped = True
         cb = cable_of(body)
         report.grasped_cable = cb.name
@@ -597,10 +608,7 @@ class Executor:
             return now
 
         # Approach above the targets, then descend onto the cable (arms only: nothing touched).
-        heights = {}
-        for side, a in arms.items():
-            near = self.robot.links_near(np.array([a.x, a.y]), JAW_REACH, 1.0)
-            heights[side] = near[0][0] if (near and a.grasp) else CABLE_RADIUS
+        heights = {side: self._grasp_height(a, target_cable.get(side)) for side, a in arms.items()}
         self._approach(arms, heights, report)
         t = mark("approach", t)
         if not report.jaw_collision:
@@ -615,6 +623,27 @@ class Executor:
         self._settle(report)
         mark("settle", t)
         return self._finish(report, timings, t0, c0)
+
+    def _grasp_height(self, action: ArmAction, cable: str | None) -> float:
+        """The tool-tip height the jaws go down to for `action`: the top of the cables within
+        :data:`JAW_REACH` of its point; where the jaws are collision bodies and `cable` is
+        named, the height of that cable's axis under the point (the strand the jaws are
+        centred on: jaws going for a strand under another push the upper one aside instead of
+        closing above it). A pin presses on the stage."""
+        xy = np.array([action.x, action.y])
+        near = self.robot.links_near(xy, JAW_REACH, 1.0)
+        if not (near and action.grasp):
+            return CABLE_RADIUS
+        if cable is not None and self.scene.physics.jaw_collisions:
+            a, b = self.scene.link_segments(self.scene.cable(cable))
+            d = b[:, :2] - a[:, :2]
+            t = np.einsum("ij,ij->i", xy[None] - a[:, :2], d)
+            t = np.clip(t / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0.0, 1.0)
+            foot = a + t[:, None] * (b - a)
+            i = int(np.argmin(np.linalg.norm(foot[:, :2] - xy[None], axis=1)))
+            if float(np.linalg.norm(foot[i, :2] - xy)) <= JAW_REACH:
+                return max(CABLE_RADIUS, float(foot[i, 2]))
+        return near[0][0]
 
     def _grasp_and_pull(
         self,
@@ -653,7 +682,7 @@ class Executor:
         self._move(lower, LIFT_SPEED, report, physics=True)
         for side in arms:
             self.robot.tips[side].release()
-            self.robot.arm(side).set_jaw(0.6)
+            self.robot.arm(side).set_jaw(JAW_OPEN)
         self._hold(0.05, report)
 
     def _approach(
@@ -710,6 +739,9 @@ class Executor:
             self._move(home, TRAVEL_SPEED, rep, physics=True)
         else:
             self._kinematic_path([up, home], rep)
+        for side in ("right", "left"):
+            if not self._wedged.get(side):  # away from the cables: the jaws collide again
+                self.robot.let_go(side)
 
     def _settle(self, report: ActionReport) -> None:
         """Let the cables come to rest after an action (at most :data:`SETTLE_TIME`), counted
@@ -769,7 +801,7 @@ class Executor:
         for cid in self._wedged.pop(side, []):
             p.removeConstraint(cid, physicsClientId=c)
         self.robot.tips[side].release()
-        self.robot.arm(side).set_jaw(0.6)
+        self.robot.arm(side).set_jaw(JAW_OPEN)
         self._move(
             {side: (np.array(self.robot.arm(side).home), 0.0)}, TRAVEL_SPEED, report, physics=True
         )

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-from knotgraph_sim._geometry import FloatArray, segment_distances
+from knotgraph_sim._geometry import FloatArray, segment_distances, segments_enter_box
 from knotgraph_sim._scene import CABLE_RADIUS, Scene
 
 __all__ = [
@@ -52,6 +52,18 @@ WRIST_OFFSET = 0.0091
 JAW_LENGTH = 0.0102
 JAW_RADIUS = 0.0025
 """Half the width of the closed jaws (m): two tools closer than twice this collide."""
+JAW_WIDTH = 0.0035
+"""Width of one jaw (m), across its closing direction (along a cable grasped square)."""
+JAW_THICKNESS = 0.0012
+JAW_OPEN = 0.84
+"""Total jaw opening (rad) of open jaws: their tips 8.3 mm apart, 7 mm inside, so that a 5 mm
+cable fits between them with a millimetre to spare on each side (and two cables side by side
+do not)."""
+TOOL_GROUP = 4
+"""Collision group bit of the jaws; their mask is the cables' (PyBullet's default dynamic
+group 1), so they collide with cables only: not with the stage, nor with the other arm (met
+arms are failure B, checked geometrically by :meth:`Robot.jaw_clearance`)."""
+CABLE_GROUP = 1
 
 JOINT_LIMITS: dict[str, tuple[float, float]] = {
     "outer_yaw": (-1.5707, 1.5707),
@@ -81,12 +93,16 @@ def _inertial(mass: float = 0.02) -> str:
     )
 
 
-def _link(name: str, visual: str = "", rgba: str = "0.75 0.75 0.78 1") -> str:
-    vis = ""
+def _link(
+    name: str, visual: str = "", rgba: str = "0.75 0.75 0.78 1", *, collide: bool = False
+) -> str:
+    vis = col = ""
     if visual:
         material = f'<material name="m_{name}"><color rgba="{rgba}"/></material>'
         vis = f"<visual>{visual}{material}</visual>"
-    return f'<link name="{name}">{_inertial()}{vis}</link>'
+        if collide:
+            col = f"<collision>{visual}</collision>"
+    return f'<link name="{name}">{_inertial()}{vis}{col}</link>'
 
 
 def _joint(name: str, kind: str, parent: str, child: str, axis: str, xyz: str = "0 0 0") -> str:
@@ -122,15 +138,14 @@ def psm_urdf(name: str = "psm") -> str:
         _link(
             "wrist_yaw_link", box.format(z=0.0, sx=0.005, sy=0.004, sz=0.003), "0.35 0.35 0.38 1"
         ),
-        _link(
-            "jaw_1_link",
-            box.format(z=-JAW_LENGTH / 2, sx=0.0035, sy=0.0012, sz=JAW_LENGTH),
-            "0.55 0.55 0.58 1",
-        ),
-        _link(
-            "jaw_2_link",
-            box.format(z=-JAW_LENGTH / 2, sx=0.0035, sy=0.0012, sz=JAW_LENGTH),
-            "0.55 0.55 0.58 1",
+        *(
+            _link(
+                f"jaw_{k}_link",
+                box.format(z=-JAW_LENGTH / 2, sx=JAW_WIDTH, sy=JAW_THICKNESS, sz=JAW_LENGTH),
+                "0.55 0.55 0.58 1",
+                collide=True,
+            )
+            for k in (1, 2)
         ),
         _link("tool_tip_link"),
         _joint("outer_yaw", "revolute", "rcm", "yaw_link", "0 1 0"),
@@ -230,6 +245,7 @@ class PsmArm:
     joint_index: dict[str, int] = field(init=False)
     tip_link: int = field(init=False)
     wrist_link: int = field(init=False)
+    jaw_links: tuple[int, int] = field(init=False)
 
     def __post_init__(self) -> None:
         c = self.scene.client
@@ -240,12 +256,18 @@ class PsmArm:
         for j in range(p.getNumJoints(self.body, physicsClientId=c)):
             info = p.getJointInfo(self.body, j, physicsClientId=c)
             self.joint_index[info[1].decode()] = j
-            # Kinematic arm: no collisions with anything (jaw contacts are checked geometrically).
+            # Kinematic arm: only the jaws touch anything, and only cables.
             p.setCollisionFilterGroupMask(self.body, j, 0, 0, physicsClientId=c)
             p.setJointMotorControl2(self.body, j, p.VELOCITY_CONTROL, force=0.0, physicsClientId=c)
             # Mass 0: the physics never integrates the (kinematic) arm; about 30% faster steps.
             p.changeDynamics(self.body, j, mass=0.0, physicsClientId=c)
         p.setCollisionFilterGroupMask(self.body, -1, 0, 0, physicsClientId=c)
+        self.jaw_links = (self.joint_index["jaw_1"], self.joint_index["jaw_2"])
+        if self.scene.physics.jaw_collisions:
+            for j in self.jaw_links:
+                p.setCollisionFilterGroupMask(
+                    self.body, j, TOOL_GROUP, CABLE_GROUP, physicsClientId=c
+                )
         self.tip_link = self.joint_index["tool_tip"]
         self.wrist_link = self.joint_index["outer_wrist_pitch"]
         self._movable = [
@@ -257,13 +279,13 @@ class PsmArm:
         self._lower = [JOINT_LIMITS[n][0] for n in names]
         self._upper = [JOINT_LIMITS[n][1] for n in names]
         self._ranges = [hi - lo for lo, hi in zip(self._lower, self._upper, strict=True)]
-        self._rest = [0.0, 0.0, 0.10, 0.0, 0.0, 0.0, 0.3, 0.3]
+        self._rest = [0.0, 0.0, 0.10, 0.0, 0.0, 0.0, JAW_OPEN / 2, JAW_OPEN / 2]
         # Bumped whenever a joint is set: a repeated move_tip to the same target with no joint
         # set in between (a holding or stopped arm, every control tick) skips the IK.
         self._version = 0
         self._solved: tuple[tuple[float, float, float, float], int] | None = None
         self.set_joints(self._rest)
-        self.jaw = 0.6
+        self.jaw = JAW_OPEN
         self.last_error = 0.0
         self.move_tip(self.home, 0.0)
 
@@ -545,6 +567,8 @@ class Robot:
     right: PsmArm = field(init=False)
     left: PsmArm = field(init=False)
     tips: dict[str, ToolTip] = field(init=False)
+    exempt: dict[str, set[int]] = field(init=False)
+    """Per arm: the cable links its jaws do not collide with now (see :meth:`hold_off`)."""
 
     def __post_init__(self) -> None:
         if self.urdf_path:
@@ -554,6 +578,7 @@ class Robot:
             with tempfile.TemporaryDirectory(prefix="knotgraph-sim-") as folder:
                 self._load_arms(write_psm_urdf(folder))
         self.tips = {"right": ToolTip(self.scene), "left": ToolTip(self.scene)}
+        self.exempt = {"right": set(), "left": set()}
         for side in ("right", "left"):
             self.sync(side)
 
@@ -595,6 +620,62 @@ class Robot:
         b0, b1 = self.left.tool_segment()
         d = segment_distances(a0[None], a1[None], b0[None], b1[None])[0]
         return float(d) - 2.0 * JAW_RADIUS
+
+    def between_jaws(self, side: str) -> list[tuple[float, int]]:
+        """Cable links (of cables in play) whose axis passes between `side`'s open jaws.
+
+        The jaws sweep, as they close, a box in the tool-tip frame: :data:`JAW_WIDTH` wide
+        along the jaws' hinge axis (x), as far as the open tips reach along the closing
+        direction (y, ``JAW_LENGTH * sin(JAW_OPEN / 2)`` either side), and from one cable
+        radius below the tips up to the wrist (z). A link is between the jaws where its
+        capsule axis enters that box. Returns (height, body) pairs, highest first.
+        """
+        pos, orn = self.arm(side).tip_pose()
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        reach = JAW_LENGTH * math.sin(JAW_OPEN / 2)
+        lo = np.array([-JAW_WIDTH / 2, -reach, -CABLE_RADIUS])
+        hi = np.array([JAW_WIDTH / 2, reach, JAW_LENGTH])
+        out: list[tuple[float, int]] = []
+        for cable in self.scene.cables:
+            if cable.extracted:
+                continue
+            a, b = self.scene.link_segments(cable)
+            # Tool-tip frame: rows of (point - tip) @ rot are the points' local coordinates.
+            hits = segments_enter_box((a - pos) @ rot, (b - pos) @ rot, lo, hi)
+            centres = (a + b) / 2
+            for i in np.nonzero(hits)[0]:
+                out.append((float(centres[i, 2]), cable.links[int(i)]))
+        out.sort(reverse=True)
+        return out
+
+    def hold_off(self, side: str, links: list[int]) -> None:
+        """Exempt `links` (and their neighbours in the cable) from `side`'s jaw collisions.
+
+        The closed jaws overlap what they hold: a link fixed to the tool would otherwise be
+        pushed out of the jaws it is fixed to. :meth:`let_go` ends the exemption.
+        """
+        if not self.scene.physics.jaw_collisions:
+            return
+        arm = self.arm(side)
+        c = self.scene.client
+        for link in links:
+            cable = self.scene.owner(link)
+            i = cable.links.index(link)
+            for other in cable.links[max(0, i - 1) : i + 2]:
+                if other in self.exempt[side]:
+                    continue
+                for jaw in arm.jaw_links:
+                    p.setCollisionFilterPair(arm.body, other, jaw, -1, 0, physicsClientId=c)
+                self.exempt[side].add(other)
+
+    def let_go(self, side: str) -> None:
+        """End every :meth:`hold_off` exemption of `side` (the tool is away from the cable)."""
+        arm = self.arm(side)
+        c = self.scene.client
+        for other in self.exempt[side]:
+            for jaw in arm.jaw_links:
+                p.setCollisionFilterPair(arm.body, other, jaw, -1, 1, physicsClientId=c)
+        self.exempt[side].clear()
 
     def links_near(
         self, xy: FloatArray, radius: float, max_height: float

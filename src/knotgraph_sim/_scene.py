@@ -192,6 +192,12 @@ class PhysicsParams:
         link's centre is more than ``SLIP_LAG`` (25 mm, in :mod:`~knotgraph_sim._primitives`)
         from the jaws' tip. A number (m): it slips where the link has moved more than that from
         where the jaws fixed it.
+    jaw_collisions : bool
+        Whether the jaws are collision bodies (default): they push the cables they meet, open
+        jaws straddle a cable, and a grasp closes on the links between the jaws (see
+        :meth:`~knotgraph_sim._robot.Robot.between_jaws`); the links a grasp or a pin holds
+        are exempt from the holding jaws' collisions until the tool is lifted away. False:
+        the jaws touch nothing (the former tools).
     """
 
     links_per_cable: int = 30
@@ -210,8 +216,14 @@ class PhysicsParams:
     grasp_slip_lag: float | None = None
     axial_stiffness: float = 20.0
     tension_stop: float | None = 0.3
+    jaw_collisions: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.jaw_collisions, bool):
+            raise InvalidArgumentError(
+                "PhysicsParams.jaw_collisions must be a bool, not "
+                f"{type(self.jaw_collisions).__name__}"
+            )
         if isinstance(self.sub_steps, bool) or not isinstance(self.sub_steps, int):
             raise InvalidArgumentError(
                 f"PhysicsParams.sub_steps must be an int, not {type(self.sub_steps).__name__}"
@@ -236,10 +248,15 @@ class PhysicsParams:
 
 
 FORMER_PHYSICS = PhysicsParams(
-    sub_steps=1, solver_iterations=20, tension_stop=None, grasp_max_force=4.0
+    sub_steps=1,
+    solver_iterations=20,
+    tension_stop=None,
+    grasp_max_force=4.0,
+    jaw_collisions=False,
 )
 """The physics before issue #14 (one PyBullet step per step, 20 iterations, a 4 N grasp stopped and
-slipped by the grasped link's lag): kept to show what the tug test and the benchmarks reject."""
+slipped by the grasped link's lag, jaws that touch nothing): kept to show what the tug test and
+the benchmarks reject."""
 
 
 @dataclass
