@@ -507,9 +507,12 @@ class Executor:
         idx = cb.links.index(body)
         report.grasped_link = idx
         others = []
+        boxed = self.scene.physics.jaw_collisions
         for z, other in touched[1:]:
             oc = cable_of(other)
-            beside = abs(z - top_z) < CABLE_RADIUS  # side by side, not the strand underneath
+            # The jaws' box holds only what they close on; the former reach, any strand near
+            # the tip: only one side by side with the grasped link, not one underneath it.
+            beside = boxed or abs(z - top_z) < CABLE_RADIUS
             if beside and (oc is not cb or abs(oc.links.index(other) - idx) > 3):
                 others.append(other)
         if others:

@@ -1,0 +1,152 @@
+"""The tools of issue #14 item 3: jaws that are collision bodies and grasps that close on what
+is between them.
+
+Closed jaws swept through a cable push it aside (the former tools, which touch nothing, pass
+through it, which the first test is seen to reject); a grasp centred on a cable takes it, one
+beside it misses; jaws that go for a cable under another close on both (a wedge); two arms sent
+to one point end the episode with failure B.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("pybullet")
+
+from knotgraph import ArmAction, BimanualAction
+from knotgraph_sim import Decision, FailureMode, PhysicsParams, Robot, Scene, run_episode
+from knotgraph_sim._geometry import segments_enter_box
+from knotgraph_sim._primitives import ExecutionPlan, Executor
+from knotgraph_sim._scene import CABLE_RADIUS, FORMER_PHYSICS
+
+pytestmark = pytest.mark.sim
+
+STRAIGHT = np.array([[-0.075, 0.0, CABLE_RADIUS], [0.075, 0.0, CABLE_RADIUS]])
+
+
+def _sweep_closed_jaws_across(physics: PhysicsParams) -> float:
+    """Sweep the right arm's closed jaws 2 cm across a straight cable lying along x; how far
+    (m) the cable's middle moved along the sweep."""
+    scene = Scene(physics=physics)
+    try:
+        cable = scene.add_cable("a", STRAIGHT)
+        scene.settle(max_time=0.5)
+        robot = Robot(scene)
+        mid = len(cable.links) // 2
+        before = scene.link_frames(cable)[0][mid]
+        robot.arm("right").set_jaw(0.0)
+        start = np.array([before[0], -0.01, CABLE_RADIUS])
+        for k in range(61):  # 2 cm at 6 cm/s, one control tick (4 steps) at a time
+            robot.command("right", start + np.array([0.0, 0.02 * k / 60, 0.0]), 0.0)
+            scene.step(4)
+        return float(scene.link_frames(cable)[0][mid][1] - before[1])
+    finally:
+        scene.close()
+
+
+def test_closed_jaws_swept_across_a_cable_push_it_along() -> None:
+    assert _sweep_closed_jaws_across(PhysicsParams()) > 0.005
+
+
+def test_the_former_tools_pass_through_the_cable() -> None:
+    assert abs(_sweep_closed_jaws_across(FORMER_PHYSICS)) < 0.001
+
+
+def _grasp(scene: Scene, x: float, y: float, cable: str | None = None) -> tuple[bool, bool, str]:
+    """Close the right arm's jaws at (x, y) (no refinement, the left arm idle): whether it
+    grasped, whether it wedged, and the grasped cable's name."""
+    executor = Executor(scene, Robot(scene))
+    action = BimanualAction(
+        right=ArmAction(x, y, np.pi / 2, 0.0, 0.0, True),
+        left=ArmAction(0.0, 0.0, 0.0, 0.0, 0.0, True),
+    )
+    plan = ExecutionPlan(action, refiner=None, idle=frozenset({"left"}), cables=(cable, None))
+    report = executor.execute(plan).arms["right"]
+    return report.grasped, report.wedged, report.grasped_cable or ""
+
+
+@pytest.mark.parametrize(("offset", "grasped"), [(0.0, True), (0.002, True), (0.008, False)])
+def test_a_grasp_takes_the_cable_between_the_jaws_and_misses_one_beside_them(
+    offset: float, grasped: bool
+) -> None:
+    scene = Scene()
+    try:
+        scene.add_cable("a", STRAIGHT)
+        scene.settle(max_time=0.5)
+        # theta = pi / 2: the jaws close along y, across the cable.
+        assert _grasp(scene, 0.01, offset)[0] is grasped
+    finally:
+        scene.close()
+
+
+def test_jaws_going_for_a_cable_under_another_close_on_both() -> None:
+    scene = Scene()
+    try:
+        scene.add_cable("a", STRAIGHT)
+        over = np.array([[0.0, -0.07, 3 * CABLE_RADIUS], [0.0, 0.07, 3 * CABLE_RADIUS]])
+        scene.add_cable("b", over, colour="white")
+        scene.settle(max_time=0.5)
+        # Across a (along y): cable b, lying over a at the origin, runs between the jaws too.
+        grasped, wedged, name = _grasp(scene, 0.0, 0.0, cable="a")
+        assert grasped and wedged and name == "a"
+    finally:
+        scene.close()
+
+
+def test_two_arms_sent_to_one_point_are_failure_b() -> None:
+    here = ArmAction(0.01, 0.0, 0.0, 0.0, 0.0, True)
+    result = run_episode(
+        "straight",
+        budget=2,
+        policy=lambda observation: Decision("node_deletion", BimanualAction(here, here)),
+    )
+    assert result.failure_mode == FailureMode.JAW_COLLISION
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.floats(-2.0, 2.0), min_size=6, max_size=6),
+    st.lists(st.floats(0.05, 1.0), min_size=3, max_size=3),
+)
+def test_segments_enter_box_agrees_with_dense_sampling(
+    ends: list[float], size: list[float]
+) -> None:
+    a, b = np.array([ends[:3]]), np.array([ends[3:]])
+    lo, hi = -np.array(size), np.array(size)
+    hit = bool(segments_enter_box(a, b, lo, hi)[0])
+    points = a + np.linspace(0.0, 1.0, 20001)[:, None] * (b - a)  # spacing below 4e-4
+    margin = 1e-3
+    if np.all((points >= lo + margin) & (points <= hi - margin), axis=1).any():
+        assert hit
+    if not np.all((points >= lo - margin) & (points <= hi + margin), axis=1).any():
+        assert not hit
+
+
+def test_jaw_collisions_must_be_a_bool() -> None:
+    from knotgraph.exceptions import InvalidArgumentError
+
+    with pytest.raises(InvalidArgumentError, match="jaw_collisions"):
+        PhysicsParams(jaw_collisions=1)  # type: ignore[arg-type]
+
+
+def test_held_links_are_exempt_from_the_holding_jaws_until_they_are_lifted_away() -> None:
+    scene = Scene()
+    try:
+        cable = scene.add_cable("a", STRAIGHT)
+        scene.settle(max_time=0.5)
+        robot = Robot(scene)
+        mid = cable.links[15]
+        robot.hold_off("right", [mid])
+        assert robot.exempt["right"] == set(cable.links[14:17])
+        robot.let_go("right")
+        assert robot.exempt["right"] == set()
+        arm = robot.arm("right")
+        # Jaws and cable links are in colliding groups: nothing else keeps them apart.
+        info = p.getCollisionShapeData(arm.body, arm.jaw_links[0], physicsClientId=scene.client)
+        assert info, "the jaws have collision shapes"
+    finally:
+        scene.close()
