@@ -96,6 +96,34 @@ def test_pull_grasp_walks_past_a_bend_until_it_is_the_jaw_spacing_from_the_hold(
     assert np.array([pull.dx, pull.dy]) / length == pytest.approx(unit)
 
 
+def test_a_pull_grasp_never_walks_past_the_hold_on_its_own_cable() -> None:
+    # One cable, end 1 (v_r) at x = 0.12: it runs left under the origin to (-0.01, 0), up
+    # 10 mm, right 10 mm, and down over the origin to end 0 at (0, -0.07): a 4 cm loop whose
+    # crossing HULK undoes. Walking from the crossing towards end 0 the 1.5 cm jaw spacing is
+    # first reached past the hold's own pass, at (0, -0.015): a pull there would only tighten
+    # the loop between the jaws. The grasp goes on the loop's farthest point, (-0.01, 0.01).
+    cable = np.array(
+        [
+            [0.0, -0.07, 0.01],
+            [0.0, 0.01, 0.01],
+            [-0.01, 0.01, 0.005],
+            [-0.01, 0.0, 0.0],
+            [0.12, 0.0, 0.0],
+        ]
+    )
+    config = from_polylines([cable], names=["loop"], bounds=WIDE)
+    move = plan_next_move_hulk(config, state=AFTER_REIDEMEISTER)
+    assert isinstance(move, NodeDeletion) and move.end.end == 1
+    assert move.hold.cable == move.target.cable == "loop"
+    hold, pull = _hold_and_pull(move)
+    assert (hold.x, hold.y) == pytest.approx((0.0, 0.0))
+    assert (pull.x, pull.y) == pytest.approx((-0.01, 0.01))
+    # Straight away from the hold, by the arc to end 1 (0.01 down, 0.13 right) plus the margin.
+    length = math.hypot(pull.dx, pull.dy)
+    assert length == pytest.approx(0.14 + PULL_MARGIN)
+    assert np.array([pull.dx, pull.dy]) / length == pytest.approx(np.array([-1.0, 1.0]) / 2**0.5)
+
+
 def test_too_short_a_tail_is_pulled_out_from_the_free_ends_side() -> None:
     # The pull side (towards end 0) is 8 mm left and 10 mm up: too short for a second jaw.
     config = _two([[-0.008, 0.01, 0.0], [-0.008, 0.0, 0.0], [0.12, 0.0, 0.0]])

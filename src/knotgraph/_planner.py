@@ -542,6 +542,22 @@ def _spaced_grasp(line: CableArc, centre: Point, s_cross: float, sign: float) ->
     return s, ok
 
 
+def _loop_apex(line: CableArc, centre: Point, s_a: float, s_b: float) -> float:
+    """Arc position, strictly between `s_a` and `s_b`, of the loop's point farthest from
+    `centre` in the plane.
+
+    Distance from a point is convex along each straight piece of the polyline, so the farthest
+    point is one of the polyline's vertices inside the interval; the interval's middle where
+    none lies inside it. The first of equally far vertices wins.
+    """
+    lo, hi = min(s_a, s_b), max(s_a, s_b)
+    best, best_d = (lo + hi) / 2, -1.0
+    for s, point in zip(line.arc, line.points, strict=True):
+        if lo < s < hi and (d := math.dist(point, centre)) > best_d:
+            best, best_d = s, d
+    return best
+
+
 def _node_deletion_action(
     config: Configuration, crossing: str, hold: PassRef, target: PassRef, end: EndRef
 ) -> tuple[EndRef, NodeDeletionAction | None]:
@@ -559,7 +575,11 @@ def _node_deletion_action(
     for the second jaw, the pull goes on the free end's side instead and draws the short tail out
     through the crossing: the returned end is then the cable's other end (the move's graph effect
     is then the removal of the target pass alone). Where neither side has room, the grasp lies as
-    far along the pull side as the cable allows.
+    far along the pull side as the cable allows. Where the hold is a pass of the target cable
+    itself and the walk reaches it (within the jaw spacing of it, or past it), the grasp goes on
+    the loop between the target and the hold, at its point farthest from the crossing
+    (:func:`_loop_apex`): past the hold, the pull would only tighten the loop between the jaws
+    (a tight overhand then took the same Node Deletion until the budget was spent).
     """
     geometry = config.geometry
     if geometry is None or (centre := geometry.crossings.get(crossing)) is None:
@@ -573,6 +593,14 @@ def _node_deletion_action(
     # Walk away from the free end: towards end 0 when the free end is end 1, and vice versa.
     sign = -1.0 if end.end == 1 else 1.0
     s_grasp, ok = _spaced_grasp(line, centre, s_cross, sign)
+    if hold.cable == target.cable:
+        s_hold = path.at_pass[hold.index]
+        if sign * (s_hold - s_cross) > 0 and sign * (s_grasp - s_hold) > -MIN_GRASP_SPACING:
+            # The walk reached the hold's own pass: a grasp there pulls against the hold and
+            # only tightens the loop between the two jaws. Grasp that loop instead, at its
+            # point farthest from the crossing.
+            s_grasp = _loop_apex(line, centre, s_cross, s_hold)
+            ok = True
     last_on_pull_side = target.index == (0 if sign < 0 else len(path.at_pass) - 1)
     if not ok and last_on_pull_side:
         s_other, ok_other = _spaced_grasp(line, centre, s_cross, -sign)
