@@ -18,7 +18,12 @@ from knotgraph._cli_app import print_version, run_command
 from knotgraph.cli import VERBOSITY, configure_logging, logging_restored
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim import cli
-from knotgraph_sim._executors import EXECUTOR_OPTIONS, ExecutorOption, positive_int
+from knotgraph_sim._executors import (
+    EXECUTOR_OPTIONS,
+    ExecutorOption,
+    non_negative_int,
+    positive_int,
+)
 
 __all__ = ["PROG", "build_app", "run"]
 
@@ -146,6 +151,14 @@ def _bench_command(
             help="Planner moves per episode (default: the tier's).",
         ),
     ] = None,
+    first_seed: Annotated[
+        int,
+        typer.Option(
+            parser=_checked(non_negative_int),
+            metavar="S",
+            help="Row r's trial k runs seed S + k + 1000 r (default 0, the Table I seeds).",
+        ),
+    ] = 0,
 ) -> None:
     """Success rates and action counts per tier and colours (bench.json, .md, .png)."""
     chosen = _tiers(tiers)
@@ -159,6 +172,7 @@ def _bench_command(
             progress=not (no_progress or VERBOSITY["quiet"]),
             budget=budget,
             executor={**how, "task_timeout": task_timeout},
+            first_seed=first_seed,
         )
     )
 

@@ -173,9 +173,12 @@ def _median_float(values: list[float]) -> float | None:
 
 
 def _jobs(
-    trials: int, tiers: tuple[int, ...], planners: tuple[str, ...]
+    trials: int, tiers: tuple[int, ...], planners: tuple[str, ...], first_seed: int = 0
 ) -> list[tuple[str, int, str, str, int]]:
-    """The benchmark's episodes: (knot, seed, colours, planner, tier), in run order."""
+    """The benchmark's episodes: (knot, seed, colours, planner, tier), in run order.
+
+    Row r's trial k runs seed ``first_seed + k + r * SEED_STRIDE``.
+    """
     jobs: list[tuple[str, int, str, str, int]] = []
     for planner in planners:
         for tier in tiers:
@@ -184,7 +187,7 @@ def _jobs(
                 for k in range(trials if knots else 0):
                     # Each colour row gets its own seeds: ground-truth perception ignores
                     # colour, so shared seeds would replay the same episodes.
-                    seed = k + SEED_STRIDE * row
+                    seed = first_seed + k + SEED_STRIDE * row
                     jobs.append((knots[k % len(knots)], seed, colours, planner, tier))
     return jobs
 
@@ -303,6 +306,7 @@ def bench(
     retries: int = 2,
     task_timeout: float | None = None,
     budget: int | None = None,
+    first_seed: int = 0,
 ) -> list[dict[str, Any]]:
     """Run the benchmark and write JSON, markdown and a plot into `output`; return the rows.
 
@@ -316,7 +320,10 @@ def bench(
     the episodes run and how a failed one is retried (see
     :func:`knotgraph_sim._executors.make_executor`); every retry and every episode given up on
     is reported on stderr. `budget` caps each episode's planner moves (default: the tier's);
-    it is part of the episode's record and of its key.
+    it is part of the episode's record and of its key. `first_seed` shifts every row's seeds
+    (row r's trial k runs seed ``first_seed + k + r * SEED_STRIDE``): the Table I seeds start
+    at 0; a run on seeds no rule was developed on starts elsewhere (``benchmarks/SIM_RESULTS.md``
+    says which).
     """
     if trials < 1 or workers < 1:
         raise InvalidActionError(
@@ -324,10 +331,15 @@ def bench(
         )
     if budget is not None and budget < 1:
         raise InvalidActionError(f"bench: budget must be at least 1, not {budget}")
+    if not 0 <= first_seed <= SEED_STRIDE - trials:
+        raise InvalidActionError(
+            f"bench: first_seed must lie in [0, {SEED_STRIDE - trials}] (the colour rows' seeds"
+            f" are {SEED_STRIDE} apart), not {first_seed}"
+        )
     runner = executor_from_options(
         executor, workers=workers, address=address, retries=retries, timeout=task_timeout
     )
-    jobs = _jobs(trials, tiers, planners)
+    jobs = _jobs(trials, tiers, planners, first_seed)
     os.makedirs(output, exist_ok=True)
     path = os.path.join(output, "episodes.jsonl")
     finished = _resume(path)
@@ -688,12 +700,13 @@ def bench_command(
     progress: bool,
     budget: int | None,
     executor: dict[str, Any],
+    first_seed: int = 0,
 ) -> int:
     """``knotgraph-sim bench``: run :func:`bench` and print its ``bench.md``.
 
     Parameters
     ----------
-    trials, tiers, output, progress, budget
+    trials, tiers, output, progress, budget, first_seed
         As :func:`bench`.
     planner : {"iron-man", "hulk", "both"}
         The planners to run.
@@ -714,6 +727,7 @@ def bench_command(
         output=output,
         progress=progress,
         budget=budget,
+        first_seed=first_seed,
         **executor,
     )
     with open(os.path.join(output, "bench.md"), encoding="utf-8") as fh:

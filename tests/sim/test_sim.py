@@ -22,6 +22,7 @@ from knotgraph import (
     plan_next_move,
 )
 from knotgraph.actions import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN
+from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim import (
     CABLE_LENGTH,
     CABLE_RADIUS,
@@ -41,7 +42,7 @@ from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._knots import resolve_knot
 from knotgraph_sim._referee import referee_extractions
 from knotgraph_sim._scene import _height_scale
-from knotgraph_sim.cli import _jobs
+from knotgraph_sim.cli import _jobs, bench
 
 pytestmark = pytest.mark.sim
 
@@ -429,6 +430,13 @@ def test_bench_gives_each_colour_row_its_own_seeds() -> None:
     jobs = _jobs(3, (1,), ("iron-man",))
     seeds = [(knot, seed) for knot, seed, *_ in jobs]
     assert len(set(seeds)) == len(seeds)
+
+
+def test_bench_first_seed_shifts_every_rows_seeds() -> None:
+    table = {(knot, seed - 100) for knot, seed, *_ in _jobs(3, (1,), ("iron-man",), 100)}
+    assert table == {(knot, seed) for knot, seed, *_ in _jobs(3, (1,), ("iron-man",))}
+    with pytest.raises(InvalidActionError, match="first_seed must lie in"):
+        bench(trials=3, tiers=(1,), first_seed=998, output="unused")
 
 
 def test_import_without_pybullet_raises_a_clear_install_hint() -> None:
