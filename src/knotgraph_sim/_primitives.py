@@ -1,15 +1,17 @@
 """Executing bilateral action tuples on the simulated robot, LOKI refinement and recovery moves.
 
 An :class:`~knotgraph.ArmAction` ``(x, y, theta, dx, dy, grasp)`` runs in phases, both arms at
-the same time: approach above (x, y) with jaw angle theta, descend onto the cable, close (a
-grasp attaches to the cable link the closing jaws touch) or press with open jaws (a soft pin,
-force-bounded so cable can slip), lift grasping arms that move, move by (dx, dy), lower,
-release, retreat home, then let the cable settle. A grasping arm stops moving when the cable
-pulls back harder than its grasp holds (the grasped link trails the jaws by more than
-:data:`TENSION_LAG`), and loses the cable (``slipped``) when it trails by more than the scene's
-:attr:`~knotgraph_sim.PhysicsParams.grasp_slip_lag`; the grasp constraint's force is bounded by
-:attr:`~knotgraph_sim.PhysicsParams.grasp_max_force` (today's defaults: 4 N, and a slip where the
-link is 25 mm from the tip).
+the same time: approach above (x, y) with jaw angle theta, descend onto the cable (to the named
+cable's own strand), close (a grasp attaches to the cable link between the closing jaws, and
+pinches any other strand between them too: a wedge; with nothing between them it misses) or
+press with open jaws (a soft pin, force-bounded so cable can slip), lift grasping arms that
+move, move by (dx, dy), lower, release, retreat home, then let the cable settle. Every tick a
+grasping arm reads the tension it feels (:attr:`~knotgraph_sim.PhysicsParams.axial_stiffness`
+times the strain of the grasped cable on the grasp's loaded side): it stops above
+:attr:`~knotgraph_sim.PhysicsParams.tension_stop` and its grasp slips above
+:attr:`~knotgraph_sim.PhysicsParams.grasp_max_force` (defaults 0.3 N and 1 N; the former lag
+rule with ``tension_stop=None``). Where :attr:`~knotgraph_sim.PhysicsParams.jaw_collisions` is
+on (the default) the jaws push the cables they meet on the way.
 """
 
 from __future__ import annotations

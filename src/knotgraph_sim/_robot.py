@@ -22,8 +22,11 @@ are 10.2 mm long and the pitch-to-yaw offset is 9.1 mm, as on that instrument.
 The arms are kinematic: each control tick solves IK for the wanted tool-tip pose, sets the joints
 (clamped to their limits) and reads the tool tip back by forward kinematics. The cable is driven
 through a mass-0, collision-free *tool-tip body* that follows that forward-kinematics tip: a grasp
-is a fixed constraint from it to the cable link the closing jaws touch; a soft pin is a set of
-force-bounded point constraints to the links under the open jaws, re-anchored as they slip.
+is a fixed constraint from it to the cable link between the closing jaws
+(:meth:`Robot.between_jaws`); a soft pin is a set of force-bounded point constraints to the
+links under the open jaws, re-anchored as they slip. The jaws themselves are collision bodies
+(with :attr:`~knotgraph_sim.PhysicsParams.jaw_collisions`): moved kinematically, they push the
+cables they meet, except the links they hold (:meth:`Robot.hold_off`).
 """
 
 from __future__ import annotations
