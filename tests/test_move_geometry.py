@@ -23,8 +23,9 @@ from knotgraph import (
     plan_next_move,
     plan_next_move_hulk,
 )
+from knotgraph._geometry import CableArc
 from knotgraph._moves import ArmAction
-from knotgraph._planner import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN
+from knotgraph._planner import BOUND_MARGIN, MIN_GRASP_SPACING, PULL_MARGIN, _cable_path
 from knotgraph.strategies import geometric_configurations
 
 WIDE = (-0.3, -0.3, 0.3, 0.3)
@@ -148,6 +149,40 @@ def test_pull_is_shortened_inside_the_bounds_but_never_turned_back() -> None:
     _, pull = _hold_and_pull(move)
     assert pull.x + pull.dx == pytest.approx(-0.05 + BOUND_MARGIN)
     assert pull.dx < 0 and pull.dy == 0.0
+
+
+def _arcs_at(line: CableArc, point: tuple[float, float]) -> list[float]:
+    """Every arc position at which `line` passes through `point` (within 1e-9 m)."""
+    out = []
+    for k in range(1, len(line.points)):
+        a, b = np.array(line.points[k - 1]), np.array(line.points[k])
+        d = b - a
+        t = float(np.clip(np.dot(np.array(point) - a, d) / max(float(np.dot(d, d)), 1e-24), 0, 1))
+        if float(np.linalg.norm(a + t * d - np.array(point))) < 1e-9:
+            out.append(line.arc[k - 1] + t * (line.arc[k] - line.arc[k - 1]))
+    return out
+
+
+@given(geometric_configurations(cables=(1, 2)))
+def test_a_pull_grasp_on_the_holds_own_cable_lies_between_the_target_and_the_hold(
+    config: Configuration,
+) -> None:
+    for planner in (plan_next_move, plan_next_move_hulk):
+        move = planner(config, state=AFTER_REIDEMEISTER)
+        if not isinstance(move, NodeDeletion) or move.action is None:
+            continue
+        if move.hold.cable != move.target.cable:
+            continue
+        path = _cable_path(config, move.target.cable)
+        assert path is not None
+        s_cross, s_hold = path.at_pass[move.target.index], path.at_pass[move.hold.index]
+        sign = -1.0 if move.end.end == 1 else 1.0  # the pull side: away from the free end
+        if sign * (s_hold - s_cross) <= 0:
+            continue  # the hold's pass is on the free end's side: no loop to stay inside
+        pull = move.action.left if move.hold_arm == "right" else move.action.right
+        arcs = _arcs_at(path.line, (pull.x, pull.y))
+        assert arcs, "the pull grasp lies on its cable"
+        assert any(sign * (s - s_cross) > 0 and sign * (s_hold - s) > 0 for s in arcs)
 
 
 @given(geometric_configurations(cables=(1, 3)))

@@ -542,6 +542,23 @@ def _spaced_grasp(line: CableArc, centre: Point, s_cross: float, sign: float) ->
     return s, ok
 
 
+def _pull_grasp(
+    line: CableArc, centre: Point, s_cross: float, sign: float, s_hold: float | None
+) -> tuple[float, bool]:
+    """:func:`_spaced_grasp`, short of the hold where the hold is a pass of the same cable (at
+    `s_hold`) that the walk reaches: within the jaw spacing of it, or past it, a grasp pulls
+    against the hold and only tightens the loop between the two jaws; the grasp goes on that
+    loop instead, at its point farthest from the crossing (:func:`_loop_apex`)."""
+    s, ok = _spaced_grasp(line, centre, s_cross, sign)
+    if (
+        s_hold is not None
+        and sign * (s_hold - s_cross) > 0
+        and sign * (s - s_hold) > -MIN_GRASP_SPACING
+    ):
+        return _loop_apex(line, centre, s_cross, s_hold), True
+    return s, ok
+
+
 def _loop_apex(line: CableArc, centre: Point, s_a: float, s_b: float) -> float:
     """Arc position, strictly between `s_a` and `s_b`, of the loop's point farthest from
     `centre` in the plane.
@@ -578,7 +595,7 @@ def _node_deletion_action(
     far along the pull side as the cable allows. Where the hold is a pass of the target cable
     itself and the walk reaches it (within the jaw spacing of it, or past it), the grasp goes on
     the loop between the target and the hold, at its point farthest from the crossing
-    (:func:`_loop_apex`): past the hold, the pull would only tighten the loop between the jaws
+    (:func:`_pull_grasp`): past the hold, the pull would only tighten the loop between the jaws
     (a tight overhand then took the same Node Deletion until the budget was spent).
     """
     geometry = config.geometry
@@ -592,18 +609,11 @@ def _node_deletion_action(
     s_cross = path.at_pass[target.index]
     # Walk away from the free end: towards end 0 when the free end is end 1, and vice versa.
     sign = -1.0 if end.end == 1 else 1.0
-    s_grasp, ok = _spaced_grasp(line, centre, s_cross, sign)
-    if hold.cable == target.cable:
-        s_hold = path.at_pass[hold.index]
-        if sign * (s_hold - s_cross) > 0 and sign * (s_grasp - s_hold) > -MIN_GRASP_SPACING:
-            # The walk reached the hold's own pass: a grasp there pulls against the hold and
-            # only tightens the loop between the two jaws. Grasp that loop instead, at its
-            # point farthest from the crossing.
-            s_grasp = _loop_apex(line, centre, s_cross, s_hold)
-            ok = True
+    s_hold = path.at_pass[hold.index] if hold.cable == target.cable else None
+    s_grasp, ok = _pull_grasp(line, centre, s_cross, sign, s_hold)
     last_on_pull_side = target.index == (0 if sign < 0 else len(path.at_pass) - 1)
     if not ok and last_on_pull_side:
-        s_other, ok_other = _spaced_grasp(line, centre, s_cross, -sign)
+        s_other, ok_other = _pull_grasp(line, centre, s_cross, -sign, s_hold)
         if ok_other:
             end, sign, s_grasp = end.other(), -sign, s_other
     tangent = line.tangent_at(s_grasp)
