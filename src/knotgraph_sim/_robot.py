@@ -271,6 +271,15 @@ class PsmArm:
                 p.setCollisionFilterGroupMask(
                     self.body, j, TOOL_GROUP, CABLE_GROUP, physicsClientId=c
                 )
+                physics = self.scene.physics
+                if physics.jaw_stiffness is not None:
+                    p.changeDynamics(
+                        self.body,
+                        j,
+                        contactStiffness=physics.jaw_stiffness,
+                        contactDamping=physics.jaw_damping,
+                        physicsClientId=c,
+                    )
         self.tip_link = self.joint_index["tool_tip"]
         self.wrist_link = self.joint_index["outer_wrist_pitch"]
         self._movable = [

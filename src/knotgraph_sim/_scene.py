@@ -198,6 +198,18 @@ class PhysicsParams:
         :meth:`~knotgraph_sim._robot.Robot.between_jaws`); the links a grasp or a pin holds
         are exempt from the holding jaws' collisions until the tool is lifted away. False:
         the jaws touch nothing (the former tools).
+    jaw_stiffness, jaw_damping : float or None, float
+        The jaws' contact with a cable as a spring (N/m) and damper (N s/m): 300 N/m pushes
+        with 0.3 N (the tension stop) at a millimetre, near-critically damped (0.3 N s/m;
+        critical is 0.35 for a 0.1 g link).
+        The arms are kinematic, so a rigid jaw pushes with whatever force it takes: a strand
+        trapped between a moving jaw and another strand was pressed through that strand (the
+        referee's pass-through, ``benchmarks/SIM_RESULTS.md``); a compliant jaw sinks into the
+        trapped strand instead (a tool artefact, not a change of the cables' topology) and
+        still pushes a free strand along (``tests/sim/test_jaws.py``: a strand trapped
+        against a fixed one keeps 0.75 of a diameter from it at 300 N/m, 0.52 at 1000, 0.31
+        rigid; a free cable swept by 2 cm moves 1.4 cm either way). ``None``: rigid
+        (PyBullet's default contact).
     """
 
     links_per_cable: int = 30
@@ -217,6 +229,8 @@ class PhysicsParams:
     axial_stiffness: float = 20.0
     tension_stop: float | None = 0.3
     jaw_collisions: bool = True
+    jaw_stiffness: float | None = 300.0
+    jaw_damping: float = 0.3
 
     def __post_init__(self) -> None:
         if not isinstance(self.jaw_collisions, bool):
@@ -232,9 +246,16 @@ class PhysicsParams:
             raise InvalidArgumentError(
                 f"PhysicsParams.sub_steps must lie in [1, 16], not {self.sub_steps}"
             )
-        for name in ("grasp_max_force", "grasp_slip_lag", "axial_stiffness", "tension_stop"):
+        for name in (
+            "grasp_max_force",
+            "grasp_slip_lag",
+            "axial_stiffness",
+            "tension_stop",
+            "jaw_stiffness",
+            "jaw_damping",
+        ):
             value = getattr(self, name)
-            if name in ("grasp_slip_lag", "tension_stop") and value is None:
+            if name in ("grasp_slip_lag", "tension_stop", "jaw_stiffness") and value is None:
                 continue
             if (
                 not isinstance(value, (int, float))

@@ -19,7 +19,7 @@ pytest.importorskip("pybullet")
 
 from knotgraph import ArmAction, BimanualAction
 from knotgraph_sim import Decision, FailureMode, PhysicsParams, Robot, Scene, run_episode
-from knotgraph_sim._geometry import segments_enter_box
+from knotgraph_sim._geometry import segment_distances, segments_enter_box
 from knotgraph_sim._primitives import ExecutionPlan, Executor
 from knotgraph_sim._scene import CABLE_RADIUS, FORMER_PHYSICS
 
@@ -150,3 +150,47 @@ def test_held_links_are_exempt_from_the_holding_jaws_until_they_are_lifted_away(
         assert info, "the jaws have collision shapes"
     finally:
         scene.close()
+
+
+def _press_a_strand_against_a_fixed_one(physics: PhysicsParams) -> float:
+    """Sweep closed jaws across cable a towards cable b, lying beside a and fixed in place; the
+    smallest distance between the two cables' axes, in diameters, during the sweep."""
+    scene = Scene(physics=physics)
+    try:
+        a = scene.add_cable("a", STRAIGHT)
+        b = scene.add_cable("b", STRAIGHT + np.array([0.0, 0.0055, 0.0]), colour="white")
+        c = scene.client
+        for link in b.links:  # cable b is immovable: cable a is trapped between it and a jaw
+            pos = p.getBasePositionAndOrientation(link, physicsClientId=c)[0]
+            p.createConstraint(
+                link, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, physicsClientId=c
+            )
+        scene.settle(max_time=0.3)
+        robot = Robot(scene)
+        robot.arm("right").set_jaw(0.0)
+        start = np.array([0.0, -0.008, CABLE_RADIUS])
+        closest = np.inf
+        for k in range(61):  # 2 cm at 6 cm/s: far past where cable a can go
+            robot.command("right", start + np.array([0.0, 0.02 * k / 60, 0.0]), np.pi / 2)
+            scene.step(4)
+            a0, a1 = scene.link_segments(a)
+            b0, b1 = scene.link_segments(b)
+            n = len(a0)
+            d = segment_distances(
+                np.repeat(a0, n, axis=0),
+                np.repeat(a1, n, axis=0),
+                np.tile(b0, (n, 1)),
+                np.tile(b1, (n, 1)),
+            )
+            closest = min(closest, float(d.min()))
+        return closest / (2 * CABLE_RADIUS)
+    finally:
+        scene.close()
+
+
+def test_compliant_jaws_do_not_press_a_trapped_strand_through_another() -> None:
+    assert _press_a_strand_against_a_fixed_one(PhysicsParams()) > 0.6
+
+
+def test_rigid_jaws_press_a_trapped_strand_through_another() -> None:
+    assert _press_a_strand_against_a_fixed_one(PhysicsParams(jaw_stiffness=None)) < 0.5
