@@ -151,6 +151,13 @@ def test_pull_is_shortened_inside_the_bounds_but_never_turned_back() -> None:
     assert pull.dx < 0 and pull.dy == 0.0
 
 
+def _planned_node_deletions(config: Configuration) -> list[NodeDeletion]:
+    """The Node Deletions with an action that IRON-MAN and HULK plan after the Reidemeister
+    move (none where a planner plans something else)."""
+    moves = [p(config, state=AFTER_REIDEMEISTER) for p in (plan_next_move, plan_next_move_hulk)]
+    return [m for m in moves if isinstance(m, NodeDeletion) and m.action is not None]
+
+
 def _arcs_at(line: CableArc, point: tuple[float, float]) -> list[float]:
     """Every arc position at which `line` passes through `point` (within 1e-9 m)."""
     out = []
@@ -167,10 +174,8 @@ def _arcs_at(line: CableArc, point: tuple[float, float]) -> list[float]:
 def test_a_pull_grasp_on_the_holds_own_cable_lies_between_the_target_and_the_hold(
     config: Configuration,
 ) -> None:
-    for planner in (plan_next_move, plan_next_move_hulk):
-        move = planner(config, state=AFTER_REIDEMEISTER)
-        if not isinstance(move, NodeDeletion) or move.action is None:
-            continue
+    for move in _planned_node_deletions(config):
+        assert move.action is not None
         if move.hold.cable != move.target.cable:
             continue
         path = _cable_path(config, move.target.cable)
@@ -189,10 +194,7 @@ def test_a_pull_grasp_on_the_holds_own_cable_lies_between_the_target_and_the_hol
 def test_node_deletion_holds_at_the_crossing_and_pulls_away_inside_the_bounds(
     config: Configuration,
 ) -> None:
-    for planner in (plan_next_move, plan_next_move_hulk):
-        move = planner(config, state=AFTER_REIDEMEISTER)
-        if not isinstance(move, NodeDeletion) or move.action is None:
-            continue
+    for move in _planned_node_deletions(config):
         assert config.geometry is not None and config.geometry.bounds is not None
         b = config.geometry.bounds
         hold, pull = _hold_and_pull(move)
