@@ -29,7 +29,7 @@ from knotgraph import ArmAction, BimanualAction, Bounds
 from knotgraph._geometry import jaw_angle
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._geometry import FloatArray, polyline_arc
-from knotgraph_sim._robot import JAW_OPEN, Robot
+from knotgraph_sim._robot import JAW_OPEN, PARKED_JAW, Robot
 from knotgraph_sim._scene import CABLE_RADIUS, PhysicsParams, Scene
 
 __all__ = [
@@ -695,6 +695,8 @@ class Executor:
     ) -> None:
         """Bring the tools above their targets and down onto the cable (kinematic, nothing
         touched yet), avoiding jaw collisions where moving one arm at a time does."""
+        for side in arms:
+            self.robot.arm(side).set_jaw(JAW_OPEN)
         above = {s: (np.array([a.x, a.y, TRAVEL_HEIGHT]), a.theta) for s, a in arms.items()}
         down = {s: (np.array([a.x, a.y, heights[s]]), a.theta) for s, a in arms.items()}
         self._kinematic_path([above, down], report)
@@ -747,6 +749,7 @@ class Executor:
         for side in ("right", "left"):
             if not self._wedged.get(side):  # away from the cables: the jaws collide again
                 self.robot.let_go(side)
+                self.robot.arm(side).set_jaw(PARKED_JAW)
 
     def _settle(self, report: ActionReport) -> None:
         """Let the cables come to rest after an action (at most :data:`SETTLE_TIME`), counted

@@ -62,6 +62,10 @@ JAW_OPEN = 0.84
 """Total jaw opening (rad) of open jaws: their tips 8.3 mm apart, 7 mm inside, so that a 5 mm
 cable fits between them with a millimetre to spare on each side (and two cables side by side
 do not)."""
+PARKED_JAW = 0.6
+"""Jaw opening (rad) of a tool parked at home, as the learned perception's images show it (its
+tool mask is rendered with the arms in this pose); tools open to :data:`JAW_OPEN` on their way
+down to the cable."""
 TOOL_GROUP = 4
 """Collision group bit of the jaws; their mask is the cables' (PyBullet's default dynamic
 group 1), so they collide with cables only: not with the stage, nor with the other arm (met
@@ -291,13 +295,13 @@ class PsmArm:
         self._lower = [JOINT_LIMITS[n][0] for n in names]
         self._upper = [JOINT_LIMITS[n][1] for n in names]
         self._ranges = [hi - lo for lo, hi in zip(self._lower, self._upper, strict=True)]
-        self._rest = [0.0, 0.0, 0.10, 0.0, 0.0, 0.0, JAW_OPEN / 2, JAW_OPEN / 2]
+        self._rest = [0.0, 0.0, 0.10, 0.0, 0.0, 0.0, PARKED_JAW / 2, PARKED_JAW / 2]
         # Bumped whenever a joint is set: a repeated move_tip to the same target with no joint
         # set in between (a holding or stopped arm, every control tick) skips the IK.
         self._version = 0
         self._solved: tuple[tuple[float, float, float, float], int] | None = None
         self.set_joints(self._rest)
-        self.jaw = JAW_OPEN
+        self.jaw = PARKED_JAW
         self.last_error = 0.0
         self.move_tip(self.home, 0.0)
 
