@@ -293,6 +293,21 @@ def _resume(path: str) -> dict[tuple[Any, ...], dict[str, Any]]:
     return finished
 
 
+def _check_bench(trials: int, workers: int, budget: int | None, first_seed: int) -> None:
+    """:func:`bench`'s argument checks (:class:`InvalidActionError` naming the argument)."""
+    if trials < 1 or workers < 1:
+        raise InvalidActionError(
+            f"bench: trials and workers must be at least 1, not {trials}, {workers}"
+        )
+    if budget is not None and budget < 1:
+        raise InvalidActionError(f"bench: budget must be at least 1, not {budget}")
+    if not 0 <= first_seed <= SEED_STRIDE - trials:
+        raise InvalidActionError(
+            f"bench: first_seed must lie in [0, {SEED_STRIDE - trials}] (the colour rows' seeds"
+            f" are {SEED_STRIDE} apart), not {first_seed}"
+        )
+
+
 def bench(
     *,
     trials: int = 12,
@@ -325,17 +340,7 @@ def bench(
     at 0; a run on seeds no rule was developed on starts elsewhere (``benchmarks/SIM_RESULTS.md``
     says which).
     """
-    if trials < 1 or workers < 1:
-        raise InvalidActionError(
-            f"bench: trials and workers must be at least 1, not {trials}, {workers}"
-        )
-    if budget is not None and budget < 1:
-        raise InvalidActionError(f"bench: budget must be at least 1, not {budget}")
-    if not 0 <= first_seed <= SEED_STRIDE - trials:
-        raise InvalidActionError(
-            f"bench: first_seed must lie in [0, {SEED_STRIDE - trials}] (the colour rows' seeds"
-            f" are {SEED_STRIDE} apart), not {first_seed}"
-        )
+    _check_bench(trials, workers, budget, first_seed)
     runner = executor_from_options(
         executor, workers=workers, address=address, retries=retries, timeout=task_timeout
     )

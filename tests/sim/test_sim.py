@@ -41,6 +41,7 @@ from knotgraph_sim import (
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._knots import resolve_knot
 from knotgraph_sim._referee import referee_extractions
+from knotgraph_sim._robot import JAW_RADIUS
 from knotgraph_sim._scene import _height_scale
 from knotgraph_sim.cli import _jobs, bench
 
@@ -371,7 +372,12 @@ def test_planned_node_deletions_on_dense_knots_space_the_grasps_and_pull_the_end
             else (action.left, action.right)
         )
         assert (hold.x, hold.y) == config.geometry.crossings[move.crossing]  # type: ignore[union-attr]
-        assert math.dist((hold.x, hold.y), (pull.x, pull.y)) >= MIN_GRASP_SPACING - 1e-9
+        # The jaw spacing, except on a small loop whose hold is a pass of the pulled cable itself
+        # (the planner's _pull_grasp: there the grasp goes on the loop, however small, apart
+        # from the hold by more than the two tools' widths).
+        small_loop = move.hold.cable == move.cable
+        least = 2 * JAW_RADIUS if small_loop else MIN_GRASP_SPACING
+        assert math.dist((hold.x, hold.y), (pull.x, pull.y)) >= least - 1e-9
         # At least the free end's arc from the crossing plus the margin (the grasp lies further
         # out), unless the bounds shortened it.
         total, at_pass = _arc_positions(config, move.cable)
