@@ -360,7 +360,7 @@ def test_bench_passes_every_option_on(
 ) -> None:
     out = str(tmp_path / "b")
     args = ["--trials", "3", "--planner", "hulk", "--workers", "2", "--retries", "0"]
-    args += ["--task-timeout", "5", "--budget", "4", "--output", out]
+    args += ["--task-timeout", "5", "--budget", "4", "--first-seed", "100", "--output", out]
     code, stdout, _ = _sim(capsys, "bench", *args)
     assert code == 0 and stdout == "| table |\n\n"
     assert bench_calls[-1] == {
@@ -370,6 +370,7 @@ def test_bench_passes_every_option_on(
         "output": out,
         "progress": True,
         "budget": 4,
+        "first_seed": 100,
         "executor": "local",
         "workers": 2,
         "address": None,
