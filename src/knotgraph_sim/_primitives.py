@@ -192,6 +192,8 @@ class ArmReport:
     wedged: bool = False
     tension_stop: bool = False
     slipped: bool = False
+    wedge_slipped: bool = False
+    """A strand pinched between the jaws slipped out past the grasp's force."""
     max_tension: float = 0.0
     reach_error: float = 0.0
 
@@ -352,7 +354,8 @@ class Executor:
     on_tick: Callable[[], None] | None = None
     tick_every: int = 6
     _ticks: int = 0
-    _wedged: dict[str, list[int]] = field(default_factory=dict)
+    _wedged: dict[str, list[tuple[int, int]]] = field(default_factory=dict)
+    """Per arm: the (constraint, link) of each strand pinched between its closed jaws."""
     _pin_cable: dict[str, str | None] = field(default_factory=dict)
 
     # -- low-level motion -----------------------------------------------------------------
@@ -366,6 +369,8 @@ class Executor:
             self.scene.step(TICK_STEPS)
             report.physics_steps += TICK_STEPS
             report.sim_time += TICK_STEPS * self.scene.physics.time_step
+            if self._wedged:
+                self._wedges_slip(report)
         self._ticks += 1
         if self.on_tick is not None and self._ticks % self.tick_every == 0:
             self.on_tick()
@@ -379,11 +384,17 @@ class Executor:
         physics: bool,
         watch: dict[str, str] | None = None,
         guard: Callable[[], bool] | None = None,
+        holds: frozenset[str] = frozenset(),
     ) -> None:
         """Move the named tips in straight lines to their goals at `speed`, simultaneously.
 
         `guard` is called every :data:`GUARD_EVERY` metres; when it returns True every tip stops
-        where it is (``report.guard_stop``).
+        where it is (``report.guard_stop``). A watched grasp that feels the tension stop stops
+        its own tip; where that grasp is one of the `holds` (arms that grasp and do not move), every
+        tip stops: the
+        pull is stretching the held cable through the knot, and going on would only stretch it
+        further until the hold slips, and a hold letting go of a stretched chain at once
+        whips it through the other strands (``benchmarks/SIM_RESULTS.md``).
         """
         starts = {side: self.robot.tips[side].pose()[0] for side in goals}
         dist = max(float(np.linalg.norm(goals[s][0] - starts[s])) for s in goals)
@@ -413,25 +424,45 @@ class Executor:
                         report.arms[side].slipped = True
                         report.arms[side].grasped = False
                     elif self._taut(lag, tension) and side not in stopped:
-                        stopped[side] = tip.pose()[0]
                         report.arms[side].tension_stop = True
+                        for s in goals if side in holds else (side,):
+                            stopped.setdefault(s, self.robot.tips[s].pose()[0])
             if report.jaw_collision:
                 return
             if guard is not None and k % guard_ticks == 0 and k < ticks and guard():
                 report.guard_stop = True
                 return
 
+    def _wedges_slip(self, report: ActionReport) -> None:
+        """Let go of every pinched strand whose tension exceeds the grasp's force (a pinch
+        holds no better than a grasp; dragging a wedged strand on would stretch its cable
+        without bound), noting it in that arm's ``wedge_slipped``."""
+        limit = self.scene.physics.grasp_max_force
+        for side, caught in self._wedged.items():
+            for cid, link in [(c, k) for c, k in caught if self._tension_at(k, True) > limit]:
+                p.removeConstraint(cid, physicsClientId=self.scene.client)
+                caught.remove((cid, link))
+                if side in report.arms:
+                    report.arms[side].wedge_slipped = True
+
     def _tension(self, side: str) -> float:
-        """The tension (N) `side`'s jaws feel: the strain of the grasped cable on the longer
-        side of the grasp (the tail beyond it is not pulled) times the axial stiffness
-        (:attr:`PhysicsParams.axial_stiffness`); 0 without a grasp."""
+        """The tension (N) `side`'s jaws feel at their grasp (:meth:`_tension_at`); 0 without
+        a grasp."""
         grasp = self.robot.tips[side].grasp
-        if grasp is None:
-            return 0.0
-        cable = self.scene.owner(grasp[1])
-        i = cable.links.index(grasp[1])
-        start, stop = (0, i + 1) if 2 * i >= len(cable.links) else (i, None)
-        return self.scene.physics.axial_stiffness * self.scene.strain(cable, start, stop)
+        return 0.0 if grasp is None else self._tension_at(grasp[1])
+
+    def _tension_at(self, link: int, both_sides: bool = False) -> float:
+        """The tension (N) at cable link `link`: the strain of its cable on the longer side of
+        it (a grasp's tail beyond it is not pulled), or with `both_sides` on the more strained
+        side (a pinched strand can be pulled either way), times the axial stiffness
+        (:attr:`PhysicsParams.axial_stiffness`)."""
+        cable = self.scene.owner(link)
+        i = cable.links.index(link)
+        sides = [(0, i + 1), (i, None)]
+        if not both_sides:
+            sides = [sides[0] if 2 * i >= len(cable.links) else sides[1]]
+        strain = max(self.scene.strain(cable, start, stop) for start, stop in sides)
+        return self.scene.physics.axial_stiffness * strain
 
     def _taut(self, lag: float, tension: float) -> bool:
         """Whether a pulling arm stops for tension (see :attr:`PhysicsParams.tension_stop`)."""
@@ -542,7 +573,7 @@ class Executor:
                 p.changeConstraint(
                     cid, maxForce=self.scene.physics.grasp_max_force, physicsClientId=c
                 )
-                caught.append(cid)
+                caught.append((cid, other))
             self._wedged[side] = caught
 
     # -- the action tuple -----------------------------------------------------------------
@@ -671,10 +702,15 @@ class Executor:
             for s, a in arms.items()
         }
         watch = {s: "grasp" for s in arms if report.arms[s].grasped}
-        self._move(lifted, LIFT_SPEED, report, physics=True, watch=watch)
+        holds = frozenset(s for s in watch if s not in moving)
+        self._move(lifted, LIFT_SPEED, report, physics=True, watch=watch, holds=holds)
+        if any(report.arms[s].tension_stop for s in holds):
+            return  # the lift alone pulled the held cable taut: no pull
         goal = {s: (lifted[s][0] + np.array([a.dx, a.dy, 0.0]), a.theta) for s, a in arms.items()}
         guard = plan.pull_guard
-        self._move(goal, plan.pull_speed, report, physics=True, watch=watch, guard=guard)
+        self._move(
+            goal, plan.pull_speed, report, physics=True, watch=watch, guard=guard, holds=holds
+        )
 
     def _release(
         self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport
@@ -806,7 +842,7 @@ class Executor:
         )
         self._hold(0.2, report)
         c = self.scene.client
-        for cid in self._wedged.pop(side, []):
+        for cid, _ in self._wedged.pop(side, []):
             p.removeConstraint(cid, physicsClientId=c)
         self.robot.tips[side].release()
         self.robot.arm(side).set_jaw(JAW_OPEN)

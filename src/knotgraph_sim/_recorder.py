@@ -73,6 +73,7 @@ def action_record(
         "guard_stop": report.guard_stop,
         "wedged": {s: a.wedged for s, a in report.arms.items()},
         "slipped": {s: a.slipped for s, a in report.arms.items()},
+        "wedge_slipped": {s: a.wedge_slipped for s, a in report.arms.items()},
         "grasped_cable": {s: a.grasped_cable for s, a in report.arms.items()},
         "grasped_link": {s: a.grasped_link for s, a in report.arms.items()},
         "max_tension": {s: round(a.max_tension, 4) for s, a in report.arms.items()},

@@ -58,6 +58,21 @@ def test_a_pulled_cable_held_at_its_other_end_stops_for_tension_before_it_stretc
     assert strain < 0.04
 
 
+def test_a_hold_that_feels_the_tension_stop_stops_the_pull(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The pulling arm made blind to its own tension: as where it pulls another cable that drags
+    # the held one through a knot. The hold's tension alone must stop the pull before the hold
+    # slips (a hold letting go of a stretched chain at once whips it through other strands).
+    feels = Executor._tension
+    monkeypatch.setattr(
+        Executor, "_tension", lambda self, side: 0.0 if side == "right" else feels(self, side)
+    )
+    report, strain = _pull_held_cable(PhysicsParams())
+    right, left = report.arms["right"], report.arms["left"]
+    assert left.tension_stop and not left.slipped and left.grasped
+    assert not right.tension_stop
+    assert strain < 0.04
+
+
 def test_the_former_physics_stretches_the_held_cable() -> None:
     _, strain = _pull_held_cable(FORMER_PHYSICS)
     assert strain > 0.15

@@ -194,3 +194,37 @@ def test_compliant_jaws_do_not_press_a_trapped_strand_through_another() -> None:
 
 def test_rigid_jaws_press_a_trapped_strand_through_another() -> None:
     assert _press_a_strand_against_a_fixed_one(PhysicsParams(jaw_stiffness=None)) < 0.5
+
+
+def test_a_wedged_strand_slips_out_instead_of_stretching_its_anchored_cable() -> None:
+    """Jaws closing on cable a under cable b pinch b (a wedge) and carry it home on their
+    retreat; with b's end 1 fixed to the stage, the pinch lets b go once its tension passes the
+    grasp's force, instead of stretching it the whole way home."""
+    scene = Scene()
+    try:
+        scene.add_cable("a", STRAIGHT)
+        over = np.array([[0.0, -0.07, 3 * CABLE_RADIUS], [0.0, 0.07, 3 * CABLE_RADIUS]])
+        b = scene.add_cable("b", over, colour="white")
+        scene.settle(max_time=0.5)
+        c = scene.client
+        end = b.links[-1]
+        pos = p.getBasePositionAndOrientation(end, physicsClientId=c)[0]
+        p.createConstraint(
+            end, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, physicsClientId=c
+        )
+        strains = [0.0]
+        executor = Executor(
+            scene, Robot(scene), on_tick=lambda: strains.append(scene.strain(b)), tick_every=1
+        )
+        action = BimanualAction(
+            right=ArmAction(0.0, 0.0, np.pi / 2, 0.0, 0.0, True),
+            left=ArmAction(0.0, 0.0, 0.0, 0.0, 0.0, True),
+        )
+        plan = ExecutionPlan(action, refiner=None, idle=frozenset({"left"}), cables=("a", None))
+        right = executor.execute(plan).arms["right"]
+        assert right.wedged and right.wedge_slipped
+        assert executor.wedged_arms == []
+        # Slipped near 1 N over EA = 20 N (5 %), plus a tick's overshoot at the travel speed.
+        assert max(strains) < 0.1, max(strains)
+    finally:
+        scene.close()
