@@ -7,6 +7,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "joint_gaps",
+    "planar_feet",
     "polyline_arc",
     "quat_from_z_to",
     "resample_polyline",
@@ -97,6 +98,34 @@ def quat_from_z_to(direction: FloatArray) -> tuple[float, float, float, float]:
     q = np.array([axis[0], axis[1], axis[2], w])
     q /= np.linalg.norm(q)
     return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+
+
+def planar_feet(point: FloatArray, starts: FloatArray, directions: FloatArray) -> FloatArray:
+    """Where `point`'s nearest point lies on each segment, in the plane: ``t`` in [0, 1] along
+    ``starts[i] + t * directions[i]``.
+
+    Parameters
+    ----------
+    point : (2,) array
+        The point (x, y).
+    starts, directions : (K, 2) arrays
+        Each segment's start and its vector to the end (a zero-length segment gives 0).
+
+    Returns
+    -------
+    (K,) array of ``t``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> starts = np.array([[0.0, 0.0], [0.0, 1.0], [2.0, 2.0]])
+    >>> directions = np.array([[2.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    >>> planar_feet(np.array([0.5, 3.0]), starts, directions).tolist()
+    [0.25, 1.0, 0.0]
+    """
+    dd = np.maximum(np.einsum("ij,ij->i", directions, directions), 1e-12)
+    t = np.einsum("ij,ij->i", point[None] - starts, directions) / dd
+    return np.asarray(np.clip(t, 0.0, 1.0), dtype=float)
 
 
 def segment_distances(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatArray) -> FloatArray:

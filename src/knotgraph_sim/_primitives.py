@@ -28,7 +28,7 @@ import pybullet as p
 from knotgraph import ArmAction, BimanualAction, Bounds
 from knotgraph._geometry import jaw_angle
 from knotgraph.exceptions import InvalidActionError
-from knotgraph_sim._geometry import FloatArray, polyline_arc
+from knotgraph_sim._geometry import FloatArray, planar_feet, polyline_arc
 from knotgraph_sim._robot import JAW_OPEN, PARKED_JAW, Robot
 from knotgraph_sim._scene import CABLE_RADIUS, PhysicsParams, Scene
 
@@ -260,8 +260,7 @@ def loki_refine(
         seg, lengths, arc = polyline_arc(line)
         a = line[:-1, :2]
         d = seg[:, :2]
-        dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
-        t = np.clip(np.einsum("ij,ij->i", target[None] - a, d) / dd, 0.0, 1.0)
+        t = planar_feet(target, a, d)
         s = np.clip(arc[:-1] + t * lengths, END_INSET, arc[-1] - END_INSET)
         for k in range(len(seg)):
             sk = float(s[k])
@@ -672,9 +671,7 @@ class Executor:
             return CABLE_RADIUS
         if cable is not None and self.scene.physics.jaw_collisions:
             a, b = self.scene.link_segments(self.scene.cable(cable))
-            d = b[:, :2] - a[:, :2]
-            t = np.einsum("ij,ij->i", xy[None] - a[:, :2], d)
-            t = np.clip(t / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0.0, 1.0)
+            t = planar_feet(xy, a[:, :2], b[:, :2] - a[:, :2])
             foot = a + t[:, None] * (b - a)
             i = int(np.argmin(np.linalg.norm(foot[:, :2] - xy[None], axis=1)))
             if float(np.linalg.norm(foot[i, :2] - xy)) <= JAW_REACH:

@@ -19,7 +19,7 @@ pytest.importorskip("pybullet")
 
 from knotgraph import ArmAction, BimanualAction
 from knotgraph_sim import Decision, FailureMode, PhysicsParams, Robot, Scene, run_episode
-from knotgraph_sim._geometry import segment_distances, segments_enter_box
+from knotgraph_sim._geometry import planar_feet, segment_distances, segments_enter_box
 from knotgraph_sim._primitives import ExecutionPlan, Executor
 from knotgraph_sim._scene import CABLE_RADIUS, FORMER_PHYSICS
 
@@ -124,6 +124,18 @@ def test_segments_enter_box_agrees_with_dense_sampling(
         assert hit
     if not np.all((points >= lo - margin) & (points <= hi + margin), axis=1).any():
         assert not hit
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=6, max_size=6))
+def test_planar_feet_are_the_nearest_points_of_the_segments(xs: list[float]) -> None:
+    # One helper serves the grasp height and LOKI's refinement: check it against sampling.
+    point, start, direction = np.array(xs[:2]), np.array(xs[2:4]), np.array(xs[4:])
+    t = float(planar_feet(point, start[None], direction[None])[0])
+    assert 0.0 <= t <= 1.0
+    samples = start + np.linspace(0.0, 1.0, 4001)[:, None] * direction
+    nearest = float(np.linalg.norm(samples - point, axis=1).min())
+    assert np.linalg.norm(start + t * direction - point) <= nearest + 1e-9
 
 
 def test_jaw_collisions_must_be_a_bool() -> None:
