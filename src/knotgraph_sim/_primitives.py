@@ -516,8 +516,7 @@ class Executor:
     def _close(self, side: str, report: ArmReport, cable: str | None = None) -> None:
         """Close the jaws: grasp the highest link between them (and note a wedge).
 
-        With `cable`, the highest touched link of that cable wins when the jaws touch it (the
-        jaws close around the strand they were centred on, not a strand brushing their side).
+        With `cable`, a link of that cable wins when the jaws touch it (see :meth:`_aimed`).
         Nothing between the jaws: the grasp misses (``report.grasped`` stays False).
         """
         tip = self.robot.tips[side]
@@ -527,9 +526,7 @@ class Executor:
             return
         cable_of = self.scene.owner
         if cable is not None:
-            mine = [t for t in touched if cable_of(t[1]).name == cable]
-            if mine:
-                touched = mine + [t for t in touched if t not in mine]
+            touched = self._aimed(side, touched, cable)
         top_z, body = touched[0]
         tip.attach(body, self.scene.physics.grasp_max_force)
         self.robot.hold_off(side, [b for _, b in touched])
@@ -574,6 +571,27 @@ class Executor:
                 )
                 caught.append((cid, other))
             self._wedged[side] = caught
+
+    def _aimed(
+        self, side: str, touched: list[tuple[float, int]], cable: str
+    ) -> list[tuple[float, int]]:
+        """`touched` with `cable`'s links first, the one whose axis passes nearest the jaws'
+        centre in the plane first: the strand the jaws were sent to and went down to (as
+        :meth:`_grasp_height`), not another strand of the same cable crossing the jaws' box
+        above it at a self-crossing, which a Node Deletion's hold may already have in its
+        jaws. A link the other arm holds comes last among them."""
+        mine = [t for t in touched if self.scene.owner(t[1]).name == cable]
+        if not mine:
+            return touched
+        links = self.scene.cable(cable).links
+        a, b = self.scene.link_segments(self.scene.cable(cable))
+        xy = self.robot.tips[side].pose()[0][:2]
+        feet = a[:, :2] + planar_feet(xy, a[:, :2], b[:, :2] - a[:, :2])[:, None] * (b - a)[:, :2]
+        gap = np.linalg.norm(feet - xy[None], axis=1)
+        held = self.robot.tips["left" if side == "right" else "right"].grasp
+        held_link = None if held is None else held[1]
+        mine.sort(key=lambda t: (t[1] == held_link, float(gap[links.index(t[1])])))
+        return mine + [t for t in touched if t not in mine]
 
     # -- the action tuple -----------------------------------------------------------------
 
