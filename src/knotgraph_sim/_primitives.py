@@ -730,16 +730,34 @@ class Executor:
     def _release(
         self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport
     ) -> None:
-        """Lower the tools where they are, open the jaws and let go."""
+        """Lower the tools where they are, onto what lies there (:meth:`_put_down_height`),
+        open the jaws and let go."""
         lower = {}
         for s in arms:
             here = self.robot.tips[s].pose()[0]
-            lower[s] = (np.array([here[0], here[1], heights[s]]), arms[s].theta)
+            floor = self._put_down_height(s, heights[s])
+            lower[s] = (np.array([here[0], here[1], floor]), arms[s].theta)
         self._move(lower, LIFT_SPEED, report, physics=True)
         for side in arms:
             self.robot.tips[side].release()
             self.robot.arm(side).set_jaw(JAW_OPEN)
         self._hold(0.05, report)
+
+    def _put_down_height(self, side: str, height: float) -> float:
+        """How low `side`'s tool goes to put its grasped strand down: `height` (where it was
+        grasped), or on top of the highest other strand under the jaws where that is higher
+        (links of the grasped cable within 3 of the grasp are the strand itself). A tool
+        lowered to the grasp's height where the strand now lies over another cable pressed it
+        through that cable: HULK's figure-eight seed 1002, in a re-posing."""
+        grasp = self.robot.tips[side].grasp
+        if grasp is None:
+            return height
+        cable = self.scene.owner(grasp[1])
+        i = cable.links.index(grasp[1])
+        strand = set(cable.links[max(0, i - 3) : i + 4])
+        here = self.robot.tips[side].pose()[0]
+        under = [z for z, b in self.robot.links_near(here, JAW_REACH, here[2]) if b not in strand]
+        return max(height, under[0] + 2 * CABLE_RADIUS) if under else height
 
     def _approach(
         self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport

@@ -264,3 +264,53 @@ def test_a_grasp_takes_the_named_cables_strand_nearest_the_jaws_centre() -> None
         assert [t[1] for t in executor._aimed("left", touched, "a")] == [far, near, b.links[5]]
     finally:
         scene.close()
+
+
+def _put_a_strand_down_on_another(executor_cls: type[Executor] = Executor) -> float:
+    """Carry cable a by its middle (lying along x at y = 3 cm) onto cable b (along x at y = 0)
+    and put it down there; the smallest distance between the two cables' axes during the
+    action, in diameters."""
+    scene = Scene()
+    try:
+        a = scene.add_cable("a", STRAIGHT + np.array([0.0, 0.03, 0.0]))
+        b = scene.add_cable("b", STRAIGHT, colour="white")
+        scene.settle(max_time=0.3)
+        closest = [np.inf]
+
+        def watch() -> None:
+            a0, a1 = scene.link_segments(a)
+            b0, b1 = scene.link_segments(b)
+            n = len(a0)
+            d = segment_distances(
+                np.repeat(a0, n, axis=0),
+                np.repeat(a1, n, axis=0),
+                np.tile(b0, (n, 1)),
+                np.tile(b1, (n, 1)),
+            )
+            closest[0] = min(closest[0], float(d.min()))
+
+        executor = executor_cls(scene, Robot(scene), on_tick=watch, tick_every=1)
+        action = BimanualAction(
+            right=ArmAction(0.0, 0.03, np.pi / 2, 0.0, -0.03, True),
+            left=ArmAction(0.0, 0.0, 0.0, 0.0, 0.0, True),
+        )
+        plan = ExecutionPlan(action, refiner=None, idle=frozenset({"left"}), cables=("a", None))
+        assert executor.execute(plan).arms["right"].grasped
+        return closest[0] / (2 * CABLE_RADIUS)
+    finally:
+        scene.close()
+
+
+def test_a_strand_put_down_over_another_cable_lands_on_it() -> None:
+    assert _put_a_strand_down_on_another() > 0.75
+
+
+class _LowerToTheGraspHeight(Executor):
+    """The former release: the tool goes down to the height it grasped at, wherever it is."""
+
+    def _put_down_height(self, side: str, height: float) -> float:
+        return height
+
+
+def test_a_strand_lowered_to_its_grasp_height_is_pressed_into_the_cable_under_it() -> None:
+    assert _put_a_strand_down_on_another(_LowerToTheGraspHeight) < 0.75
