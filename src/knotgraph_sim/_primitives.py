@@ -389,10 +389,9 @@ class Executor:
 
         `guard` is called every :data:`GUARD_EVERY` metres; when it returns True every tip stops
         where it is (``report.guard_stop``). A watched grasp that feels the tension stop stops
-        its own tip; where that grasp is one of the `holds` (arms that grasp and do not move), every
-        tip stops: the
-        pull is stretching the held cable through the knot, and going on would only stretch it
-        further until the hold slips, and a hold letting go of a stretched chain at once
+        its own tip; where that grasp is one of the `holds` (arms that grasp and do not move),
+        every tip stops: the pull is stretching the held cable through the knot, going on would
+        stretch it until the hold slips, and a hold letting go of a stretched chain at once
         whips it through the other strands (``benchmarks/SIM_RESULTS.md``).
         """
         starts = {side: self.robot.tips[side].pose()[0] for side in goals}
@@ -584,10 +583,7 @@ class Executor:
         if not mine:
             return touched
         links = self.scene.cable(cable).links
-        a, b = self.scene.link_segments(self.scene.cable(cable))
-        xy = self.robot.tips[side].pose()[0][:2]
-        feet = a[:, :2] + planar_feet(xy, a[:, :2], b[:, :2] - a[:, :2])[:, None] * (b - a)[:, :2]
-        gap = np.linalg.norm(feet - xy[None], axis=1)
+        _, gap = self._feet(self.robot.tips[side].pose()[0][:2], cable)
         held = self.robot.tips["left" if side == "right" else "right"].grasp
         held_link = None if held is None else held[1]
         mine.sort(key=lambda t: (t[1] == held_link, float(gap[links.index(t[1])])))
@@ -688,13 +684,18 @@ class Executor:
         if not (near and action.grasp):
             return CABLE_RADIUS
         if cable is not None and self.scene.physics.jaw_collisions:
-            a, b = self.scene.link_segments(self.scene.cable(cable))
-            t = planar_feet(xy, a[:, :2], b[:, :2] - a[:, :2])
-            foot = a + t[:, None] * (b - a)
-            i = int(np.argmin(np.linalg.norm(foot[:, :2] - xy[None], axis=1)))
-            if float(np.linalg.norm(foot[i, :2] - xy)) <= JAW_REACH:
+            foot, gap = self._feet(xy, cable)
+            i = int(np.argmin(gap))
+            if float(gap[i]) <= JAW_REACH:
                 return max(CABLE_RADIUS, float(foot[i, 2]))
         return near[0][0]
+
+    def _feet(self, xy: FloatArray, cable: str) -> tuple[FloatArray, FloatArray]:
+        """Per link of `cable`: the point of its axis nearest `xy` in the plane, (n, 3), and
+        its distance from `xy` in the plane, (n,)."""
+        a, b = self.scene.link_segments(self.scene.cable(cable))
+        foot = a + planar_feet(xy, a[:, :2], b[:, :2] - a[:, :2])[:, None] * (b - a)
+        return foot, np.linalg.norm(foot[:, :2] - xy[None], axis=1)
 
     def _grasp_and_pull(
         self,

@@ -18,7 +18,15 @@ from hypothesis import strategies as st
 pytest.importorskip("pybullet")
 
 from knotgraph import ArmAction, BimanualAction
-from knotgraph_sim import Decision, FailureMode, PhysicsParams, Robot, Scene, run_episode
+from knotgraph_sim import (
+    CableBody,
+    Decision,
+    FailureMode,
+    PhysicsParams,
+    Robot,
+    Scene,
+    run_episode,
+)
 from knotgraph_sim._geometry import planar_feet, segment_distances, segments_enter_box
 from knotgraph_sim._primitives import ExecutionPlan, Executor
 from knotgraph_sim._scene import CABLE_RADIUS, FORMER_PHYSICS
@@ -164,6 +172,17 @@ def test_held_links_are_exempt_from_the_holding_jaws_until_they_are_lifted_away(
         scene.close()
 
 
+def _axis_gap(scene: Scene, a: CableBody, b: CableBody) -> float:
+    """The smallest distance (m) between a link axis of cable `a` and one of cable `b`."""
+    a0, a1 = scene.link_segments(a)
+    b0, b1 = scene.link_segments(b)
+    n, m = len(a0), len(b0)
+    d = segment_distances(
+        np.repeat(a0, m, axis=0), np.repeat(a1, m, axis=0), np.tile(b0, (n, 1)), np.tile(b1, (n, 1))
+    )
+    return float(d.min())
+
+
 def _press_a_strand_against_a_fixed_one(physics: PhysicsParams) -> float:
     """Sweep closed jaws across cable a towards cable b, lying beside a and fixed in place; the
     smallest distance between the two cables' axes, in diameters, during the sweep."""
@@ -185,16 +204,7 @@ def _press_a_strand_against_a_fixed_one(physics: PhysicsParams) -> float:
         for k in range(61):  # 2 cm at 6 cm/s: far past where cable a can go
             robot.command("right", start + np.array([0.0, 0.02 * k / 60, 0.0]), np.pi / 2)
             scene.step(4)
-            a0, a1 = scene.link_segments(a)
-            b0, b1 = scene.link_segments(b)
-            n = len(a0)
-            d = segment_distances(
-                np.repeat(a0, n, axis=0),
-                np.repeat(a1, n, axis=0),
-                np.tile(b0, (n, 1)),
-                np.tile(b1, (n, 1)),
-            )
-            closest = min(closest, float(d.min()))
+            closest = min(closest, _axis_gap(scene, a, b))
         return closest / (2 * CABLE_RADIUS)
     finally:
         scene.close()
@@ -278,16 +288,7 @@ def _put_a_strand_down_on_another(executor_cls: type[Executor] = Executor) -> fl
         closest = [np.inf]
 
         def watch() -> None:
-            a0, a1 = scene.link_segments(a)
-            b0, b1 = scene.link_segments(b)
-            n = len(a0)
-            d = segment_distances(
-                np.repeat(a0, n, axis=0),
-                np.repeat(a1, n, axis=0),
-                np.tile(b0, (n, 1)),
-                np.tile(b1, (n, 1)),
-            )
-            closest[0] = min(closest[0], float(d.min()))
+            closest[0] = min(closest[0], _axis_gap(scene, a, b))
 
         executor = executor_cls(scene, Robot(scene), on_tick=watch, tick_every=1)
         action = BimanualAction(
