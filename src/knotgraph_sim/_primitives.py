@@ -437,7 +437,8 @@ class Executor:
         without bound), noting it in that arm's ``wedge_slipped``."""
         limit = self.scene.physics.grasp_max_force
         for side, caught in self._wedged.items():
-            for cid, link in [(c, k) for c, k in caught if self._tension_at(k, True) > limit]:
+            slipped = [(c, k) for c, k in caught if self._tension_at(k, both_sides=True) > limit]
+            for cid, link in slipped:
                 p.removeConstraint(cid, physicsClientId=self.scene.client)
                 caught.remove((cid, link))
                 if side in report.arms:
