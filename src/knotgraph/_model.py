@@ -1021,7 +1021,7 @@ def _planar_map_ok(
     rot_len = 2 * counts[cid]
     for side in (0, 1):  # arrive at pass g by its half-edge `side`, leave by the next one
         here = at[rot_start + 2 * depth + side]
-        after = rot_start + (here - rot_start + 1) % rot_len
+        after = np.asarray(rot_start + (here - rot_start + 1) % rot_len, dtype=np.int64)
         g2 = pass_at[stack_start[cid] + hd[after]]
         nxt[2 * gc + 1 + side] = 2 * (g2 + pass_cable[g2]) + 3 * hs[after]
     faces = _cycle_roots(nxt)

@@ -199,12 +199,13 @@ def render_styled(scene: Scene, style: RenderStyle) -> FloatArray:
 def _post(img: FloatArray, style: RenderStyle) -> FloatArray:
     out = img
     if style.blur > 0.05:
-        out = np.asarray(Image.fromarray(out).filter(ImageFilter.GaussianBlur(style.blur)))
+        blurred = Image.fromarray(out).filter(ImageFilter.GaussianBlur(style.blur))
+        out = np.asarray(blurred, dtype=np.uint8)
     if style.gain != 1.0 or style.bias != 0.0 or style.noise > 0.0:
         f = out.astype(np.float32) * style.gain + style.bias
         if style.noise > 0.0:
             noise = np.random.default_rng(style.noise_seed).normal(0.0, style.noise, f.shape)
-            f += noise.astype(np.float32)
+            f += np.asarray(noise, dtype=np.float32)
         out = np.clip(f, 0, 255).astype(np.uint8)
     return out
 
