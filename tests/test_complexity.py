@@ -6,16 +6,14 @@ Work is counted (cable encodings of the canonical-order search), never timed.
 from __future__ import annotations
 
 import itertools
-import os
 import random
-import subprocess
-import sys
 from collections.abc import Callable, Iterator
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from _cpu_variants import run_script
 from _gen import relabel
 from knotgraph import (
     CableExtraction,
@@ -306,17 +304,7 @@ print(hashlib.sha256(reduce(from_pass_sequences({n: seqs[n] for n in names})).mo
 
 
 def test_refined_order_does_not_depend_on_the_hash_seed() -> None:
-    outputs = set()
-    for seed in ("1", "99"):
-        env = {**os.environ, "PYTHONHASHSEED": seed}
-        done = subprocess.run(
-            [sys.executable, "-c", SEED_SCRIPT],
-            env=env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        outputs.add(done.stdout.strip())
+    outputs = {run_script(SEED_SCRIPT, {"PYTHONHASHSEED": seed}) for seed in ("1", "99")}
     assert len(outputs) == 1
 
 

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
+import _cpu_variants
 
 SCRIPT = """
 from hypothesis import given, settings, HealthCheck
@@ -24,11 +22,7 @@ print(len(out), hashlib.sha256("\\n".join(out).encode()).hexdigest())
 
 
 def run_with_hash_seed(seed: str) -> str:
-    env = {**os.environ, "PYTHONHASHSEED": seed}
-    done = subprocess.run(
-        [sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, check=True
-    )
-    return done.stdout.strip()
+    return _cpu_variants.run_script(SCRIPT, {"PYTHONHASHSEED": seed})
 
 
 def test_traces_do_not_depend_on_the_hash_seed() -> None:
@@ -36,3 +30,26 @@ def test_traces_do_not_depend_on_the_hash_seed() -> None:
     assert first.split()[0] == "120"
     assert run_with_hash_seed("2") == first
     assert run_with_hash_seed("12345") == first
+
+
+CATALOGUE_SCRIPT = """
+import hashlib
+import numpy as np
+from knotgraph.catalog import get, list_knots
+digest = hashlib.sha256()
+for name in list_knots():
+    for variant in ("loose", "dense"):
+        entry = get(name)
+        for curve in entry.curves(variant):
+            digest.update(np.ascontiguousarray(curve, dtype=float).tobytes())
+        digest.update(entry.configuration(variant).model_dump_json().encode())
+print(len(list_knots()), digest.hexdigest())
+"""
+
+
+def test_the_catalogue_is_the_same_bits_on_every_cpu_path() -> None:
+    # The layouts' BLAS dot products once drew carrick_bend and overhand differently under
+    # OpenBLAS's SkylakeX kernel (tests/_cpu_variants.py).
+    found = _cpu_variants.outputs(CATALOGUE_SCRIPT)
+    assert int(found["default"].split()[0]) > 10
+    assert set(found.values()) == {found["default"]}, found

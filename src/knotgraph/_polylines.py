@@ -47,6 +47,7 @@ from knotgraph._model import (
     _unique_sorted,
     check_coordinates,
 )
+from knotgraph._numeric import arctan2, dot
 from knotgraph.exceptions import GeometryError
 
 __all__ = [
@@ -533,7 +534,7 @@ def _raise_overlap(seg: _Segments, i: int, j: int) -> None:
     if not collinear:
         return
     u = da / la
-    s = sorted([float(np.dot(b0 - a0, u)), float(np.dot(b1 - a0, u))])
+    s = sorted([dot(b0 - a0, u), dot(b1 - a0, u)])
     start, stop = max(0.0, s[0]), min(la, s[1])
     if stop - start > TOUCH_TOLERANCE:
         raise _fail(
@@ -759,7 +760,7 @@ def _exit_angle(
         q = xy[v]
         if math.dist(q, centre) > radius:
             d, f = q - prev, prev - centre
-            a, b, c = float(d @ d), float(2 * (f @ d)), float(f @ f) - radius * radius
+            a, b, c = dot(d, d), 2 * dot(f, d), dot(f, f) - radius * radius
             u = (-b + math.sqrt(max(b * b - 4 * a * c, 0.0))) / (2 * a)
             prev = prev + min(max(u, 0.0), 1.0) * d
             break
@@ -1219,7 +1220,7 @@ def _assemble_unpaused(
 
     # the planar map: per cluster (in cluster order) its half-edges 2 depth + side
     d = seg.end[det.run_segment] - seg.start[det.run_segment]
-    tangent: FloatArray = np.arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
+    tangent: FloatArray = arctan2(d[:, 1], d[:, 0]) if n_runs else np.zeros(0)
     rotation = _rotation_codes(stacks, tangent)
     rotation_lengths = 2 * sizes
     if det.cluster_exits:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from knotgraph._numeric import dot, norm
+
 __all__ = [
     "joint_gaps",
     "planar_feet",
@@ -88,15 +90,15 @@ def resample_polyline(points: FloatArray, count: int) -> FloatArray:
 def quat_from_z_to(direction: FloatArray) -> tuple[float, float, float, float]:
     """Return the (x, y, z, w) quaternion of the shortest rotation taking +z onto `direction`."""
     d = np.asarray(direction, dtype=float)
-    d = d / np.linalg.norm(d)
+    d = d / norm(d)
     z = np.array([0.0, 0.0, 1.0])
-    c = float(np.dot(z, d))
+    c = dot(z, d)
     if c < -0.999999:
         return (1.0, 0.0, 0.0, 0.0)
     axis = np.cross(z, d)
     w = 1.0 + c
     q = np.array([axis[0], axis[1], axis[2], w])
-    q /= np.linalg.norm(q)
+    q /= norm(q)
     return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
 

@@ -12,6 +12,7 @@ from typing import Literal
 
 import numpy as np
 
+from knotgraph._numeric import exp, matmul, norm
 from knotgraph.exceptions import InvalidActionError, UnknownReferenceError
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._scene import CABLE_COLOURS, CABLE_LENGTH
@@ -77,8 +78,8 @@ def builtin_knot(name: str) -> KnotSpec:
         a = np.stack([0.15 * t - 0.075, 0 * t, 0.004 + 0 * t], axis=1)
         bx = 0.12 * t - 0.06
         by = 0.035 * np.sin(2 * np.pi * t + 0.3)
-        bz = 0.004 + 0.006 * np.exp(-(((t - 0.45) / 0.08) ** 2))
-        bz = bz - 0.008 * np.exp(-(((t - 0.95) / 0.06) ** 2))
+        bz = 0.004 + 0.006 * exp(-(((t - 0.45) / 0.08) ** 2))
+        bz = bz - 0.008 * exp(-(((t - 0.95) / 0.06) ** 2))
         b = _scaled(np.stack([bx, by, bz], axis=1))
         b[:, 2] = bz
         return KnotSpec(name, (a, b), 1)
@@ -91,8 +92,8 @@ def builtin_knot(name: str) -> KnotSpec:
         )
         d0 = knot[0] - knot[1]
         d1 = knot[-1] - knot[-2]
-        d0 /= np.linalg.norm(d0)
-        d1 /= np.linalg.norm(d1)
+        d0 /= norm(d0)
+        d1 /= norm(d1)
         d0[2] = d1[2] = 0.0
         tail0 = knot[0] + np.outer(np.linspace(2.5, 0.0, 20, endpoint=False), d0)
         tail1 = knot[-1] + np.outer(np.linspace(0.0, 2.5, 21)[1:], d1)
@@ -162,7 +163,7 @@ def jitter(
     offset = rng.uniform(-shift, shift, size=2)
     c, s = math.cos(angle), math.sin(angle)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return [np.asarray(cv, dtype=float) @ rot.T + np.array([*offset, 0.0]) for cv in curves]
+    return [matmul(cv, rot.T) + np.array([*offset, 0.0]) for cv in curves]
 
 
 def check_colours(colours: object) -> None:

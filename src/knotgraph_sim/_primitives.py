@@ -27,6 +27,7 @@ import pybullet as p
 
 from knotgraph import ArmAction, BimanualAction, Bounds
 from knotgraph._geometry import jaw_angle
+from knotgraph._numeric import norm
 from knotgraph.exceptions import InvalidActionError
 from knotgraph_sim._geometry import FloatArray, planar_feet, polyline_arc
 from knotgraph_sim._robot import JAW_OPEN, PARKED_JAW, Robot
@@ -267,7 +268,7 @@ def loki_refine(
             i = int(np.clip(np.searchsorted(arc, sk) - 1, 0, len(seg) - 1))
             u = (sk - arc[i]) / max(lengths[i], 1e-12)
             point = line[i] + u * seg[i]
-            dist = float(np.linalg.norm(point[:2] - target))
+            dist = norm(point[:2] - target)
             if dist <= LOKI_RADIUS:
                 candidates.append((dist, float(point[2]), point, seg[i]))
     if not candidates:
@@ -395,7 +396,7 @@ class Executor:
         whips it through the other strands (``benchmarks/SIM_RESULTS.md``).
         """
         starts = {side: self.robot.tips[side].pose()[0] for side in goals}
-        dist = max(float(np.linalg.norm(goals[s][0] - starts[s])) for s in goals)
+        dist = max(norm(goals[s][0] - starts[s]) for s in goals)
         dt = TICK_STEPS * self.scene.physics.time_step
         ticks = max(1, math.ceil(dist / speed / dt))
         guard_ticks = max(1, round(GUARD_EVERY / speed / dt))

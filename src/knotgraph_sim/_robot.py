@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
+from knotgraph._numeric import dot, matmul, norm
 from knotgraph_sim._geometry import FloatArray, segment_distances, segments_enter_box
 from knotgraph_sim._scene import CABLE_RADIUS, Scene
 
@@ -366,18 +367,18 @@ class PsmArm:
                 ]
             )
             d = rcm - wrist
-            phi = math.atan2(float(d @ b), float(d @ a))
+            phi = math.atan2(dot(d, b), dot(d, a))
             n = math.cos(phi) * a + math.sin(phi) * b
-            if float(n @ d) < 0:
+            if dot(n, d) < 0:
                 n = -n
             wp = wrist + WRIST_OFFSET * n
             shaft = wp - rcm
-            q3 = float(np.linalg.norm(shaft))
+            q3 = norm(shaft)
             s = shaft / q3
             q2 = math.asin(max(-1.0, min(1.0, float(s[1]))))
             q1 = math.atan2(-float(s[0]), -float(s[2]))
-            r_shaft = _rot_y(q1) @ _rot_x(q2)
-            m = r_shaft.T @ rot
+            r_shaft = matmul(_rot_y(q1), _rot_x(q2))
+            m = matmul(r_shaft.T, rot)
             q5 = math.asin(max(-1.0, min(1.0, float(m[2, 1]))))
             q6 = math.atan2(-float(m[2, 0]), float(m[2, 2]))
             q4 = math.atan2(-float(m[0, 1]), float(m[1, 1]))
@@ -406,7 +407,7 @@ class PsmArm:
         q = self.solve(target, theta)
         if q is not None:
             self.set_joints([*q, self.jaw / 2, self.jaw / 2])
-        err = float(np.linalg.norm(self.tip_pose()[0] - target))
+        err = norm(self.tip_pose()[0] - target)
         if err > 5e-4:
             c = self.scene.client
             qs = p.calculateInverseKinematics(
@@ -424,7 +425,7 @@ class PsmArm:
             trial = list(qs)
             trial[6] = trial[7] = self.jaw / 2
             self.set_joints(trial)
-            err2 = float(np.linalg.norm(self.tip_pose()[0] - target))
+            err2 = norm(self.tip_pose()[0] - target)
             if err2 < err:
                 err = err2
             else:
@@ -504,7 +505,7 @@ class ToolTip:
         c = self.scene.client
         tip, _ = self.pose()
         link_pos = np.array(p.getBasePositionAndOrientation(self.grasp[1], physicsClientId=c)[0])
-        return float(np.linalg.norm(link_pos - tip))
+        return norm(link_pos - tip)
 
     def grasp_drift(self) -> float:
         """How far the grasped link has moved from where the grasp fixed it (m); 0 without."""
@@ -514,7 +515,7 @@ class ToolTip:
         gp, go = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
         want = p.multiplyTransforms(gp, go, self.anchor, [0.0, 0.0, 0.0, 1.0])[0]
         link_pos = p.getBasePositionAndOrientation(self.grasp[1], physicsClientId=c)[0]
-        return float(np.linalg.norm(np.array(link_pos) - np.array(want)))
+        return norm(np.array(link_pos) - np.array(want))
 
     def release(self) -> None:
         """Open the jaws: drop the grasp and every pin."""
@@ -548,7 +549,7 @@ class ToolTip:
                 continue
             if link in self.pins:
                 cid, anchor = self.pins[link]
-                if float(np.linalg.norm(local - anchor)) <= slip:
+                if norm(local - anchor) <= slip:
                     continue
                 # Slipped: static friction is overcome; the link slides through the open jaws.
                 p.removeConstraint(cid, physicsClientId=c)
@@ -620,7 +621,7 @@ class Robot:
         x, y, z, w = orn
         # orn * (0, 0, 1, 0): the same jaws turned by pi about their own z axis.
         turned = (y, -x, w, -z)
-        if abs(float(np.dot(now, turned))) > abs(float(np.dot(now, orn))):
+        if abs(dot(now, turned)) > abs(dot(now, orn)):
             orn = turned
         tip.place(pos, orn)
 
@@ -657,7 +658,7 @@ class Robot:
                 continue
             a, b = self.scene.link_segments(cable)
             # Tool-tip frame: rows of (point - tip) @ rot are the points' local coordinates.
-            hits = segments_enter_box((a - pos) @ rot, (b - pos) @ rot, lo, hi)
+            hits = segments_enter_box(matmul(a - pos, rot), matmul(b - pos, rot), lo, hi)
             centres = (a + b) / 2
             for i in np.nonzero(hits)[0]:
                 out.append((float(centres[i, 2]), cable.links[int(i)]))

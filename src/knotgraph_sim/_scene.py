@@ -16,6 +16,7 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from knotgraph import Bounds
+from knotgraph._numeric import arctan2
 from knotgraph.exceptions import InvalidArgumentError, UnknownReferenceError
 from knotgraph_sim._geometry import (
     FloatArray,
@@ -647,7 +648,7 @@ class Scene:
         vy = uw * by - bw * uy - uz * bx + ux * bz
         vz = uw * bz - bw * uz - ux * by + uy * bx
         sin = np.sqrt(vx * vx + vy * vy + vz * vz)
-        angle = 2.0 * np.arctan2(sin, np.abs(w))
+        angle = 2.0 * arctan2(sin, np.abs(w))
         # The shorter way round (w < 0: the same rotation with q negated).
         f = np.where(sin > 1e-12, angle / np.maximum(sin, 1e-12), 2.0) * np.where(w < 0, -1, 1)
         kb, kt = self.physics.bending_stiffness, self.physics.twisting_stiffness

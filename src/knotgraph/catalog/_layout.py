@@ -38,6 +38,7 @@ from typing import TypeAlias
 import numpy as np
 import numpy.typing as npt
 
+from knotgraph._numeric import dot, norm
 from knotgraph.exceptions import DesignError
 
 __all__ = [
@@ -152,7 +153,7 @@ def _spline(points: FloatArray, per_span: int = 24) -> FloatArray:
     u = (np.arange(per_span) + 0.5) / per_span
     for i in range(1, len(p) - 2):
         p0, p1, p2, p3 = p[i - 1], p[i], p[i + 1], p[i + 2]
-        d = [max(float(np.linalg.norm((b - a)[:2])) ** 0.5, 1e-9) for a, b in
+        d = [max(norm((b - a)[:2]) ** 0.5, 1e-9) for a, b in
              ((p0, p1), (p1, p2), (p2, p3))]  # fmt: skip
         t0, t1 = 0.0, d[0]
         t2, t3 = t1 + d[1], t1 + d[1] + d[2]
@@ -200,7 +201,7 @@ def _extend(curve: FloatArray, total: float) -> FloatArray:
     steps = np.linspace(1.0, 0.0, k, endpoint=False)[:, None] * extra
     ends = []
     for end, before in ((curve[0], curve[1]), (curve[-1], curve[-2])):
-        direction = (end[:2] - before[:2]) / float(np.linalg.norm(end[:2] - before[:2]))
+        direction = (end[:2] - before[:2]) / norm(end[:2] - before[:2])
         piece = np.repeat(end[None, :], k, axis=0)
         piece[:, :2] = end[:2] + steps * direction
         ends.append(piece)
@@ -331,7 +332,7 @@ def _tangent(curve: FloatArray, s: float) -> FloatArray:
     (interpolated, never snapped to a vertex, so a rounding-sized change of `s` or of the curve
     turns it by a rounding-sized angle)."""
     d = _point_at(curve, s + _CHORD)[:2] - _point_at(curve, s - _CHORD)[:2]
-    result: FloatArray = d / np.linalg.norm(d)
+    result: FloatArray = d / norm(d)
     return result
 
 
@@ -343,7 +344,7 @@ def _across(
     found = pairwise_crossings(curves)
     last = len(curves) - 1
     mine = [p for f in found for p in f[:2] if p[0] == last]
-    best = int(np.argmin([np.linalg.norm(f[2] - target) for f in found]))
+    best = int(np.argmin([norm(f[2] - target) for f in found]))
     (ca, sa, _), (cb, sb, _), aim = found[best]
     curve = curves[last]
     arc = _arclength(curve)
@@ -356,25 +357,23 @@ def _across(
     # cross the two strands along a bisector of their angle: with `via`, the one closest to
     # the heading from the last waypoint; without, whichever of ta + tb, ta - tb is longer
     ta, tb = _tangent(curves[ca], sa), _tangent(curves[cb], sb)
-    bisectors = [v / np.linalg.norm(v) for v in (ta + tb, ta - tb)]
+    bisectors = [v / norm(v) for v in (ta + tb, ta - tb)]
     if via:
         approach = aim - via[-1]
-        direction = max(
-            (s * v for v in bisectors for s in (1, -1)), key=lambda v: float(v @ approach)
-        )
+        direction = max((s * v for v in bisectors for s in (1, -1)), key=lambda v: dot(v, approach))
     else:
-        direction = max((ta + tb, ta - tb), key=lambda v: float(np.linalg.norm(v)))
-        direction /= np.linalg.norm(direction)
-        if float(np.dot(aim - start, direction)) < 0:
+        direction = max((ta + tb, ta - tb), key=lambda v: norm(v))
+        direction /= norm(direction)
+        if dot(aim - start, direction) < 0:
             direction = -direction
     side = np.array([-direction[1], direction[0]])
     left = np.array([-heading[1], heading[0]])
     entry = aim - 0.7 * direction
-    towards = 1.0 if float(np.dot(entry - start, left)) > 0 else -1.0
+    towards = 1.0 if dot(entry - start, left) > 0 else -1.0
     waypoints = [(*start, cut_point[2]), (*(start + 0.4 * heading), cut_point[2])]
     if via:
         waypoints += [(*v, _TOP) for v in via]
-    elif float(np.dot(entry - start, heading)) < 0.8:  # the crossing is behind: turn round first
+    elif dot(entry - start, heading) < 0.8:  # the crossing is behind: turn round first
         turn = towards * left * 0.55
         waypoints += [
             (*(start + 0.9 * heading + turn), _TOP),
@@ -461,7 +460,7 @@ def _lay(curves: Sequence[FloatArray], merge_radius: float) -> list[FloatArray]:
         return x
 
     for x, y in itertools.combinations(range(len(found)), 2):
-        if np.linalg.norm(found[x][2] - found[y][2]) < merge_radius:
+        if norm(found[x][2] - found[y][2]) < merge_radius:
             parent[find(x)] = find(y)
     clusters: dict[int, list[int]] = {}
     for x in range(len(found)):
