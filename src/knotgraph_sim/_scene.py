@@ -168,6 +168,19 @@ class PhysicsParams:
         hair-tie's ``EI / segment`` is about 1e-2, which straightens a laid knot that friction
         here cannot hold (1e-4 already does; see ``benchmarks/SIM_RESULTS.md``).
         Twisting is 2/3 of bending (rubber: ``GJ / EI = 1 / (1 + nu)``, ``nu`` about 0.5).
+    bend_limit : float or None
+        The bend (radians) past which a joint's bending spring stiffens by
+        `bend_limit_stiffness`: a 5 mm cable cannot fold tighter than a radius of about its own
+        radius (2.5 mm: 2 rad, 115 degrees, over a 5 mm link), but the capsule chain's joined
+        links do not collide, so without a limit a dragged cable could fold 180 degrees at one
+        joint (``benchmarks/SIM_RESULTS.md``: HULK ``carrick_bend`` 1008). 105 degrees by
+        default, above every joint of the laid catalogue knots (at most 99 degrees) and below
+        the real fold. ``None``: no limit (the former cable).
+    bend_limit_stiffness : float
+        The extra bending stiffness (N m / rad) past `bend_limit`: 1e-3, 100 times
+        `bending_stiffness`, presses back with about 1.3e-3 N m from a 180 degree fold (as
+        much as 0.5 N, more than the grasp holds, pulling across a link) and is stable with 4
+        sub-steps (PyBullet holds 1e-2).
     axial_stiffness : float
         ``EA`` (N) of the cable's force-extension law, ``tension = EA * strain``: what the
         jaws feel (see `tension_stop`). A 5 mm elastic hair-tie: rubber ``E`` about 1-1.5 MPa
@@ -225,6 +238,8 @@ class PhysicsParams:
     contact_breaking_threshold: float = 0.002
     bending_stiffness: float = 1e-5
     twisting_stiffness: float = 0.67e-5
+    bend_limit: float | None = math.radians(105.0)
+    bend_limit_stiffness: float = 1e-3
     grasp_max_force: float = 1.0
     grasp_slip_lag: float | None = None
     axial_stiffness: float = 20.0
@@ -247,7 +262,17 @@ class PhysicsParams:
             raise InvalidArgumentError(
                 f"PhysicsParams.sub_steps must lie in [1, 16], not {self.sub_steps}"
             )
+        if self.bend_limit is not None and not (
+            isinstance(self.bend_limit, (int, float))
+            and not isinstance(self.bend_limit, bool)
+            and 0 < self.bend_limit < math.pi
+        ):
+            raise InvalidArgumentError(
+                "PhysicsParams.bend_limit must be None or an angle in (0, pi) radians, "
+                f"not {self.bend_limit!r:.100}"
+            )
         for name in (
+            "bend_limit_stiffness",
             "grasp_max_force",
             "grasp_slip_lag",
             "axial_stiffness",
@@ -275,6 +300,7 @@ FORMER_PHYSICS = PhysicsParams(
     tension_stop=None,
     grasp_max_force=4.0,
     jaw_collisions=False,
+    bend_limit=None,
 )
 """The physics before issue #14 (one PyBullet step per step, 20 iterations, a 4 N grasp stopped and
 slipped by the grasped link's lag, jaws that touch nothing): kept to show what the tug test and
@@ -590,7 +616,12 @@ class Scene:
         """Advance the physics by `count` steps, each ``physics.sub_steps`` PyBullet steps of
         ``time_step / sub_steps`` (joint springs applied before each of those, step hooks called
         after every step count that is a multiple of their interval)."""
-        stiff = self.physics.bending_stiffness > 0 or self.physics.twisting_stiffness > 0
+        physics = self.physics
+        stiff = (
+            physics.bending_stiffness > 0
+            or physics.twisting_stiffness > 0
+            or physics.bend_limit is not None
+        )
         hooks = self._step_hooks
         sub = self.physics.sub_steps
         for _ in range(count):
@@ -651,7 +682,8 @@ class Scene:
         angle = 2.0 * arctan2(sin, np.abs(w))
         # The shorter way round (w < 0: the same rotation with q negated).
         f = np.where(sin > 1e-12, angle / np.maximum(sin, 1e-12), 2.0) * np.where(w < 0, -1, 1)
-        kb, kt = self.physics.bending_stiffness, self.physics.twisting_stiffness
+        kb = self._bending_stiffness(f * vx, f * vy)
+        kt = self.physics.twisting_stiffness
         lx, ly, lz = kb * f * vx, kb * f * vy, kt * f * vz
         # Into the world frame with link i's rotation: l + 2 w (u x l) + 2 u x (u x l).
         tx, ty, tz = uy * lz - uz * ly, uz * lx - ux * lz, ux * ly - uy * lx
@@ -668,6 +700,19 @@ class Scene:
         torque = torque.T
         for body, t in zip(links, torque.tolist(), strict=True):
             p.applyExternalTorque(body, -1, t, p.WORLD_FRAME, physicsClientId=c)
+
+    def _bending_stiffness(self, bend_x: FloatArray, bend_y: FloatArray) -> FloatArray | float:
+        """Each joint's bending stiffness, from its bend (the rotation vector's x and y parts):
+        ``bending_stiffness``, plus ``bend_limit_stiffness * (bend - bend_limit) / bend`` past
+        the limit, so the torque grows by ``bend_limit_stiffness`` a radian from there on."""
+        kb = self.physics.bending_stiffness
+        limit = self.physics.bend_limit
+        if limit is None:
+            return kb
+        bend = np.sqrt(bend_x * bend_x + bend_y * bend_y)
+        past = np.maximum(bend - limit, 0.0)
+        out: FloatArray = kb + self.physics.bend_limit_stiffness * past / np.maximum(bend, limit)
+        return out
 
     def settle(self, max_time: float = 2.0, speed: float = 0.003) -> None:
         """Step until the cables in play are at rest, or `max_time` seconds pass.

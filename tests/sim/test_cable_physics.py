@@ -9,6 +9,8 @@ the same cable by a quarter, which the first test is seen to reject.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pybullet as p
 import pytest
@@ -156,3 +158,42 @@ def test_episode_takes_physics_params_only() -> None:
         assert episode.scene is not None and episode.scene.physics.sub_steps == 2
     finally:
         episode.close()
+
+
+def _fold_after_a_second(physics: PhysicsParams, fold: float = 160.0) -> float:
+    """A two-link cable (1.5 g a link) laid folded by `fold` degrees at its joint: the fold
+    (degrees) after a second on the stage."""
+    scene = Scene(physics=replace(physics, links_per_cable=2))
+    try:
+        turn, h = np.radians(180.0 - fold), 0.0026
+        corner = [
+            [0.0, 0.0, h],
+            [0.02, 0.0, h],
+            [0.02 - 0.02 * np.cos(turn), 0.02 * np.sin(turn), h],
+        ]
+        cable = scene.add_cable("a", np.array(corner))
+        for _ in range(20):
+            scene.step(12)
+            assert scene.check_stability().ok
+        first, second = np.diff(scene.centreline(cable), axis=0)
+        cos = first @ second / (np.linalg.norm(first) * np.linalg.norm(second))
+        return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+    finally:
+        scene.close()
+
+
+def test_a_joint_folded_past_the_bend_limit_opens() -> None:
+    # The table's friction holds a 160 degree fold against the plain bending spring (1e-5 N m /
+    # rad); the limit's stiffening spring opens it (HULK carrick_bend 1008 folded 180 degrees).
+    limit = PhysicsParams().bend_limit
+    assert limit is not None
+    assert _fold_after_a_second(PhysicsParams(bend_limit=None)) > 140.0
+    assert _fold_after_a_second(PhysicsParams()) < np.degrees(limit)
+
+
+def test_the_bend_limit_is_an_angle_below_a_half_turn() -> None:
+    for bad in (0.0, -1.0, np.pi, 4.0, True, "1"):
+        with pytest.raises(InvalidArgumentError, match="bend_limit"):
+            PhysicsParams(bend_limit=bad)  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgumentError, match="bend_limit_stiffness"):
+        PhysicsParams(bend_limit_stiffness=0.0)
