@@ -580,10 +580,11 @@ class Executor:
         centre in the plane first: the strand the jaws were sent to and went down to (as
         :meth:`_grasp_height`), not another strand of the same cable crossing the jaws' box
         above it at a self-crossing, which a Node Deletion's hold may already have in its
-        jaws. A link the other arm holds comes last among them."""
+        jaws. A link the other arm holds comes last among them. The former tools
+        (``jaw_collisions=False``) keep the highest of `cable`'s links first."""
         mine = [t for t in touched if self.scene.owner(t[1]).name == cable]
-        if not mine:
-            return touched
+        if not mine or not self.scene.physics.jaw_collisions:
+            return mine + [t for t in touched if t not in mine]
         links = self.scene.cable(cable).links
         _, gap = self._feet(self.robot.tips[side].pose()[0][:2], cable)
         held = self.robot.tips["left" if side == "right" else "right"].grasp

@@ -252,12 +252,14 @@ def test_a_wedged_strand_slips_out_instead_of_stretching_its_anchored_cable() ->
         scene.close()
 
 
-def test_a_grasp_takes_the_named_cables_strand_nearest_the_jaws_centre() -> None:
+@pytest.mark.parametrize("former", [False, True])
+def test_a_grasp_takes_the_named_cables_strand_nearest_the_jaws_centre(former: bool) -> None:
     """Of the named cable's links between the jaws, the one whose axis passes nearest the jaws'
     centre in the plane is grasped first, not the highest (at a self-crossing the cable's upper
     strand crosses the jaws' box: overhand seed 1107 repeated its Node Deletion 19 times with
-    both arms on the upper strand's link); a link the other arm holds comes last."""
-    scene = Scene()
+    both arms on the upper strand's link); a link the other arm holds comes last. The former
+    tools, kept to compare against, take the highest of the named cable's links."""
+    scene = Scene(physics=FORMER_PHYSICS if former else PhysicsParams())
     try:
         cable = scene.add_cable("a", STRAIGHT)
         b = scene.add_cable("b", STRAIGHT + np.array([0.0, 0.02, 0.0]), colour="white")
@@ -269,7 +271,8 @@ def test_a_grasp_takes_the_named_cables_strand_nearest_the_jaws_centre() -> None
         robot.tips["left"].place(centres[5] + np.array([0.0, 0.0, 0.003]), (0.0, 0.0, 0.0, 1.0))
         # Given highest first, as the jaws report them: far (raised) above near, b's on top.
         touched = [(0.009, b.links[5]), (0.0075, far), (0.0025, near)]
-        assert [t[1] for t in executor._aimed("left", touched, "a")] == [near, far, b.links[5]]
+        first = [far, near] if former else [near, far]
+        assert [t[1] for t in executor._aimed("left", touched, "a")] == [*first, b.links[5]]
         robot.tips["right"].attach(near, 1.0)
         assert [t[1] for t in executor._aimed("left", touched, "a")] == [far, near, b.links[5]]
     finally:
