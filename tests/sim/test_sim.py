@@ -372,16 +372,20 @@ def test_planned_node_deletions_on_dense_knots_space_the_grasps_and_pull_the_end
             else (action.left, action.right)
         )
         assert (hold.x, hold.y) == config.geometry.crossings[move.crossing]  # type: ignore[union-attr]
-        # The jaw spacing, except on a small loop whose hold is a pass of the pulled cable itself
-        # (the planner's _pull_grasp: there the grasp goes on the loop, however small, apart
-        # from the hold by more than the two tools' widths).
-        small_loop = move.hold.cable == move.cable
+        total, at_pass = _arc_positions(config, move.cable)
+        s_cross = at_pass[move.target.index]
+        # The jaw spacing, except on a loop whose hold is a pass of the pulled cable itself on
+        # the grasp's side of the crossing (away from the free end: the planner's _pull_grasp
+        # walks towards it; the grasp goes on the loop, however small, apart from the hold by
+        # more than the two tools' widths).
+        away = 1.0 if move.end.end == 0 else -1.0
+        small_loop = (
+            move.hold.cable == move.cable and away * (at_pass[move.hold.index] - s_cross) > 0
+        )
         least = 2 * JAW_RADIUS if small_loop else MIN_GRASP_SPACING
         assert math.dist((hold.x, hold.y), (pull.x, pull.y)) >= least - 1e-9
         # At least the free end's arc from the crossing plus the margin (the grasp lies further
         # out), unless the bounds shortened it.
-        total, at_pass = _arc_positions(config, move.cable)
-        s_cross = at_pass[move.target.index]
         free = s_cross if move.end.end == 0 else total - s_cross
         goal = (pull.x + pull.dx, pull.y + pull.dy)
         margin = BOUND_MARGIN + 1e-6
