@@ -1,0 +1,48 @@
+"""``benchmarks/sim_paired.py``: the paired difference of two bench runs, on made-up runs."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import pathlib
+from types import ModuleType
+from typing import Any
+
+SCRIPT = pathlib.Path(__file__).parents[1] / "benchmarks" / "sim_paired.py"
+
+
+def _module() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("sim_paired", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _run(path: pathlib.Path, actions: list[int], solved: list[bool]) -> str:
+    episodes: list[dict[str, Any]] = [
+        {
+            "knot": "overhand",
+            "seed": k,
+            "colour_setting": "red-white",
+            "tier": k % 2,
+            "success": ok,
+            "disentangling_actions": n,
+        }
+        for k, (n, ok) in enumerate(zip(actions, solved, strict=True))
+    ]
+    path.write_text(json.dumps({"rows": [], "episodes": episodes}))
+    return str(path)
+
+
+def test_pairs_only_episodes_both_solved_and_brackets_the_mean(tmp_path: pathlib.Path) -> None:
+    sim_paired = _module()
+    first = _run(tmp_path / "a.json", [5, 4, 6, 3, 9], [True, True, True, True, False])
+    second = _run(tmp_path / "b.json", [3, 4, 2, 3, 1], [True, True, True, True, True])
+    rows = {r["tier"]: r for r in sim_paired.paired(first, second)}
+    assert rows["all"]["pairs"] == 4  # seed 4 failed in the first run
+    assert rows["all"]["mean"] == (2 + 0 + 4 + 0) / 4
+    assert (rows["all"]["more"], rows["all"]["same"], rows["all"]["fewer"]) == (2, 2, 0)
+    assert rows["all"]["low"] <= rows["all"]["mean"] <= rows["all"]["high"]
+    assert rows["0"]["pairs"] == 2 and rows["0"]["mean"] == 3.0  # seeds 0 and 2
+    assert sim_paired.bootstrap_mean([1, 1, 1]) == (1.0, 1.0, 1.0)
