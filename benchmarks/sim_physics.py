@@ -41,6 +41,7 @@ import numpy as np
 
 from knotgraph import catalog
 from knotgraph_sim import CABLE_RADIUS, PhysicsParams, Robot, Scene
+from knotgraph_sim._geometry import joint_bends
 from knotgraph_sim._knots import colours_for, jitter, resolve_knot
 from knotgraph_sim._primitives import PULL_SPEED, TICK_STEPS
 from knotgraph_sim._scene import FORMER_PHYSICS
@@ -262,6 +263,25 @@ def bending_table() -> str:
     return "\n".join(out)
 
 
+def bends_table() -> str:
+    out = ["| knot | variant | seed | largest joint bend (deg) | 99th percentile (deg) |"]
+    out.append("|---|---|---|---|---|")
+    for knot, variant, seed in TUG_CASES:
+        spec = resolve_knot(knot, seed, variant=variant)
+        scene = Scene()
+        try:
+            colours = list(colours_for("red-white", len(spec.curves)))
+            scene.lay_curves(jitter(spec.curves, np.random.default_rng(seed)), colours)
+            lines = scene.centrelines().values()
+            bends = np.degrees(np.concatenate([joint_bends(line) for line in lines]))
+        finally:
+            scene.close()
+        top, q99 = float(bends.max()), float(np.quantile(bends, 0.99))
+        out.append(f"| {knot} | {variant} | {seed} | {top:.1f} | {q99:.1f} |")
+        print(out[-1], file=sys.stderr, flush=True)
+    return "\n".join(out)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="default physics, two cases")
@@ -271,11 +291,12 @@ def main() -> None:
     parser.add_argument("--all", action="store_true", help="the tug test's 26 cases")
     parser.add_argument("--drag", action="store_true", help="the dragged cable's strain")
     parser.add_argument("--bending", action="store_true", help="the bending stiffness table")
+    parser.add_argument("--bends", action="store_true", help="the laid knots' joint bends")
     parser.add_argument("--json", help="write every row here")
     args = parser.parse_args()
     assert "figure_eight" in catalog.list_knots()
-    if args.drag or args.bending:
-        print(drag_table() if args.drag else bending_table())
+    if args.drag or args.bending or args.bends:
+        print(drag_table() if args.drag else bending_table() if args.bending else bends_table())
         return
     candidates = {"default": BASE} if args.quick else GRASP_CANDIDATES if args.grasp else CANDIDATES
     cases: list[tuple[str, str, int]] = (

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from knotgraph._numeric import dot, norm
+from knotgraph._numeric import arctan2, dot, norm
 
 __all__ = [
+    "joint_bends",
     "joint_gaps",
     "planar_feet",
     "polyline_arc",
@@ -18,6 +19,21 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+def joint_bends(points: FloatArray) -> FloatArray:
+    """The bend (radians, 0 straight, pi folded back) at each inner vertex of a polyline: the
+    angle between the segments meeting there (what :attr:`PhysicsParams.bend_limit` limits).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> joint_bends(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0]])).round(4).tolist()
+    [1.5708, 1.5708]
+    """
+    d = np.diff(np.asarray(points, dtype=float), axis=0)
+    across = np.linalg.norm(np.cross(d[:-1], d[1:]), axis=1)
+    return arctan2(across, (d[:-1] * d[1:]).sum(axis=1))
 
 
 def joint_gaps(a0: FloatArray, a1: FloatArray) -> float:

@@ -174,7 +174,7 @@ class PhysicsParams:
         radius (2.5 mm: 2 rad, 115 degrees, over a 5 mm link), but the capsule chain's joined
         links do not collide, so without a limit a dragged cable could fold 180 degrees at one
         joint (``benchmarks/SIM_RESULTS.md``: HULK ``carrick_bend`` 1008). 105 degrees by
-        default, above every joint of the laid catalogue knots (at most 99 degrees) and below
+        default, above every joint of the laid catalogue knots (at most 98 degrees) and below
         the real fold. ``None``: no limit (the former cable).
     bend_limit_stiffness : float
         The extra bending stiffness (N m / rad) past `bend_limit`: 1e-3, 100 times

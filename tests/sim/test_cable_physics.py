@@ -20,6 +20,7 @@ pytest.importorskip("pybullet")
 from knotgraph import ArmAction, BimanualAction
 from knotgraph.exceptions import InvalidActionError, InvalidArgumentError
 from knotgraph_sim import Episode, PhysicsParams, Robot, Scene
+from knotgraph_sim._geometry import joint_bends
 from knotgraph_sim._primitives import ActionReport, ExecutionPlan, Executor
 from knotgraph_sim._scene import FORMER_PHYSICS
 
@@ -175,9 +176,8 @@ def _fold_after_a_second(physics: PhysicsParams, fold: float = 160.0) -> float:
         for _ in range(20):
             scene.step(12)
             assert scene.check_stability().ok
-        first, second = np.diff(scene.centreline(cable), axis=0)
-        cos = first @ second / (np.linalg.norm(first) * np.linalg.norm(second))
-        return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+        (bend,) = joint_bends(scene.centreline(cable))
+        return float(np.degrees(bend))
     finally:
         scene.close()
 
