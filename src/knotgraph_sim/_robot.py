@@ -496,6 +496,7 @@ class ToolTip:
         )
         p.changeConstraint(cid, maxForce=max_force, physicsClientId=c)
         self.grasp = (cid, link)
+        self.scene.clamped.add(link)
         self.anchor = (float(rel_p[0]), float(rel_p[1]), float(rel_p[2]))
 
     def grasp_lag(self) -> float:
@@ -522,6 +523,7 @@ class ToolTip:
         c = self.scene.client
         if self.grasp is not None:
             p.removeConstraint(self.grasp[0], physicsClientId=c)
+            self.scene.clamped.discard(self.grasp[1])
             self.grasp = None
         for cid, _ in self.pins.values():
             p.removeConstraint(cid, physicsClientId=c)

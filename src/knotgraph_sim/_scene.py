@@ -175,7 +175,9 @@ class PhysicsParams:
         links do not collide, so without a limit a dragged cable could fold 180 degrees at one
         joint (``benchmarks/SIM_RESULTS.md``: HULK ``carrick_bend`` 1008). 105 degrees by
         default, above every joint of the laid catalogue knots (at most 98 degrees) and below
-        the real fold. ``None``: no limit (the former cable).
+        the real fold. The joints next to a grasped link have no limit: closed jaws hold the
+        cable at the angle they closed on, as a clamp's edge does. ``None``: no limit (the
+        former cable).
     bend_limit_stiffness : float
         The extra bending stiffness (N m / rad) past `bend_limit`: 1e-3, 100 times
         `bending_stiffness`, presses back with about 1.3e-3 N m from a 180 degree fold (as
@@ -478,6 +480,9 @@ class Scene:
         self._spring_cache: tuple[object, list[int], NDArray[np.int_]] | None = None
         self._step_hooks: list[tuple[int, Callable[[], None]]] = []
         self._owner: dict[int, CableBody] = {}
+        self.clamped: set[int] = set()
+        """Cable links whose orientation closed jaws fix (:meth:`ToolTip.attach`): the joints
+        next to them keep the plain bending spring, without the bend limit."""
 
     # -- construction ---------------------------------------------------------------------
 
@@ -682,7 +687,7 @@ class Scene:
         angle = 2.0 * arctan2(sin, np.abs(w))
         # The shorter way round (w < 0: the same rotation with q negated).
         f = np.where(sin > 1e-12, angle / np.maximum(sin, 1e-12), 2.0) * np.where(w < 0, -1, 1)
-        kb = self._bending_stiffness(f * vx, f * vy)
+        kb = self._bending_stiffness(f * vx, f * vy, self._clamped_joints(links, first))
         kt = self.physics.twisting_stiffness
         lx, ly, lz = kb * f * vx, kb * f * vy, kt * f * vz
         # Into the world frame with link i's rotation: l + 2 w (u x l) + 2 u x (u x l).
@@ -701,16 +706,29 @@ class Scene:
         for body, t in zip(links, torque.tolist(), strict=True):
             p.applyExternalTorque(body, -1, t, p.WORLD_FRAME, physicsClientId=c)
 
-    def _bending_stiffness(self, bend_x: FloatArray, bend_y: FloatArray) -> FloatArray | float:
+    def _clamped_joints(self, links: list[int], first: NDArray[np.int_]) -> NDArray[np.bool_]:
+        """Per joint (links ``first`` and ``first + 1``), whether a grasp fixes either link."""
+        if not self.clamped:
+            return np.zeros(len(first), dtype=bool)
+        held = np.array([b in self.clamped for b in links], dtype=bool)
+        out: NDArray[np.bool_] = held[first] | held[first + 1]
+        return out
+
+    def _bending_stiffness(
+        self, bend_x: FloatArray, bend_y: FloatArray, clamped: NDArray[np.bool_]
+    ) -> FloatArray | float:
         """Each joint's bending stiffness, from its bend (the rotation vector's x and y parts):
         ``bending_stiffness``, plus ``bend_limit_stiffness * (bend - bend_limit) / bend`` past
-        the limit, so the torque grows by ``bend_limit_stiffness`` a radian from there on."""
+        the limit, so the torque grows by ``bend_limit_stiffness`` a radian from there on; no
+        limit at `clamped` joints, whose bend the jaws set (against a grasp that holds a link
+        at more than the limit, the stiff spring jittered and folded the cable at the jaws:
+        ``benchmarks/SIM_RESULTS.md``, figure-eight 1006)."""
         kb = self.physics.bending_stiffness
         limit = self.physics.bend_limit
         if limit is None:
             return kb
         bend = np.sqrt(bend_x * bend_x + bend_y * bend_y)
-        past = np.maximum(bend - limit, 0.0)
+        past = np.where(clamped, 0.0, np.maximum(bend - limit, 0.0))
         out: FloatArray = kb + self.physics.bend_limit_stiffness * past / np.maximum(bend, limit)
         return out
 

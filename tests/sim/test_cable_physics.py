@@ -19,7 +19,7 @@ pytest.importorskip("pybullet")
 
 from knotgraph import ArmAction, BimanualAction
 from knotgraph.exceptions import InvalidActionError, InvalidArgumentError
-from knotgraph_sim import Episode, PhysicsParams, Robot, Scene
+from knotgraph_sim import Episode, PhysicsParams, Robot, Scene, ToolTip
 from knotgraph_sim._geometry import joint_bends
 from knotgraph_sim._primitives import ActionReport, ExecutionPlan, Executor
 from knotgraph_sim._scene import FORMER_PHYSICS
@@ -161,9 +161,11 @@ def test_episode_takes_physics_params_only() -> None:
         episode.close()
 
 
-def _fold_after_a_second(physics: PhysicsParams, fold: float = 160.0) -> float:
-    """A two-link cable (1.5 g a link) laid folded by `fold` degrees at its joint: the fold
-    (degrees) after a second on the stage."""
+def _fold_after_a_second(
+    physics: PhysicsParams, fold: float = 160.0, *, grasped: bool = False
+) -> float:
+    """A two-link cable (1.5 g a link) laid folded by `fold` degrees at its joint, its second
+    link held by closed jaws where `grasped`: the fold (degrees) after a second on the stage."""
     scene = Scene(physics=replace(physics, links_per_cable=2))
     try:
         turn, h = np.radians(180.0 - fold), 0.0026
@@ -173,6 +175,12 @@ def _fold_after_a_second(physics: PhysicsParams, fold: float = 160.0) -> float:
             [0.02 - 0.02 * np.cos(turn), 0.02 * np.sin(turn), h],
         ]
         cable = scene.add_cable("a", np.array(corner))
+        if grasped:
+            jaws = ToolTip(scene)
+            position, orientation = p.getBasePositionAndOrientation(cable.links[1])
+            jaws.place(np.array(position), orientation)
+            jaws.attach(cable.links[1], PhysicsParams().grasp_max_force)
+            assert scene.clamped == {cable.links[1]}
         for _ in range(20):
             scene.step(12)
             assert scene.check_stability().ok
@@ -189,6 +197,12 @@ def test_a_joint_folded_past_the_bend_limit_opens() -> None:
     assert limit is not None
     assert _fold_after_a_second(PhysicsParams(bend_limit=None)) > 140.0
     assert _fold_after_a_second(PhysicsParams()) < np.degrees(limit)
+
+
+def test_a_joint_next_to_a_grasp_keeps_the_bend_the_jaws_hold() -> None:
+    # Closed jaws set the bend at their edge; against them the limit's spring jittered and
+    # folded the cable at the jaws (figure-eight 1006's opening pull, a referee event).
+    assert _fold_after_a_second(PhysicsParams(), grasped=True) > 140.0
 
 
 def test_the_bend_limit_is_an_angle_below_a_half_turn() -> None:
