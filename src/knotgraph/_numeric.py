@@ -16,6 +16,7 @@ optional CPU features and BLAS kernels switched off.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TypeAlias
 
 import numpy as np
@@ -71,10 +72,10 @@ def matmul(a: npt.ArrayLike, b: npt.ArrayLike) -> FloatArray:
     return out
 
 
-def _elementwise(function: object, *arrays: npt.ArrayLike) -> FloatArray:
+def _elementwise(function: Callable[..., float], *arrays: npt.ArrayLike) -> FloatArray:
+    """`function` of the broadcast `arrays`, element by element, as a float array."""
     parts = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in arrays))
-    flat = [x.ravel().tolist() for x in parts]
-    values = list(map(function, *flat))  # type: ignore[call-overload]
+    values = list(map(function, *(x.ravel().tolist() for x in parts)))
     return np.asarray(values, dtype=float).reshape(parts[0].shape)
 
 
