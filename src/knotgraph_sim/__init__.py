@@ -40,7 +40,7 @@ from knotgraph_sim._primitives import (
     GraspRefiner,
     loki_refine,
 )
-from knotgraph_sim._referee import FailureMode, referee_extractions
+from knotgraph_sim._referee import FailureMode, dropped_entangled, referee_extractions
 from knotgraph_sim._robot import JOINT_LIMITS, PsmArm, Robot, ToolTip, psm_urdf, write_psm_urdf
 from knotgraph_sim._scene import (
     CABLE_COLOURS,
@@ -90,6 +90,7 @@ __all__ = [
     "budget_for",
     "builtin_knot",
     "demo_episode",
+    "dropped_entangled",
     "ground_truth_policy",
     "loki_refine",
     "planner_policy",

@@ -66,7 +66,7 @@ from knotgraph_sim._knots import resolve_knot as resolve_knot
 from knotgraph_sim._perception import Perception
 from knotgraph_sim._primitives import ActionReport, Executor, GraspRefiner, loki_refine
 from knotgraph_sim._recorder import Recorder, action_record
-from knotgraph_sim._referee import FailureMode, escaped, needs_repose, referee_extractions
+from knotgraph_sim._referee import FailureMode, dropped_entangled, escaped, needs_repose
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import PhysicsParams, Scene
 from knotgraph_sim._topology import TopologyReferee
@@ -635,8 +635,8 @@ class Episode:
             return report
         if report.jaw_collision:
             self._end(FailureMode.JAW_COLLISION)
-        elif referee_extractions(scene):
-            self._end(FailureMode.DROPPED_ENTANGLED)
+        elif (entangled := dropped_entangled(scene)) is not None:
+            self._end(FailureMode.DROPPED_ENTANGLED, entangled)
         return report
 
     def _primitive(self, decision: Decision) -> Decision:

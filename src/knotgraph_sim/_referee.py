@@ -22,6 +22,7 @@ __all__ = [
     "REPOSE_CENTROID",
     "REPOSE_OUTSIDE",
     "FailureMode",
+    "dropped_entangled",
     "escaped",
     "needs_repose",
     "referee_extractions",
@@ -107,7 +108,8 @@ def referee_extractions(scene: Scene) -> bool:
 
     A cable counts as dropped there when at least 70% of it lies in the area (1 cm margin).
     Failure D: a dropped cable still holds a knot, crosses a cable left in the workspace, or
-    pulled another cable (over 30% of it) into the area with it.
+    pulled another cable (over 30% of it) into the area with it. :func:`dropped_entangled`
+    says which.
 
     Parameters
     ----------
@@ -119,8 +121,15 @@ def referee_extractions(scene: Scene) -> bool:
     bool
         Whether a cable was dropped entangled (failure D).
     """
+    return dropped_entangled(scene) is not None
+
+
+def dropped_entangled(scene: Scene) -> str | None:
+    """:func:`referee_extractions`, saying why: None when no cable was dropped entangled, else
+    each reason of failure D (which cable held a knot, crossed or dragged which), joined by
+    ``"; "``."""
     ws = scene.workspace
-    failed = False
+    reasons: list[str] = []
     for cable in scene.cables:
         if cable.extracted:
             continue
@@ -129,15 +138,20 @@ def referee_extractions(scene: Scene) -> bool:
             continue  # the pull did not get it there; it is still in play
         scene.retire(cable)
         if _self_entangled(line):
-            failed = True
+            reasons.append(f"cable {cable.name} was dropped holding a knot")
         for other in scene.cables:
             if other.extracted:
                 continue
             oline = scene.centreline(other)
-            dragged = ws.in_bounds(oline[:, :2], area=ws.term_area, margin=0.0).mean() > 0.3
-            if dragged or _crosses(line, oline):
-                failed = True
-    return failed
+            dragged = float(ws.in_bounds(oline[:, :2], area=ws.term_area, margin=0.0).mean())
+            if dragged > 0.3:
+                reasons.append(
+                    f"cable {cable.name} pulled {dragged:.0%} of cable {other.name} into the "
+                    "termination area"
+                )
+            elif _crosses(line, oline):
+                reasons.append(f"cable {cable.name} was dropped across cable {other.name}")
+    return "; ".join(reasons) if reasons else None
 
 
 def _self_entangled(line: FloatArray) -> bool:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 import subprocess
 import sys
 
@@ -534,3 +535,51 @@ def test_a_bench_record_is_found_by_its_job_whatever_budget_it_states() -> None:
     assert _job_key(ran) == _job_key(_job_record(job))
     assert _job_key({**_job_record(job), "budget": 7}) == _job_key(_job_record(job, 7))
     assert _job_key({**_job_record(job), "budget": 7}) != _job_key(_job_record(job))
+
+
+@pytest.mark.parametrize(
+    ("b_line", "reason"),
+    [
+        (None, None),
+        (((0.11, -0.06), (0.11, 0.06)), "cable a was dropped across cable b"),
+        (
+            ((0.085, -0.03), (0.185, 0.03)),
+            "cable a pulled 5[0-9]% of cable b into the termination area",
+        ),
+    ],
+)
+def test_a_dropped_cable_says_why_it_fails_d(
+    b_line: tuple[tuple[float, float], tuple[float, float]] | None, reason: str | None
+) -> None:
+    """Cable a lies 83 % in the termination area (x from 0.135) along y = 0; cable b, if any,
+    crosses it just outside the area, or runs half into it."""
+    from knotgraph_sim import dropped_entangled
+
+    scene = Scene()
+    try:
+        scene.add_cable("a", np.array([[0.10, 0.0, 0.0026], [0.245, 0.0, 0.0026]]))
+        if b_line is not None:
+            line = [[x, y, 0.0081] for x, y in b_line]
+            scene.add_cable("b", np.array(line), colour="white")
+        got = dropped_entangled(scene)
+        assert scene.cable("a").extracted
+        if reason is None:
+            assert got is None
+        else:
+            assert got is not None and re.fullmatch(reason, got), got
+    finally:
+        scene.close()
+
+
+def test_a_knot_dropped_in_the_termination_area_is_named() -> None:
+    from knotgraph_sim import dropped_entangled
+
+    (curve,) = resolve_knot("overhand", 0).curves
+    curve = np.asarray(curve, dtype=float)
+    centre = (curve.min(axis=0) + curve.max(axis=0)) / 2
+    scene = Scene()
+    try:
+        scene.add_cable("a", curve + np.array([0.21 - centre[0], -centre[1], 0.004]))
+        assert dropped_entangled(scene) == "cable a was dropped holding a knot"
+    finally:
+        scene.close()
