@@ -409,7 +409,10 @@ class Executor:
                     where = starts[side] + f * (goal - starts[side])
                 err = self.robot.command(side, where, theta)
                 report.arms[side].reach_error = max(report.arms[side].reach_error, err)
-                if report.arms[side].mode == "pin":
+                # A soft pin holds once the open jaws are down (the pin's first update is in
+                # _grasp_and_pull): pinned on the way down, each link under the travelling
+                # tool slipped at once and was never pinned again that action.
+                if physics and report.arms[side].mode == "pin":
                     self._update_pin(side)
             self._tick(physics, report)
             if physics and watch:
@@ -497,11 +500,14 @@ class Executor:
         self.robot.hold_off(side, bodies)
         tip.update_pins(bodies, PIN_FORCE, PIN_SLIP)
 
-    def _hold(self, seconds: float, report: ActionReport) -> None:
+    def _hold(self, seconds: float, report: ActionReport, *, pin: bool = True) -> None:
+        """Let the physics run for `seconds` with the tools still, soft pins updated where
+        `pin` (not after the jaws let go: a pin taken then went home with the tool)."""
         ticks = max(1, round(seconds / (TICK_STEPS * self.scene.physics.time_step)))
         for _ in range(ticks):
             for side in ("right", "left"):
-                if report.arms.get(side) is not None and report.arms[side].mode == "pin":
+                arm = report.arms.get(side)
+                if pin and arm is not None and arm.mode == "pin":
                     self._update_pin(side)
             self._tick(True, report)
 
@@ -745,7 +751,7 @@ class Executor:
         for side in arms:
             self.robot.tips[side].release()
             self.robot.arm(side).set_jaw(JAW_OPEN)
-        self._hold(0.05, report)
+        self._hold(0.05, report, pin=False)
 
     def _put_down_height(self, side: str, height: float) -> float:
         """How low `side`'s tool goes to put its grasped strand down: `height` (where it was
@@ -781,6 +787,8 @@ class Executor:
         their straight paths would make the jaws collide, one arm after the other (either
         order). Only a collision every way is reported."""
         sides = tuple(stages[0])
+        for side in sides:  # a tool travelling through the air holds no soft pin
+            self.robot.tips[side].drop_pins()
         starts = {side: self.robot.tips[side].pose()[0] for side in sides}
         plans: list[tuple[tuple[str, ...], ...]] = [(sides,)]
         if len(sides) == 2:

@@ -525,8 +525,12 @@ class ToolTip:
             p.removeConstraint(self.grasp[0], physicsClientId=c)
             self.scene.clamped.discard(self.grasp[1])
             self.grasp = None
+        self.drop_pins()
+
+    def drop_pins(self) -> None:
+        """Lift the open jaws off what they pin: drop every pin (the grasp stays)."""
         for cid, _ in self.pins.values():
-            p.removeConstraint(cid, physicsClientId=c)
+            p.removeConstraint(cid, physicsClientId=self.scene.client)
         self.pins.clear()
         self.slipped.clear()
 

@@ -220,12 +220,16 @@ def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
     # Cable a is extracted; cable b's end, which the other arm soft-pins, lies 4 mm beside a.
     scene = Scene()
     try:
+        pinned: list[int] = []
         scene.add_cable("a", np.array([[-0.07, 0.0, 0.0026], [0.07, 0.0, 0.0026]]))
         scene.add_cable(
             "b", np.array([[-0.03, 0.004, 0.0026], [-0.10, 0.07, 0.0026]]), colour="white"
         )
         scene.settle(max_time=0.3)
-        executor = Executor(scene, Robot(scene))
+        robot = Robot(scene)
+        executor = Executor(
+            scene, robot, on_tick=lambda: pinned.append(len(robot.tips["left"].pins))
+        )
         ws = scene.workspace
         a1 = scene.centreline(scene.cable("a"))[-1]
         b0 = scene.centreline(scene.cable("b"))[0]
@@ -241,6 +245,10 @@ def test_extraction_soft_pin_holds_only_the_pinned_cable() -> None:
         assert length < 0.16, length  # pinned along with b, a was torn to about 35 cm
         assert not referee_extractions(scene)
         assert scene.cable("a").extracted
+        # The pin held b's end through the pull: pinned on the way down, each link slipped
+        # from the travelling tool at once and was never pinned again (untouched crown_knot
+        # 1200: a dragged 94 % of b into the termination area, failure D).
+        assert max(pinned) >= 1 and sum(n >= 1 for n in pinned) > len(pinned) // 2, pinned
     finally:
         scene.close()
 
