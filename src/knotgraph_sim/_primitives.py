@@ -497,6 +497,12 @@ class Executor:
             # past the pinned end, and pinning it too held it back until it tore apart.
             mine = set(self.scene.cable(name).links)
             bodies = [body for body in bodies if body in mine]
+        other = self.robot.tips["left" if side == "right" else "right"].grasp
+        if other is not None and name is not None and self.scene.owner(other[1]).name == name:
+            # The paper's pin of the last cable's own other end: the open jaws only rest on it
+            # (contact, no constraint), so the slack slides under them. A pin constraint held
+            # the cable at the pulling arm's tension stop, move after move (failure C).
+            bodies = []
         self.robot.hold_off(side, bodies)
         tip.update_pins(bodies, PIN_FORCE, PIN_SLIP)
 
