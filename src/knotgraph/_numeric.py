@@ -9,7 +9,8 @@ a different knot drawing, and into a different benchmark episode (``benchmarks/S
 These helpers use only what is the same everywhere: element-wise ``+ - * /`` and ``sqrt``
 (correctly rounded in every loop), numpy's reductions (a fixed order), ``einsum`` (its own loops)
 and the C library's scalar functions through :mod:`math`.
-``tests/test_numeric.py`` and ``tests/sim/test_determinism.py`` compare results with numpy's
+``tests/test_numeric.py`` checks them against numpy; ``tests/test_determinism.py`` and
+``tests/sim/test_cpu_paths.py`` compare results with numpy's
 optional CPU features and BLAS kernels switched off.
 """
 

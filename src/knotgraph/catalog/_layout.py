@@ -362,7 +362,7 @@ def _across(
         approach = aim - via[-1]
         direction = max((s * v for v in bisectors for s in (1, -1)), key=lambda v: dot(v, approach))
     else:
-        direction = max((ta + tb, ta - tb), key=lambda v: norm(v))
+        direction = max((ta + tb, ta - tb), key=norm)
         direction /= norm(direction)
         if dot(aim - start, direction) < 0:
             direction = -direction
