@@ -761,19 +761,30 @@ class Executor:
 
     def _put_down_height(self, side: str, height: float) -> float:
         """How low `side`'s tool goes to put its grasped strand down: `height` (where it was
-        grasped), or on top of the highest other strand under the jaws where that is higher
-        (links of the grasped cable within 3 of the grasp are the strand itself). A tool
-        lowered to the grasp's height where the strand now lies over another cable pressed it
-        through that cable: HULK's figure-eight seed 1002, in a re-posing."""
-        grasp = self.robot.tips[side].grasp
-        if grasp is None:
+        grasped), or higher, so that no link of the carried strand (within 3 of the grasp) is
+        pressed onto another strand under it: the strand keeps its hang from the tool as it
+        goes down, so the tool stops where the lowest such link would rest a diameter above
+        the link under it (never above where the tool is). A tool lowered to the grasp's
+        height over another cable pressed the strand through it (HULK's figure-eight seed
+        1002, in a re-posing), and one stopped on the strand under the jaws alone pressed a
+        link two from the grasp through the cable's own strand beside them (HULK's
+        three-cable carrick bend seed 5)."""
+        tip = self.robot.tips[side]
+        if tip.grasp is None:
             return height
-        cable = self.scene.owner(grasp[1])
-        i = cable.links.index(grasp[1])
-        strand = set(cable.links[max(0, i - 3) : i + 4])
-        here = self.robot.tips[side].pose()[0]
-        under = [z for z, b in self.robot.links_near(here, JAW_REACH, here[2]) if b not in strand]
-        return max(height, under[0] + 2 * CABLE_RADIUS) if under else height
+        cable = self.scene.owner(tip.grasp[1])
+        i = cable.links.index(tip.grasp[1])
+        strand = range(max(0, i - 3), min(len(cable.links), i + 4))
+        carried = {cable.links[k] for k in strand}
+        centres = self.scene.link_frames(cable)[0]
+        tool = float(tip.pose()[0][2])
+        floor = height
+        for k in strand:
+            hang = tool - float(centres[k, 2])
+            for z, body in self.robot.links_near(centres[k], 2 * CABLE_RADIUS, centres[k, 2]):
+                if body not in carried:
+                    floor = max(floor, z + 2 * CABLE_RADIUS + hang)
+        return min(floor, max(tool, height))
 
     def _approach(
         self, arms: dict[str, ArmAction], heights: dict[str, float], report: ActionReport

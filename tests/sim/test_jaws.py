@@ -28,7 +28,7 @@ from knotgraph_sim import (
     run_episode,
 )
 from knotgraph_sim._geometry import planar_feet, segment_distances, segments_enter_box
-from knotgraph_sim._primitives import ExecutionPlan, Executor
+from knotgraph_sim._primitives import JAW_REACH, ExecutionPlan, Executor
 from knotgraph_sim._scene import CABLE_RADIUS, FORMER_PHYSICS
 
 pytestmark = pytest.mark.sim
@@ -318,3 +318,68 @@ class _LowerToTheGraspHeight(Executor):
 
 def test_a_strand_lowered_to_its_grasp_height_is_pressed_into_the_cable_under_it() -> None:
     assert _put_a_strand_down_on_another(_LowerToTheGraspHeight) < 0.75
+
+
+TENT = np.array(
+    [
+        [-0.075, 0.0, CABLE_RADIUS],
+        [-0.02, 0.0, CABLE_RADIUS],
+        [0.0, 0.0, 0.0145],
+        [0.02, 0.0, CABLE_RADIUS],
+        [0.075, 0.0, CABLE_RADIUS],
+    ]
+)
+"""Cable a held up at its middle, 14.5 mm above the stage, its strands hanging to the stage
+within 2 cm either side (as a lifted cable hangs from the jaws)."""
+
+
+def _held_up_over_another(executor_cls: type[Executor]) -> tuple[Scene, Executor, int, int]:
+    """`TENT` held by the right tool at its highest link, over cable b lying across it two
+    links from the jaws: beside them, not under them. Returns the scene, an executor, and the
+    held link's and the link over b's index in cable a."""
+    scene = Scene()
+    a = scene.add_cable("a", TENT)
+    centres = scene.link_frames(a)[0]
+    held = int(np.argmax(centres[:, 2]))
+    over = held + 2
+    x = centres[over, 0]
+    scene.add_cable("b", np.array([[x, -0.075, CABLE_RADIUS], [x, 0.075, CABLE_RADIUS]]))
+    executor = executor_cls(scene, Robot(scene))
+    tip = executor.robot.tips["right"]
+    tip.place(centres[held], (0.0, 0.0, 0.0, 1.0))
+    tip.attach(a.links[held], 1.0)
+    return scene, executor, held, over
+
+
+class _StopOverWhatIsUnderTheJaws(Executor):
+    """The former put-down: on the highest other strand within :data:`JAW_REACH` of the jaws."""
+
+    def _put_down_height(self, side: str, height: float) -> float:
+        grasp = self.robot.tips[side].grasp
+        assert grasp is not None
+        cable = self.scene.owner(grasp[1])
+        i = cable.links.index(grasp[1])
+        strand = set(cable.links[max(0, i - 3) : i + 4])
+        here = self.robot.tips[side].pose()[0]
+        under = [z for z, b in self.robot.links_near(here, JAW_REACH, here[2]) if b not in strand]
+        return max(height, under[0] + 2 * CABLE_RADIUS) if under else height
+
+
+@pytest.mark.parametrize("executor_cls", [Executor, _StopOverWhatIsUnderTheJaws])
+def test_a_strand_put_down_beside_the_jaws_stays_a_diameter_above_the_cable_under_it(
+    executor_cls: type[Executor],
+) -> None:
+    """Put down where the strand hangs from the tool, the link two from the grasp (over
+    cable b, which is not under the jaws) ends at least a diameter above b's axis. Stopping on
+    what lies under the jaws alone pressed such a link through its own cable's strand (HULK's
+    three-cable carrick bend seed 5, a close of 0.40 of a diameter)."""
+    scene, executor, held, over = _held_up_over_another(executor_cls)
+    try:
+        centres = scene.link_frames(scene.cable("a"))[0]
+        assert centres[over, 2] > 0.007  # the strand hangs: the link over b is well up
+        floor = executor._put_down_height("right", CABLE_RADIUS)
+        put_down = centres[over, 2] - (centres[held, 2] - floor)
+        enough = put_down >= CABLE_RADIUS + 2 * CABLE_RADIUS - 1e-9
+        assert enough == (executor_cls is Executor), (floor, put_down)
+    finally:
+        scene.close()
