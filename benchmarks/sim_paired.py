@@ -3,12 +3,15 @@
 Usage::
 
     .venv/bin/python benchmarks/sim_paired.py bench-hulk/bench.json bench-ironman/bench.json
+    .venv/bin/python benchmarks/sim_paired.py bench/bench.json#hulk bench/bench.json#iron-man
 
 Pairs the episodes of two ``knotgraph-sim bench`` runs by (knot, seed, colour setting): the
-same laid scene for both planners. Over the pairs both runs solved, prints per tier and
-overall the mean of ``first - second`` disentangling actions with a 95 % percentile bootstrap
-interval (10,000 resamples of the pairs, a fixed seed, so the interval is the same on every
-run), and how many pairs the first needs more, as many and fewer actions in.
+same laid scene for both planners. ``PATH#PLANNER`` takes one planner's episodes of a run
+that holds several (``--planner both``); a run of several planners must be given so. Over
+the pairs both runs solved, prints per tier and overall the mean of ``first - second``
+disentangling actions with a 95 % percentile bootstrap interval (10,000 resamples of the
+pairs, a fixed seed, so the interval is the same on every run), and how many pairs the first
+needs more, as many and fewer actions in.
 """
 
 from __future__ import annotations
@@ -23,10 +26,20 @@ RESAMPLES = 10_000
 SEED = 20261217
 
 
-def _episodes(path: str) -> dict[tuple[str, int, str], dict[str, Any]]:
+def _episodes(spec: str) -> dict[tuple[str, int, str], dict[str, Any]]:
+    """The episodes of the run `spec` (``PATH`` or ``PATH#PLANNER``) by pairing key."""
+    path, _, planner = spec.partition("#")
     with open(path, encoding="utf-8") as handle:
         data = json.load(handle)
-    return {(e["knot"], int(e["seed"]), e["colour_setting"]): e for e in data["episodes"]}
+    episodes = data["episodes"]
+    names = sorted({str(e["planner_name"]) for e in episodes})
+    if planner:
+        if planner not in names:
+            raise SystemExit(f"{path} has no episodes of planner {planner!r} (it has {names})")
+        episodes = [e for e in episodes if e["planner_name"] == planner]
+    elif len(names) > 1:
+        raise SystemExit(f"{path} holds planners {names}: name one as {path}#PLANNER")
+    return {(e["knot"], int(e["seed"]), e["colour_setting"]): e for e in episodes}
 
 
 def bootstrap_mean(values: list[int], resamples: int = RESAMPLES) -> tuple[float, float, float]:

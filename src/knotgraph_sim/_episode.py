@@ -631,12 +631,12 @@ class Episode:
             return None
         self.state = decision.advance(self.state)
         self._record(decision, report)
-        if self._passed_through():
-            return report
-        if report.jaw_collision:
-            self._end(FailureMode.JAW_COLLISION)
-        elif (entangled := dropped_entangled(scene)) is not None:
-            self._end(FailureMode.DROPPED_ENTANGLED, entangled)
+        if not self._passed_through():  # a pass-through ends it as a simulator fault
+            if report.jaw_collision:
+                self._end(FailureMode.JAW_COLLISION)
+            elif (entangled := dropped_entangled(scene)) is not None:
+                self._end(FailureMode.DROPPED_ENTANGLED, entangled)
+        self._log_progress(decision)  # after the referee has marked what was extracted
         return report
 
     def _primitive(self, decision: Decision) -> Decision:
@@ -684,6 +684,10 @@ class Episode:
         result.actions.append(record)
         if self.recorder is not None:
             self.recorder.key()
+
+    def _log_progress(self, decision: Decision) -> None:
+        """Log the action just recorded: its kind, the moves used, the cables extracted."""
+        result = self.result
         scene, _ = self._parts()
         _log.info(
             "action %d: %s (%d of %d moves), %d of %d cables extracted",

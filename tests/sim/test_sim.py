@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import logging
 import math
 import re
 import subprocess
@@ -294,12 +295,19 @@ def test_node_deletion_on_an_overhand_removes_a_crossing() -> None:
         scene.close()
 
 
-def test_closed_loop_episode_on_a_two_cable_twist(tmp_path: object) -> None:
-    result = run_episode("twist2", seed=0, budget=8, record=str(tmp_path))
+def test_closed_loop_episode_on_a_two_cable_twist(
+    tmp_path: object, caplog: pytest.LogCaptureFixture
+) -> None:
+    with caplog.at_level(logging.INFO, logger="knotgraph_sim._episode"):
+        result = run_episode("twist2", seed=0, budget=8, record=str(tmp_path))
     assert result.success, result
     assert result.failure_mode is None
     assert result.total_actions >= 2
     assert result.gif is not None and result.strip is not None
+    # Each action's progress line counts the cables its own extraction took out.
+    progress = [r.getMessage() for r in caplog.records if "cables extracted" in r.getMessage()]
+    assert len(progress) == result.total_actions
+    assert progress[-1].endswith("2 of 2 cables extracted"), progress
 
 
 def test_closed_loop_episode_on_a_catalogue_knot() -> None:
