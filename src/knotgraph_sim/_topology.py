@@ -17,7 +17,13 @@ A *pass-through event* is
 
 * a **flip**: a pair of segments whose projections cross at two consecutive samples while the
   sign of its height difference at the crossing changes (the two strands swapped over and
-  under), or
+  under), confirmed at the physics step's resolution: some pair of its group (below) must
+  cross at two consecutive physics steps between the samples with its order swapped. A cable
+  sliding along itself through a wrap around another brings the wrap's other crossing, of the
+  other order, onto the same pair of links within one sampling interval without passing
+  through anything (untouched seed ``three_cable_carrick_bend`` 1301 in
+  ``benchmarks/SIM_RESULTS.md``); the referee keeps every step's link axes between samples
+  for this (reading them costs far less than a sample), or
 * a **contact loss**: a pair whose axes come closer than :data:`CLOSE_FRACTION` of a
   diameter (two capsules overlapping by more than a radius, a pass-through in progress),
   counted once until the pair separates past :data:`RELEASE_FRACTION` again.
@@ -37,7 +43,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -64,6 +70,7 @@ __all__ = [
     "chain_stretch",
     "closure_invariants",
     "measure",
+    "link_axes",
     "sample_segments",
 ]
 
@@ -234,14 +241,20 @@ def chain_stretch(a0: FloatArray, a1: FloatArray, rest: float) -> float:
 
 
 def sample_segments(scene: Scene, bodies: list[int], half: FloatArray) -> tuple[FloatArray, ...]:
-    """The capsule axes' ends ``(a0, a1)`` of `bodies` (half-lengths `half`), read from `scene`.
-
-    The axis is each body's local z, from its quaternion (no per-link matrix calls).
-    """
+    """The capsule axes' ends ``(a0, a1)`` of `bodies` (half-lengths `half`), read from `scene`."""
     c = scene.client
     states = [p.getBasePositionAndOrientation(b, physicsClientId=c) for b in bodies]
-    pos = np.array([s[0] for s in states], dtype=float)
-    q = np.array([s[1] for s in states], dtype=float)
+    return link_axes(
+        np.array([s[0] for s in states], dtype=float),
+        np.array([s[1] for s in states], dtype=float),
+        half,
+    )
+
+
+def link_axes(pos: FloatArray, q: FloatArray, half: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Capsule axes' ends ``(a0, a1)`` from centres `pos` (n, 3), quaternions `q` (n, 4,
+    x y z w) and half-lengths `half` (n,): the axis is each body's local z, from its
+    quaternion (no per-link matrix calls)."""
     x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     axis = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
     off = axis * half[:, None]
@@ -291,6 +304,11 @@ class TopologyReferee:
     _table: PairTable | None = None
     _prev: TopologySample | None = None
     _engaged: BoolArray = field(default_factory=lambda: np.zeros(0, bool))
+    _segments: tuple[FloatArray, FloatArray] | None = None
+    """The last sample's segments (starts, ends), stacked in the pair table's order."""
+    _between: list[list[tuple[Any, Any]]] = field(default_factory=list)
+    """The links' PyBullet poses at each physics step since the last sample (scene mode),
+    turned into chains only to confirm a flip."""
 
     def __repr__(self) -> str:
         return (
@@ -299,15 +317,28 @@ class TopologyReferee:
         )
 
     def attach(self) -> None:
-        """Sample the scene now (the baseline) and then every :attr:`every` physics steps."""
+        """Sample the scene now (the baseline) and then every :attr:`every` physics steps,
+        keeping the link axes of the steps between (to confirm a flip)."""
         scene = self._scene()
         self.sample()
-        scene.add_step_hook(self.every, self.sample)
+        scene.add_step_hook(1, self._on_step)
 
     def detach(self) -> None:
         """Stop sampling the scene."""
         if self.scene is not None:
-            self.scene.remove_step_hook(self.sample)
+            self.scene.remove_step_hook(self._on_step)
+
+    def _on_step(self) -> None:
+        scene = self._scene()
+        if scene.steps % self.every == 0:
+            self.sample()
+            return
+        t0 = time.perf_counter()
+        c = scene.client
+        self._between.append(
+            [p.getBasePositionAndOrientation(b, physicsClientId=c) for b in _bodies(scene)]
+        )
+        self.seconds += time.perf_counter() - t0
 
     def _scene(self) -> Scene:
         if self.scene is None:
@@ -323,21 +354,21 @@ class TopologyReferee:
         """Read every cable's link axes from the scene and :meth:`observe` them."""
         t0 = time.perf_counter()
         scene = self._scene()
-        bodies = [b for cb in scene.cables for b in cb.links]
-        if bodies:
-            half = np.concatenate(
-                [np.full(len(cb.links), cb.segment_length / 2) for cb in scene.cables]
+        poses, self._between = self._between, []
+        if scene.cables:
+            c = scene.client
+            now = [p.getBasePositionAndOrientation(b, physicsClientId=c) for b in _bodies(scene)]
+            self._observe(
+                _chains(scene, now), scene.steps, lambda: [_chains(scene, s) for s in poses]
             )
-            a0, a1 = sample_segments(scene, bodies, half)
-            bounds = np.cumsum([0] + [len(cb.links) for cb in scene.cables])
-            chains = [
-                (cb.name, a0[lo:hi], a1[lo:hi])
-                for cb, lo, hi in zip(scene.cables, bounds[:-1], bounds[1:], strict=True)
-            ]
-            self.observe(chains, scene.steps)
         self.seconds += time.perf_counter() - t0
 
-    def observe(self, chains: Sequence[tuple[str, FloatArray, FloatArray]], step: int) -> None:
+    def observe(
+        self,
+        chains: Sequence[tuple[str, FloatArray, FloatArray]],
+        step: int,
+        between: Sequence[Sequence[tuple[str, FloatArray, FloatArray]]] = (),
+    ) -> None:
         """Take one sample of capsule chains: clearance, stretch, events since the last sample.
 
         Parameters
@@ -349,42 +380,62 @@ class TopologyReferee:
             links' own (rigid) length.
         step : int
             The physics step the sample is taken at (recorded with an event).
+        between : sequence of chains, optional
+            The same chains at each physics step since the previous sample, in order: a flip
+            counts only where it shows between two consecutive ones (see the module). Empty:
+            the two samples are consecutive.
         """
+        self._observe(chains, step, lambda: between)
+
+    def _observe(
+        self,
+        chains: Sequence[tuple[str, FloatArray, FloatArray]],
+        step: int,
+        between: Callable[[], Sequence[Sequence[tuple[str, FloatArray, FloatArray]]]],
+    ) -> None:
         key = tuple((name, len(a0)) for name, a0, _ in chains)
         if self._table is None or key != self._key:
             self._key, self._table, self._prev = key, PairTable.of([n for _, n in key]), None
             self._engaged = np.zeros(self._table.i.size, bool)
         table = self._table
-        starts, ends = [], []
         for name, a0, a1 in chains:
             rest = float(np.linalg.norm(a1 - a0, axis=1).sum())
             stretch = chain_stretch(a0, a1, rest)
             self.max_stretch[name] = max(self.max_stretch.get(name, 0.0), stretch)
-            joint = (a1[:-1] + a0[1:]) / 2
-            starts.append(np.concatenate([a0[:1], joint]))
-            ends.append(np.concatenate([joint, a1[-1:]]))
+        segments, last = _stacked(chains), self._segments
         self.samples += 1
         if table.i.size:
-            now = measure(np.concatenate(starts), np.concatenate(ends), table)
-            self._judge(table, now, [name for name, _ in key], step)
-            self._prev = now
+            now = measure(*segments, table)
 
-    def _judge(self, table: PairTable, now: TopologySample, names: list[str], step: int) -> None:
+            def fine() -> list[tuple[FloatArray, FloatArray]]:
+                assert last is not None
+                return [last, *(_stacked(c) for c in between()), segments]
+
+            self._judge(table, now, [name for name, _ in key], step, fine)
+            self._prev = now
+        self._segments = segments
+
+    def _judge(
+        self,
+        table: PairTable,
+        now: TopologySample,
+        names: list[str],
+        step: int,
+        fine: Callable[[], list[tuple[FloatArray, FloatArray]]],
+    ) -> None:
+        """Clearance, contact losses, and flips confirmed on the `fine` steps (this sample's
+        and the previous one's segments and those of the steps between)."""
         diameter = 2.0 * CABLE_RADIUS
         self.min_clearance = min(self.min_clearance, float(now.distance.min()) / diameter)
         close = now.distance < CLOSE_FRACTION * diameter
         onset = close & ~self._engaged
         self._engaged = (self._engaged | close) & (now.distance < RELEASE_FRACTION * diameter)
         flip = np.zeros_like(close)
-        prev = self._prev
-        if prev is not None:
-            flip = (
-                prev.crossing
-                & now.crossing
-                & (np.sign(prev.dz) != np.sign(now.dz))
-                & (np.abs(prev.dz) >= FLIP_MIN_DZ)
-                & (np.abs(now.dz) >= FLIP_MIN_DZ)
-            )
+        if self._prev is not None:
+            flip = _flipped(self._prev, now)
+            if flip.any() and len(steps := fine()) > 2:
+                for k in np.flatnonzero(flip).tolist():
+                    flip[k] = _flips_between(table, k, steps)
         self._record(table, now, (flip, onset & ~flip), names, step)
 
     def _record(
@@ -427,6 +478,74 @@ class TopologyReferee:
             "referee_samples": self.samples,
             "referee_seconds": self.seconds,
         }
+
+
+def _bodies(scene: Scene) -> list[int]:
+    """Every cable's link bodies, cable after cable (extracted cables too)."""
+    return [b for cb in scene.cables for b in cb.links]
+
+
+def _chains(
+    scene: Scene, poses: Sequence[tuple[Any, Any]]
+) -> list[tuple[str, FloatArray, FloatArray]]:
+    """The cables' link axes (as :meth:`TopologyReferee.observe` takes them) from the links'
+    PyBullet poses (``getBasePositionAndOrientation``, in :func:`_bodies` order)."""
+    half = np.concatenate([np.full(len(cb.links), cb.segment_length / 2) for cb in scene.cables])
+    a0, a1 = link_axes(np.array([s[0] for s in poses]), np.array([s[1] for s in poses]), half)
+    bounds = np.cumsum([0] + [len(cb.links) for cb in scene.cables])
+    return [
+        (cb.name, a0[lo:hi], a1[lo:hi])
+        for cb, lo, hi in zip(scene.cables, bounds[:-1], bounds[1:], strict=True)
+    ]
+
+
+def _stacked(chains: Sequence[tuple[str, FloatArray, FloatArray]]) -> tuple[FloatArray, FloatArray]:
+    """The chains' centreline segments (starts, ends), cable after cable: each link's axis
+    with its ends moved to the midpoints of the gaps at its joints."""
+    starts, ends = [], []
+    for _, a0, a1 in chains:
+        joint = (a1[:-1] + a0[1:]) / 2
+        starts.append(np.concatenate([a0[:1], joint]))
+        ends.append(np.concatenate([joint, a1[-1:]]))
+    return np.concatenate(starts), np.concatenate(ends)
+
+
+def _flipped(prev: TopologySample, now: TopologySample) -> BoolArray:
+    """Pairs crossing at both samples with their order swapped (|dz| >= FLIP_MIN_DZ at both)."""
+    out: BoolArray = (
+        prev.crossing
+        & now.crossing
+        & (np.sign(prev.dz) != np.sign(now.dz))
+        & (np.abs(prev.dz) >= FLIP_MIN_DZ)
+        & (np.abs(now.dz) >= FLIP_MIN_DZ)
+    )
+    return out
+
+
+def _flips_between(
+    table: PairTable, k: int, steps: Sequence[tuple[FloatArray, FloatArray]]
+) -> bool:
+    """Whether pair `k`'s flip shows at the steps' resolution: a pair of its group (within
+    :data:`GROUP_LINKS` links of it on both cables) whose projections cross at every one of a
+    run of consecutive `steps` while its order (the sign of dz where ``|dz| >=``
+    :data:`FLIP_MIN_DZ`; steps nearer level keep the last order) changes."""
+    i, j = table.i[k], table.j[k]
+    group = np.flatnonzero(
+        (table.owner[table.i] == table.owner[i])
+        & (table.owner[table.j] == table.owner[j])
+        & (np.abs(table.index[table.i] - table.index[i]) <= GROUP_LINKS)
+        & (np.abs(table.index[table.j] - table.index[j]) <= GROUP_LINKS)
+    )
+    sub = PairTable(table.owner, table.index, table.i[group], table.j[group])
+    order = np.zeros(group.size)
+    for a0, a1 in steps:
+        sample = measure(a0, a1, sub)
+        sure = sample.crossing & (np.abs(sample.dz) >= FLIP_MIN_DZ)
+        now = np.where(sure, np.sign(sample.dz), 0.0)
+        if np.any((order != 0) & (now != 0) & (now != order)):
+            return True
+        order = np.where(sample.crossing, np.where(sure, now, order), 0.0)
+    return False
 
 
 def closure_invariants(lines: Sequence[FloatArray], merge_radius: float = 0.005) -> dict[str, Any]:

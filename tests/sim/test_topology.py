@@ -134,6 +134,70 @@ def test_a_crossing_that_keeps_its_order_is_never_an_event(
     assert ref.events == []
 
 
+def _hook_path() -> tuple[FloatArray, FloatArray]:
+    """A path hooked round cable a's link 5 (a along x at y = 2.5 mm, height D): over a going
+    +y at x = 1 mm, round a turn beyond a, back under a going -y at x = 4 mm. The path's
+    points and their arc lengths."""
+    turn = np.linspace(0.0, np.pi, 9)
+    out = np.stack([np.full(8, 0.001), np.linspace(-0.04, 0.006, 8), np.full(8, 2 * D)], 1)
+    round_ = np.stack(
+        [0.0025 - 0.0015 * np.cos(turn), 0.008 + 0.002 * np.sin(turn), D + D * np.cos(turn)], 1
+    )
+    back = np.stack([np.full(8, 0.004), np.linspace(0.006, -0.04, 8), np.zeros(8)], 1)
+    path = np.concatenate([out, round_, back])
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    return path, arc
+
+
+def _hooked(slide: float) -> list[Chain]:
+    """Cable a, and cable b's 5 mm links laid along :func:`_hook_path` from arc length
+    `slide` on (b slides along itself round the hook)."""
+    a = _line((-0.025, 0.0025, D), (1.0, 0.0))
+    path, arc = _hook_path()
+    at = slide + 0.005 * np.arange(13)
+    b = np.stack([np.interp(at, arc, path[:, k]) for k in range(3)], axis=1)
+    return [_chain("a", a), _chain("b", b)]
+
+
+def _hook_slide() -> float:
+    """The arc length of the hook between its crossing over a and its crossing under a."""
+    path, arc = _hook_path()
+    over = np.interp(0.0025, path[:8, 1], arc[:8])
+    under = np.interp(0.0025, path[17:, 1][::-1], arc[17:][::-1])
+    return float(under - over)
+
+
+def test_a_cable_sliding_round_a_hook_within_one_interval_is_no_flip() -> None:
+    """b slides along itself round a hook on a, far enough between two samples that its link
+    over a at the first is under a at the second: the same pair of links crosses in the
+    other order without anything passing through. Read at every physics step between the
+    samples, the referee sees the slide; given the two samples only, it takes it for a flip."""
+    slide = _hook_slide()
+    start = 0.004
+    both = [_hooked(start), _hooked(start + slide)]
+    steps = [_hooked(start + slide * k / 8) for k in range(1, 8)]
+    coarse = TopologyReferee()
+    coarse.observe(both[0], step=0)
+    coarse.observe(both[1], step=8)
+    assert [e.kind for e in coarse.events] == ["flip"]  # the same link pair, swapped
+    fine = TopologyReferee()
+    fine.observe(both[0], step=0)
+    fine.observe(both[1], step=8, between=steps)
+    assert fine.events == []
+    assert fine.min_clearance > 0.75  # nothing came near a pass-through
+
+
+def test_a_flip_through_a_level_step_is_still_a_flip_at_step_resolution() -> None:
+    """b pushed up through a in eight steps, one of them level with a (|dz| below the flip
+    threshold): confirmed at the steps' resolution, it is one flip event."""
+    ref = TopologyReferee()
+    ref.observe(_crossing(over_z=D, under_z=0.0), step=0)
+    steps = [_crossing(over_z=D, under_z=2 * D * k / 8) for k in range(1, 8)]
+    assert any(abs(2 * D * k / 8 - D) < 1e-12 for k in range(1, 8))  # one level step
+    ref.observe(_crossing(over_z=D, under_z=2 * D), step=8, between=steps)
+    assert [(e.kind, e.links) for e in ref.events] == [("flip", (5, 5))]
+
+
 def test_chain_stretch_counts_the_gaps_at_the_joints() -> None:
     a0 = np.array([[0.0, 0.0, 0.0], [0.006, 0.0, 0.0]])
     a1 = np.array([[0.005, 0.0, 0.0], [0.011, 0.0, 0.0]])
