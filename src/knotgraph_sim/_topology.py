@@ -69,8 +69,8 @@ __all__ = [
     "TopologySample",
     "chain_stretch",
     "closure_invariants",
-    "measure",
     "link_axes",
+    "measure",
     "sample_segments",
 ]
 
