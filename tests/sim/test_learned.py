@@ -26,6 +26,7 @@ from knotgraph_sim.learned import (
     KEYPOINTS,
     GenerateConfig,
     LearnedPerception,
+    OutOfDistributionError,
     TrainConfig,
     cable_mask,
     generate_dataset,
@@ -300,8 +301,13 @@ def test_generate_train_infer_and_plan_one_step(tmp_path: Path) -> None:
         assert report.physics_steps > 0  # untrained weights: where it grasps is arbitrary
         after = np.concatenate(list(scene.centrelines().values()))
         assert np.isfinite(after).all() and after.shape == before.shape
-        empty = np.zeros_like(image) + 40
-        assert perception.propose(empty, reidemeister_done=True).kind == "done"
+        # Fewer cable pixels in play than the threshold: done. A flat frame is no scene at all:
+        # an error, not a confident "done".
+        assert perception.propose(image, reidemeister_done=True, min_cable_pixels=10**6).kind == (
+            "done"
+        )
+        with pytest.raises(OutOfDistributionError, match="no cable in view"):
+            perception.propose(np.zeros_like(image) + 40, reidemeister_done=True)
     finally:
         scene.close()
 

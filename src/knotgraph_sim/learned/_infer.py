@@ -50,6 +50,7 @@ from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, crop, from_input, roi_input
 from knotgraph_sim.learned._models import GraspNet, KeypointNet
+from knotgraph_sim.learned._ood import check_image
 from knotgraph_sim.learned._render import (
     _dilate,
     dragged_fraction,
@@ -382,6 +383,11 @@ class LearnedPerception:
     centre_grasps : bool
         After the crop network's offset, put the grasp point on the cable mask and centre it
         across the cable width.
+    check_inputs : bool
+        Check each image against the training renders first
+        (:func:`~knotgraph_sim.learned._ood.check_image`): :meth:`predict` raises
+        :class:`~knotgraph_sim.learned._ood.OutOfDistributionError` for an image unlike them
+        (no cable, other colours, noise) instead of answering it.
     """
 
     def __init__(
@@ -395,6 +401,7 @@ class LearnedPerception:
         threads: int = 1,
         exclude_tools: bool = True,
         centre_grasps: bool = True,
+        check_inputs: bool = True,
     ) -> None:
         torch.set_num_threads(threads)
         if nets is None:
@@ -414,6 +421,7 @@ class LearnedPerception:
             else np.zeros((0, 2))
         )
         self.centre_grasps = centre_grasps
+        self.check_inputs = check_inputs
         # KEYPOINT_SEPARATION in heatmap pixels (the camera and the input size are fixed).
         self._separation = (
             KEYPOINT_SEPARATION
@@ -491,8 +499,16 @@ class LearnedPerception:
         return abs(u1 - u0) / 0.01
 
     def predict(self, image: AnyArray) -> Prediction:
-        """Run all networks on one 640 x 480 RGB uint8 image."""
+        """Run all networks on one 640 x 480 RGB uint8 image.
+
+        Raises
+        ------
+        OutOfDistributionError
+            With `check_inputs`, the image is unlike the training renders.
+        """
         t0 = time.perf_counter()
+        if self.check_inputs:
+            check_image(image, self.camera, self.workspace, tools=self.exclude).raise_if_unlike()
         w, h = self.resolution
         small = roi_input(image, self.roi, (w, h))
         with torch.inference_mode():
