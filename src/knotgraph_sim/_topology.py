@@ -71,7 +71,6 @@ __all__ = [
     "closure_invariants",
     "link_axes",
     "measure",
-    "sample_segments",
 ]
 
 SAMPLE_EVERY = 8
@@ -240,17 +239,6 @@ def chain_stretch(a0: FloatArray, a1: FloatArray, rest: float) -> float:
     return (links + joint_gaps(a0, a1)) / rest
 
 
-def sample_segments(scene: Scene, bodies: list[int], half: FloatArray) -> tuple[FloatArray, ...]:
-    """The capsule axes' ends ``(a0, a1)`` of `bodies` (half-lengths `half`), read from `scene`."""
-    c = scene.client
-    states = [p.getBasePositionAndOrientation(b, physicsClientId=c) for b in bodies]
-    return link_axes(
-        np.array([s[0] for s in states], dtype=float),
-        np.array([s[1] for s in states], dtype=float),
-        half,
-    )
-
-
 def link_axes(pos: FloatArray, q: FloatArray, half: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Capsule axes' ends ``(a0, a1)`` from centres `pos` (n, 3), quaternions `q` (n, 4,
     x y z w) and half-lengths `half` (n,): the axis is each body's local z, from its
@@ -334,10 +322,7 @@ class TopologyReferee:
             self.sample()
             return
         t0 = time.perf_counter()
-        c = scene.client
-        self._between.append(
-            [p.getBasePositionAndOrientation(b, physicsClientId=c) for b in _bodies(scene)]
-        )
+        self._between.append(_poses(scene))
         self.seconds += time.perf_counter() - t0
 
     def _scene(self) -> Scene:
@@ -356,10 +341,10 @@ class TopologyReferee:
         scene = self._scene()
         poses, self._between = self._between, []
         if scene.cables:
-            c = scene.client
-            now = [p.getBasePositionAndOrientation(b, physicsClientId=c) for b in _bodies(scene)]
             self._observe(
-                _chains(scene, now), scene.steps, lambda: [_chains(scene, s) for s in poses]
+                _chains(scene, _poses(scene)),
+                scene.steps,
+                lambda: [_chains(scene, s) for s in poses],
             )
         self.seconds += time.perf_counter() - t0
 
@@ -480,16 +465,22 @@ class TopologyReferee:
         }
 
 
-def _bodies(scene: Scene) -> list[int]:
-    """Every cable's link bodies, cable after cable (extracted cables too)."""
-    return [b for cb in scene.cables for b in cb.links]
+def _poses(scene: Scene) -> list[tuple[Any, Any]]:
+    """Every cable's links' PyBullet poses (position, quaternion), cable after cable
+    (extracted cables too)."""
+    c = scene.client
+    return [
+        p.getBasePositionAndOrientation(b, physicsClientId=c)
+        for cb in scene.cables
+        for b in cb.links
+    ]
 
 
 def _chains(
     scene: Scene, poses: Sequence[tuple[Any, Any]]
 ) -> list[tuple[str, FloatArray, FloatArray]]:
     """The cables' link axes (as :meth:`TopologyReferee.observe` takes them) from the links'
-    PyBullet poses (``getBasePositionAndOrientation``, in :func:`_bodies` order)."""
+    PyBullet poses (:func:`_poses`)."""
     half = np.concatenate([np.full(len(cb.links), cb.segment_length / 2) for cb in scene.cables])
     a0, a1 = link_axes(np.array([s[0] for s in poses]), np.array([s[1] for s in poses]), half)
     bounds = np.cumsum([0] + [len(cb.links) for cb in scene.cables])

@@ -3,12 +3,13 @@ false alarms and each made-up image's problems."""
 
 from __future__ import annotations
 
-import importlib.util
 import pathlib
 from types import ModuleType
 
 import numpy as np
 import pytest
+
+from _scripts import load_benchmark
 
 pytest.importorskip("pybullet")
 
@@ -17,15 +18,9 @@ from knotgraph_sim.learned import random_style, render_styled
 
 pytestmark = pytest.mark.sim
 
-SCRIPT = pathlib.Path(__file__).parents[2] / "benchmarks" / "ood_calibration.py"
-
 
 def _module() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("ood_calibration", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("ood_calibration")
 
 
 def test_the_calibration_reports_ranges_false_alarms_and_made_up_images(

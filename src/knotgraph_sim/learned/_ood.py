@@ -175,15 +175,15 @@ def image_stats(
     ws = workspace or Workspace()
     img = _checked(image, cam).astype(np.int16)
     tools = _tools(cam) if tools is None else tools
-    boxes = [_box(cam, ws.bounds), _box(cam, ws.term_area)]
-    fg, free = 0, 0
-    for k, (rows, cols) in enumerate(boxes):
-        region, open_ = img[rows, cols], ~tools[rows, cols]
-        median, far = _foreground(region, open_)
-        fg, free = fg + int(far.sum()), free + int(open_.sum())
-        if k == 0:  # the workspace: the stage's colour, noise and stray pixels
-            stage, stage_far, box = median, far, region
-            background = open_ & ~far
+    rows, cols = _box(cam, ws.bounds)
+    box, free = img[rows, cols], ~tools[rows, cols]
+    stage, stage_far = _foreground(box, free)  # the workspace: colour, noise, stray pixels
+    background = free & ~stage_far
+    rows, cols = _box(cam, ws.term_area)
+    term_free = ~tools[rows, cols]
+    _, term_far = _foreground(img[rows, cols], term_free)
+    fg = int(stage_far.sum()) + int(term_far.sum())
+    seen = int(free.sum()) + int(term_free.sum())
     grey = box.mean(axis=2)
     pairs = background[:, 1:] & background[:, :-1]
     diffs = np.abs(grey[::3, 1:] - grey[::3, :-1])[pairs[::3]]
@@ -193,7 +193,7 @@ def image_stats(
     return ImageStats(
         stage_rgb=(float(stage[0]), float(stage[1]), float(stage[2])),
         stage_noise=float(np.median(diffs)) if diffs.size else 0.0,
-        foreground_fraction=fg / max(free, 1),
+        foreground_fraction=fg / max(seen, 1),
         stray_fraction=float(stray.sum()) / float(stray.size),
     )
 
