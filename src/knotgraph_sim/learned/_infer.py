@@ -228,6 +228,39 @@ def _check_recorded_sha256(path: Path) -> None:
         )
 
 
+def safe_load(path: str | Path, device: str = "cpu") -> dict[str, Any]:
+    """A checkpoint file's top-level dict, read with ``torch.load(weights_only=True)``.
+
+    The SHA-256 recorded next to it (``PATH.sha256``), where there is one, is checked first.
+    Raises :class:`~knotgraph.exceptions.CheckpointError` for a file that is not weights-only,
+    is corrupt or cut short, does not match its digest, or holds no dict.
+    """
+    import pickle
+
+    if Path(path).is_file():
+        _check_recorded_sha256(Path(path))
+    try:
+        blob = torch.load(str(path), map_location=device, weights_only=True)
+    except pickle.UnpicklingError as err:
+        first = str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is not a weights-only file and was not loaded "
+            f"(loading it would run code from the file): {first[:300]}"
+        ) from err
+    except OSError:
+        raise
+    except (RuntimeError, EOFError, ValueError, KeyError, AttributeError) as err:
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is corrupt or cut short: {type(err).__name__}: "
+            f"{str(err)[:300]}"
+        ) from err
+    if not isinstance(blob, dict):
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} holds a {type(blob).__name__}, not a checkpoint dict"
+        )
+    return blob
+
+
 def read_checkpoint(path: str | Path, device: str = "cpu") -> dict[str, Any]:
     """The raw contents of a checkpoint file, read safely (``torch.load(weights_only=True)``).
 
@@ -258,29 +291,7 @@ def read_checkpoint(path: str | Path, device: str = "cpu") -> dict[str, Any]:
     OSError
         The file cannot be opened.
     """
-    import pickle
-
-    if Path(path).is_file():
-        _check_recorded_sha256(Path(path))
-    try:
-        blob = torch.load(str(path), map_location=device, weights_only=True)
-    except pickle.UnpicklingError as err:
-        first = str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
-        raise CheckpointError(
-            f"checkpoint {str(path)!r} is not a weights-only file and was not loaded "
-            f"(loading it would run code from the file): {first[:300]}"
-        ) from err
-    except OSError:
-        raise
-    except (RuntimeError, EOFError, ValueError, KeyError, AttributeError) as err:
-        raise CheckpointError(
-            f"checkpoint {str(path)!r} is corrupt or cut short: {type(err).__name__}: "
-            f"{str(err)[:300]}"
-        ) from err
-    if not isinstance(blob, dict):
-        raise CheckpointError(
-            f"checkpoint {str(path)!r} holds a {type(blob).__name__}, not a checkpoint dict"
-        )
+    blob = safe_load(path, device)
     for key in ("config", "keypoint", "grasp"):
         if not isinstance(blob.get(key), dict):
             raise CheckpointError(f"checkpoint {str(path)!r} has no {key!r} dict")

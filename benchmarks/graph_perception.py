@@ -1,0 +1,154 @@
+"""Graph perception: draw scenes, train the over/under classifier, measure graph quality.
+
+Seeds are fixed in ``models/graph-perception/MODEL_CARD.md`` (training 9001, validation 9002,
+development 9050, held-out 9101 trained types / 9102 unseen types)::
+
+    python benchmarks/graph_perception.py scenes --seed 9001 --count 360 --out D/train.npz
+    python benchmarks/graph_perception.py scenes --seed 9002 --count 80 --out D/val.npz
+    python benchmarks/graph_perception.py scenes --seed 9101 --count 48 --knots trained \
+        --colours alternate --out D/held-trained.npz
+    python benchmarks/graph_perception.py scenes --seed 9102 --count 72 --knots unseen \
+        --colours alternate --out D/held-unseen.npz
+    python benchmarks/graph_perception.py train --train D/train.npz --val D/val.npz \
+        --out models/graph-perception/graph-perception.pt
+    python benchmarks/graph_perception.py evaluate \
+        --checkpoint models/graph-perception/graph-perception.pt \
+        --scenes D/held-trained.npz D/held-unseen.npz --out R.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+
+def _knots(which: str) -> tuple[str, ...]:
+    from knotgraph.catalog import list_knots
+    from knotgraph_sim.learned._dataset import TRAIN_KNOTS
+
+    if which == "trained":
+        return TRAIN_KNOTS
+    if which == "unseen":
+        return tuple(k for k in list_knots() if k not in TRAIN_KNOTS)
+    if which == "all":
+        return tuple(list_knots())
+    return tuple(which.split(","))
+
+
+def _one(args: tuple[int, int, tuple[str, ...], str]):  # type: ignore[no-untyped-def]
+    from knotgraph_sim.learned._graph_data import make_graph_sample
+
+    index, seed, knots, colours = args
+    return make_graph_sample(index, seed, knots, colours=colours)  # type: ignore[arg-type]
+
+
+def scenes(seed: int, count: int, knots: tuple[str, ...], colours: str, workers: int) -> list:  # type: ignore[type-arg]
+    jobs = [(i, seed, knots, colours) for i in range(count)]
+    if workers <= 1:
+        out = [_one(j) for j in jobs]
+    else:
+        with ProcessPoolExecutor(workers) as pool:
+            out = list(pool.map(_one, jobs, chunksize=4))
+    return [s for s in out if s is not None]
+
+
+def _examples(samples: list, seed: int):  # type: ignore[no-untyped-def,type-arg]
+    from knotgraph_sim.learned._overunder import crossing_examples
+
+    rng = np.random.default_rng(seed)
+    xs, ys = [], []
+    for s in samples:
+        x, y = crossing_examples(s, rng)
+        xs.append(x)
+        ys.append(y)
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("scenes")
+    s.add_argument("--seed", type=int, required=True)
+    s.add_argument("--count", type=int, required=True)
+    s.add_argument("--knots", default="trained")
+    s.add_argument("--colours", choices=("drawn", "alternate"), default="drawn")
+    s.add_argument("--workers", type=int, default=2)
+    s.add_argument("--out", required=True)
+    t = sub.add_parser("train")
+    t.add_argument("--train", nargs="+", required=True)
+    t.add_argument("--val", nargs="+", required=True)
+    t.add_argument("--out", required=True)
+    t.add_argument("--ou-epochs", type=int, default=12)
+    t.add_argument("--link-epochs", type=int, default=16)
+    t.add_argument("--link-val", type=int, default=20)
+    t.add_argument("--threads", type=int, default=2)
+    e = sub.add_parser("evaluate")
+    e.add_argument("--checkpoint", required=True)
+    e.add_argument("--scenes", nargs="+", required=True)
+    e.add_argument("--out", default=None)
+    args = ap.parse_args(argv)
+    from knotgraph_sim.learned._graph_data import load_samples, save_samples
+
+    if args.command == "scenes":
+        t0 = time.perf_counter()
+        got = scenes(args.seed, args.count, _knots(args.knots), args.colours, args.workers)
+        save_samples(args.out, got)
+        print(f"{len(got)} scenes in {time.perf_counter() - t0:.0f} s -> {args.out}")
+        return 0
+    if args.command == "train":
+        from knotgraph_sim.learned._graph import save_graph_checkpoint
+        from knotgraph_sim.learned._linknet import train_links
+        from knotgraph_sim.learned._overunder import train_over_under
+
+        train = [s for p in args.train for s in load_samples(p)]
+        val = [s for p in args.val for s in load_samples(p)]
+        t0 = time.perf_counter()
+        tx, ty = _examples(train, 1)
+        vx, vy = _examples(val, 2)
+        ou, ou_rec = train_over_under(
+            (tx, ty), (vx, vy), epochs=args.ou_epochs, threads=args.threads
+        )
+        t1 = time.perf_counter()
+        print(f"over/under: {len(tx)} crops, {t1 - t0:.0f} s, {ou_rec}", flush=True)
+        links, link_rec = train_links(
+            train, val[: args.link_val], epochs=args.link_epochs, threads=args.threads
+        )
+        t2 = time.perf_counter()
+        print(f"links: {t2 - t1:.0f} s, {link_rec}", flush=True)
+        record = {
+            "train": args.train,
+            "val": args.val,
+            "train_images": len(train),
+            "over_under": {
+                "crops": len(tx),
+                "val_crops": len(vx),
+                "seconds": round(t1 - t0),
+                **ou_rec.__dict__,
+            },
+            "links": {
+                "seconds": round(t2 - t1),
+                "val_images": min(len(val), args.link_val),
+                **link_rec.__dict__,
+            },
+        }
+        save_graph_checkpoint(args.out, links, ou, record)
+        print(json.dumps(record))
+        return 0
+    from knotgraph_sim.learned._graph_eval import evaluate_graphs
+
+    report = evaluate_graphs(args.checkpoint, [s for p in args.scenes for s in load_samples(p)])
+    text = json.dumps(report, indent=1)
+    if args.out:
+        Path(args.out).write_text(text + "\n", encoding="utf-8")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

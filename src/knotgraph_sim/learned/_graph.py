@@ -1,0 +1,221 @@
+"""Graph perception: the graph camera's image to a :class:`knotgraph.Configuration`.
+
+Layers, each its own function: the learned link detector finds the cable links the camera
+sees (:func:`~._linknet.detect_links`), the tracer chains them from tip to tip
+(:func:`~._trace.chain_links`), the over/under network decides each crossing's order from a
+crop (:class:`~._overunder.OverUnder`), and :func:`knotgraph.from_stacked_polylines` builds the
+configuration. :func:`knotgraph.plan_next_move` then plans from pixels with the analytic
+planner. One checkpoint holds both networks (:func:`save_graph_checkpoint`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+import knotgraph
+from knotgraph import Configuration
+from knotgraph.exceptions import CheckpointError, InvalidArgumentError
+from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._scene import Camera, Workspace
+from knotgraph_sim.learned._graph_data import GRAPH_CAMERA
+from knotgraph_sim.learned._overunder import grey_image
+from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
+
+if TYPE_CHECKING:
+    import torch
+
+__all__ = ["GraphPerception", "save_graph_checkpoint"]
+
+MERGE_RADIUS = 0.005
+"""Crossings closer than this (m, a cable diameter) are one stacked crossing (as the ground
+truth's :class:`~knotgraph_sim.GroundTruthPerception` merges them)."""
+
+
+def save_graph_checkpoint(
+    path: str | Path,
+    links: dict[str, torch.Tensor],
+    over_under: dict[str, torch.Tensor],
+    record: dict[str, Any],
+) -> None:
+    """Write both networks' weights and a JSON record to `path` (weights-only loadable),
+    with its ``.sha256`` file."""
+    import torch
+
+    from knotgraph_sim.learned._infer import write_checkpoint_sha256
+    from knotgraph_sim.learned._overunder import CROP
+
+    settings = {"format": 1, "kind": "graph-perception", "crop": CROP}
+    blob = {
+        "settings": json.dumps(settings),
+        "record": json.dumps(record, default=str),
+        "links": {k: v.float().cpu() for k, v in links.items()},
+        "over_under": {k: v.float().cpu() for k, v in over_under.items()},
+    }
+    torch.save(blob, str(path))
+    write_checkpoint_sha256(path)
+
+
+class GraphPerception:
+    """Turn a graph-camera image into the crossing graph the planner reads.
+
+    Parameters
+    ----------
+    checkpoint : str or Path
+        A file written by :func:`save_graph_checkpoint` (read with ``weights_only=True``,
+        checked against its ``.sha256`` file where there is one).
+    camera : Camera
+        The camera the images come from (its pixel <-> workspace map); by default
+        :data:`~knotgraph_sim.learned.GRAPH_CAMERA`.
+    settings : TraceSettings
+        The tracer's sizes.
+    threads : int
+        torch CPU threads.
+
+    Examples
+    --------
+    >>> path = "models/graph-perception/graph-perception.pt"
+    >>> perception = GraphPerception(path)  # doctest: +SKIP
+    >>> config = perception.observe(image)  # doctest: +SKIP
+    >>> knotgraph.plan_next_move(config)  # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        checkpoint: str | Path,
+        *,
+        camera: Camera = GRAPH_CAMERA,
+        settings: TraceSettings | None = None,
+        threads: int = 1,
+    ) -> None:
+        import torch
+
+        from knotgraph_sim.learned._infer import safe_load
+        from knotgraph_sim.learned._linknet import link_net
+        from knotgraph_sim.learned._overunder import CROP, OverUnder
+
+        blob = safe_load(checkpoint)
+        try:
+            settings_blob = json.loads(blob["settings"])
+            links, over_under = blob["links"], blob["over_under"]
+        except (KeyError, TypeError, ValueError) as err:
+            raise CheckpointError(
+                f"checkpoint {str(checkpoint)!r} is not a graph-perception checkpoint"
+            ) from err
+        if settings_blob.get("kind") != "graph-perception" or settings_blob.get("crop") != CROP:
+            raise CheckpointError(
+                f"checkpoint {str(checkpoint)!r} is not a graph-perception checkpoint of this "
+                f"version (settings {settings_blob})"
+            )
+        torch.set_num_threads(threads)
+        self.path = str(checkpoint)
+        self.camera = camera
+        self.settings = settings or TraceSettings()
+        self.record: dict[str, Any] = json.loads(blob.get("record", "{}"))
+        self._links = link_net()
+        self._links.load_state_dict(links)
+        self._links.eval()
+        self.over_under = OverUnder.from_state(over_under)
+
+    def __repr__(self) -> str:
+        return f"GraphPerception({self.path!r})"
+
+    # -- layers -----------------------------------------------------------------------------
+
+    def _checked(self, image: object) -> npt.NDArray[np.uint8]:
+        arr = np.asarray(image)
+        cam = self.camera
+        if arr.dtype != np.uint8 or arr.shape != (cam.height, cam.width, 3):
+            raise InvalidArgumentError(
+                f"image must be uint8 of shape ({cam.height}, {cam.width}, 3) (the graph "
+                f"camera's), not {arr.dtype} of shape {arr.shape}"
+            )
+        return arr
+
+    def trace(self, image: npt.NDArray[np.uint8]) -> Traced:
+        """The traced cables in pixels (links found by the network, chained tip to tip)."""
+        from knotgraph_sim.learned._linknet import detect_links
+
+        img = self._checked(image)
+        mask = cable_pixels(img, self.camera, self.settings)
+        links, axes, _ = detect_links(self._links, img)
+        return chain_links(links, axes, mask, self.settings)
+
+    def polylines(self, image: npt.NDArray[np.uint8]) -> list[FloatArray]:
+        """Each traced cable's centreline in workspace metres (N, 2), in trace order."""
+        cam = self.camera
+        return [
+            np.array([cam.pixel_to_workspace(float(u), float(v)) for u, v in path])
+            for path in self.trace(image).paths
+        ]
+
+    def configuration(
+        self, image: npt.NDArray[np.uint8], lines: Sequence[FloatArray]
+    ) -> Configuration:
+        """The configuration of `lines` (from :meth:`polylines`), each crossing's order
+        decided on `image` by the over/under network."""
+        img = self._checked(image)
+        names = [str(k) for k in range(len(lines))]
+        if not lines:
+            return Configuration(cables=())
+        by_name = dict(zip(names, lines, strict=True))
+        grey = grey_image(img)
+
+        def stacks(
+            point: tuple[float, float], passes: Sequence[tuple[str, int]]
+        ) -> list[tuple[str, int]]:
+            dirs = [_direction_at(by_name[name], point, occ) for name, occ in passes]
+            wins = [0.0] * len(passes)
+            for i in range(len(passes)):
+                for j in range(i + 1, len(passes)):
+                    p = self.over_under.upper(grey, self.camera, point, dirs[i], dirs[j])
+                    wins[i] += p
+                    wins[j] += 1.0 - p
+            order = sorted(range(len(passes)), key=lambda k: (-wins[k], k))
+            return [tuple(passes[k]) for k in order]  # type: ignore[misc]
+
+        b = Workspace().bounds
+        return knotgraph.from_stacked_polylines(
+            list(lines),
+            stacks,
+            names=names,
+            bounds=(b.xmin, b.ymin, b.xmax, b.ymax),
+            merge_radius=MERGE_RADIUS,
+            degenerate="perturb",
+        )
+
+    def observe(self, image: npt.NDArray[np.uint8]) -> Configuration:
+        """The crossing graph of the cables in `image` (uint8 (H, W, 3) from the camera).
+
+        Raises
+        ------
+        knotgraph.exceptions.InvalidArgumentError
+            The image is not the camera's size or not uint8.
+        knotgraph.exceptions.GeometryError
+            The traced centrelines cannot form a configuration.
+        """
+        return self.configuration(image, self.polylines(image))
+
+
+def _direction_at(line: FloatArray, point: tuple[float, float], occurrence: int) -> float:
+    """The direction (radians) of `line`'s `occurrence`-th pass near `point` (counted from
+    end 0): runs of consecutive segments within a diameter of the point are its passes."""
+    a, b = line[:-1], line[1:]
+    d = b - a
+    t = np.clip(
+        ((np.asarray(point) - a) * d).sum(axis=1) / np.maximum((d * d).sum(axis=1), 1e-18), 0, 1
+    )
+    dist = np.hypot(*(a + t[:, None] * d - np.asarray(point)).T)
+    near = np.nonzero(dist < MERGE_RADIUS * 1.5)[0]
+    if not len(near):
+        near = np.array([int(np.argmin(dist))])
+    runs = np.split(near, np.nonzero(np.diff(near) > 1)[0] + 1)
+    run = runs[min(occurrence, len(runs) - 1)]
+    k = int(run[np.argmin(dist[run])])
+    return math.atan2(float(d[k, 1]), float(d[k, 0]))

@@ -1,0 +1,122 @@
+"""Graph perception's parts: true crossings, visible links, the tracer, crops, the checkpoint."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+pytest.importorskip("skimage")
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from knotgraph_sim._scene import Camera
+from knotgraph_sim.learned._graph_data import GRAPH_CAMERA, true_crossings, visible_links
+from knotgraph_sim.learned._trace import TraceSettings, chain_links
+
+pytestmark = pytest.mark.sim
+
+
+def _line(a: tuple[float, float, float], b: tuple[float, float, float], n: int = 11) -> np.ndarray:
+    return np.linspace(a, b, n)
+
+
+def test_a_hand_worked_crossing_names_the_higher_strand_first() -> None:
+    # a runs along x at z = 2.5 mm, b along y at z = 7.5 mm: b lies on top at the origin.
+    lines = {
+        "a": _line((-0.05, 0.0, 0.0025), (0.05, 0.0, 0.0025)),
+        "b": _line((0.0, -0.05, 0.0075), (0.0, 0.05, 0.0075)),
+    }
+    (c,) = true_crossings(lines)
+    assert c.cables == ("b", "a")
+    assert c.xy == pytest.approx((0.0, 0.0), abs=1e-12)
+    assert c.directions == pytest.approx((math.pi / 2, 0.0))
+    assert c.arcs == pytest.approx((0.05, 0.05))
+
+
+def test_segments_sharing_a_joint_are_no_crossing() -> None:
+    bent = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.001, 0.0]])
+    assert true_crossings({"a": bent}) == []
+
+
+@given(
+    st.floats(-0.04, 0.04),
+    st.floats(-0.04, 0.04),
+    st.floats(0.2, math.pi - 0.2),
+)
+@settings(max_examples=60, deadline=None)
+def test_two_straight_strands_cross_once_where_they_meet(x: float, y: float, turn: float) -> None:
+    d = np.array([math.cos(turn), math.sin(turn)])
+    lines = {
+        "a": _line((x - 0.06, y, 0.0), (x + 0.06, y, 0.0), n=13),
+        "b": _line(
+            (x - 0.06 * d[0], y - 0.06 * d[1], 0.005),
+            (x + 0.06 * d[0], y + 0.06 * d[1], 0.005),
+            n=9,
+        ),
+    }
+    found = true_crossings(lines)
+    assert len(found) == 1
+    assert found[0].xy == pytest.approx((x, y), abs=1e-9)
+    assert found[0].cables == ("b", "a")
+
+
+def test_a_link_under_another_is_not_visible() -> None:
+    cam = Camera(width=200, height=200, centre=(0.0, 0.0), view_height=0.06)
+    lines = {
+        "a": _line((-0.025, 0.0, 0.0025), (0.025, 0.0, 0.0025)),
+        "b": _line((0.0, -0.025, 0.0075), (0.0, 0.025, 0.0075)),
+    }
+    pts, angles = visible_links(lines, cam)
+    assert len(pts) == 21  # a's middle link (under b's middle link) is hidden
+    centre = cam.workspace_to_pixel(0.0, 0.0, 0.0075)
+    at_centre = np.hypot(*(pts - np.array(centre)).T) < 2
+    assert at_centre.sum() == 1  # ... so only b's shows there, running along y
+    assert abs(angles[at_centre][0]) == pytest.approx(math.pi / 2)
+    # a along x: angle 0 in the image; b along y (up in the workspace, down in v): +-pi/2.
+    assert sorted(np.round(np.abs(angles), 6))[0] == 0.0
+    assert np.isclose(np.abs(angles), math.pi / 2).sum() == 11
+
+
+def _two_strands(gap: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Links of a horizontal strand and a vertical one crossing under it (pixels, axes)."""
+    s = 17.0
+    h = np.array([[200.0 + k * s, 300.0] for k in range(-6, 7)])
+    v = np.array([[200.0, 300.0 + k * s] for k in range(-6, 7) if not (gap and k == 0)])
+    if not gap:
+        v = v[np.hypot(*(v - [200.0, 300.0]).T) > 1]
+    links = np.concatenate([h, v])
+    axes = np.concatenate([np.zeros(len(h)), np.full(len(v), math.pi / 2)])
+    mask = np.zeros((600, 600), dtype=bool)
+    mask[292:309, 80:321] = True
+    mask[180:421, 192:209] = True
+    return links, axes, mask
+
+
+@pytest.mark.parametrize("use_axes", [True, False])
+def test_two_crossing_strands_trace_as_two_cables_tip_to_tip(use_axes: bool) -> None:
+    links, axes, mask = _two_strands(gap=True)
+    traced = chain_links(links, axes if use_axes else None, mask, TraceSettings())
+    assert len(traced.paths) == 2
+    ends = sorted(tuple(sorted([tuple(p[0]), tuple(p[-1])])) for p in traced.paths)
+    assert ends == [((98.0, 300.0), (302.0, 300.0)), ((200.0, 198.0), (200.0, 402.0))]
+    # The vertical strand jumped the horizontal one: one gap step, over cable pixels.
+    assert sorted(len(g) for g in traced.gaps) == [0, 1]
+    assert traced.unchained == 0
+
+
+def test_a_gap_over_bare_stage_is_not_jumped() -> None:
+    links, axes, mask = _two_strands(gap=True)
+    mask[292:309, :] = False  # no cable under the vertical strand's gap
+    traced = chain_links(links, axes, mask, TraceSettings())
+    assert len(traced.paths) == 3  # the vertical strand stays in two pieces
+
+
+def test_the_graph_camera_sees_the_workspace_at_three_tenths_of_a_millimetre() -> None:
+    assert GRAPH_CAMERA.metres_per_pixel == pytest.approx(0.0003)
+    u0, v0 = GRAPH_CAMERA.workspace_to_pixel(-0.12, 0.08)
+    u1, v1 = GRAPH_CAMERA.workspace_to_pixel(0.12, -0.08)
+    assert 0 < u0 < u1 < GRAPH_CAMERA.width and 0 < v0 < v1 < GRAPH_CAMERA.height
