@@ -70,6 +70,39 @@ def _examples(samples: list, seed: int):  # type: ignore[no-untyped-def,type-arg
     return np.concatenate(xs), np.concatenate(ys)
 
 
+_PERCEPTION: dict[str, object] = {}
+
+
+def _episode(args: tuple[str, str, int, str]) -> dict:  # type: ignore[type-arg]
+    """One closed-loop episode with graph perception + IRON-MAN (or the ground truth)."""
+    from knotgraph_sim import ground_truth_policy
+    from knotgraph_sim.learned import GraphPerception, graph_policy, run_policy_episode
+
+    checkpoint, knot, seed, colours = args
+    if checkpoint == "ground-truth":
+        policy, name = ground_truth_policy, "ground-truth"
+    else:
+        if checkpoint not in _PERCEPTION:
+            _PERCEPTION[checkpoint] = GraphPerception(checkpoint)
+        policy, name = graph_policy(_PERCEPTION[checkpoint]), "graph"  # type: ignore[arg-type]
+    cols = ("red", "white") if colours == "red-white" else ("white", "white")
+    t0 = time.perf_counter()
+    result = run_policy_episode(knot, policy, policy_name=name, seed=seed, colours=cols)
+    row = result.summary()
+    row.update(knot=knot, seed=seed, colours=colours, seconds=round(time.perf_counter() - t0, 1))
+    return row
+
+
+def loop(checkpoint: str, knots: tuple[str, ...], seeds: list[int], workers: int) -> list:  # type: ignore[type-arg]
+    jobs = [
+        (checkpoint, k, s, c) for k in knots for s in seeds for c in ("red-white", "white-white")
+    ]
+    if workers <= 1:
+        return [_episode(j) for j in jobs]
+    with ProcessPoolExecutor(workers) as pool:
+        return list(pool.map(_episode, jobs))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -92,6 +125,13 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--checkpoint", required=True)
     e.add_argument("--scenes", nargs="+", required=True)
     e.add_argument("--out", default=None)
+    lp = sub.add_parser("loop")
+    lp.add_argument("--checkpoint", required=True, help="a graph checkpoint, or ground-truth")
+    lp.add_argument("--knots", default="all")
+    lp.add_argument("--first-seed", type=int, default=900)
+    lp.add_argument("--seeds", type=int, default=1)
+    lp.add_argument("--workers", type=int, default=2)
+    lp.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     from knotgraph_sim.learned._graph_data import load_samples, save_samples
 
@@ -100,6 +140,13 @@ def main(argv: list[str] | None = None) -> int:
         got = scenes(args.seed, args.count, _knots(args.knots), args.colours, args.workers)
         save_samples(args.out, got)
         print(f"{len(got)} scenes in {time.perf_counter() - t0:.0f} s -> {args.out}")
+        return 0
+    if args.command == "loop":
+        seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+        rows = loop(args.checkpoint, _knots(args.knots), seeds, args.workers)
+        Path(args.out).write_text(json.dumps(rows, indent=1, default=str) + "\n", encoding="utf-8")
+        for r in rows:
+            print(r["knot"], r["seed"], r["colours"], r["success"], r["failure_mode"], r["seconds"])
         return 0
     if args.command == "train":
         from knotgraph_sim.learned._graph import save_graph_checkpoint

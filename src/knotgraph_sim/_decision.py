@@ -40,7 +40,7 @@ from knotgraph_sim._primitives import (
     GraspRefiner,
 )
 from knotgraph_sim._robot import Robot
-from knotgraph_sim._scene import Scene
+from knotgraph_sim._scene import Camera, Scene
 
 __all__ = [
     "Decision",
@@ -105,6 +105,9 @@ class Observation:
     image : numpy.ndarray, optional
         The camera image, when the caller already has it (else rendered from `scene` on first
         access of :attr:`image`).
+    photographs : dict, optional
+        Images other cameras took, by ``(camera, robot)`` (see :meth:`photograph`), when the
+        caller already has them.
 
     Attributes
     ----------
@@ -118,17 +121,31 @@ class Observation:
         state: PlannerState,
         robot: RobotState,
         image: FloatArray | None = None,
+        photographs: dict[tuple[Camera, bool], FloatArray] | None = None,
     ) -> None:
         self.scene = scene
         self.state = state
         self.robot = robot
         if image is not None:
             self.__dict__["image"] = image
+        self.__dict__["_photographs"] = dict(photographs or {})
 
     @functools.cached_property
     def image(self) -> FloatArray:
         """The camera image, rendered once (on first access)."""
         return self.scene.render()
+
+    def photograph(self, camera: Camera, *, robot: bool = True) -> FloatArray:
+        """What another camera (a sensor of the robot's, such as a zoomed survey camera) sees
+        now: (H, W, 3) uint8, rendered once per camera. ``robot=False``: taken with the arms
+        out of view (:meth:`Scene.render <knotgraph_sim.Scene.render>`). A pixels-only policy
+        may read this, as it may :attr:`image`.
+        """
+        shots = self.__dict__["_photographs"]
+        key = (camera, robot)
+        if key not in shots:
+            shots[key] = self.scene.render(camera=camera, robot=robot)
+        return shots[key]  # type: ignore[no-any-return]
 
     def __repr__(self) -> str:
         rendered = "image" in self.__dict__

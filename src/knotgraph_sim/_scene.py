@@ -6,9 +6,10 @@ robot in the overhead image.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -496,6 +497,8 @@ class Scene:
             p.GEOM_BOX, halfExtents=half, rgbaColor=[0.16, 0.20, 0.26, 1.0], physicsClientId=c
         )
         self.stage_id = p.createMultiBody(0.0, col, vis, centre, physicsClientId=c)
+        self.fixtures: list[int] = [self.stage_id]
+        """The stage and its painted outlines: the scene's bodies that are not cable."""
         # Foam: high friction, a little compliance (contact stiffness / damping), no bounce.
         p.changeDynamics(
             self.stage_id,
@@ -514,7 +517,7 @@ class Scene:
             h = [(area.xmax - area.xmin) / 2, (area.ymax - area.ymin) / 2, 0.0002]
             v = p.createVisualShape(p.GEOM_BOX, halfExtents=h, rgbaColor=rgba, physicsClientId=c)
             pos = [(area.xmax + area.xmin) / 2, (area.ymax + area.ymin) / 2, -0.0001]
-            p.createMultiBody(0.0, -1, v, pos, physicsClientId=c)
+            self.fixtures.append(p.createMultiBody(0.0, -1, v, pos, physicsClientId=c))
 
     def add_cable(
         self, name: str, centreline: FloatArray, *, colour: str = "red", lift: float = 0.0
@@ -912,24 +915,62 @@ class Scene:
 
     # -- camera ---------------------------------------------------------------------------
 
-    def render(self, width: int | None = None, height: int | None = None) -> FloatArray:
-        """Render the overhead RGB image, (height, width, 3) uint8 (ER_TINY_RENDERER)."""
-        cam = self.camera
+    def render(
+        self,
+        width: int | None = None,
+        height: int | None = None,
+        *,
+        camera: Camera | None = None,
+        robot: bool = True,
+    ) -> FloatArray:
+        """Render the overhead RGB image, (height, width, 3) uint8 (ER_TINY_RENDERER).
+
+        `camera` (default: the scene's) sets the view and, without `width` / `height`, the size.
+        ``robot=False`` leaves the robot's bodies out of the image, as a photograph taken with
+        the arms moved out of view would show the stage (nothing moves).
+        """
+        cam = camera or self.camera
         w = width or cam.width
         h = height or cam.height
-        _, _, rgba, _, _ = p.getCameraImage(
-            w,
-            h,
-            viewMatrix=cam.view_matrix(),
-            projectionMatrix=cam.projection_matrix(),
-            renderer=p.ER_TINY_RENDERER,
-            lightDirection=[0.3, 0.5, 1.0],
-            shadow=0,
-            flags=p.ER_NO_SEGMENTATION_MASK,
-            physicsClientId=self.client,
-        )
+        with self.hidden(() if robot else self.robot_bodies()):
+            _, _, rgba, _, _ = p.getCameraImage(
+                w,
+                h,
+                viewMatrix=cam.view_matrix(),
+                projectionMatrix=cam.projection_matrix(),
+                renderer=p.ER_TINY_RENDERER,
+                lightDirection=[0.3, 0.5, 1.0],
+                shadow=0,
+                flags=p.ER_NO_SEGMENTATION_MASK,
+                physicsClientId=self.client,
+            )
         img = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         return np.ascontiguousarray(img)
+
+    def robot_bodies(self) -> tuple[int, ...]:
+        """Every body that is neither a cable link nor a fixture (the robot's)."""
+        c = self.client
+        own = {body for cb in self.cables for body in cb.links} | set(self.fixtures)
+        bodies = (
+            p.getBodyUniqueId(k, physicsClientId=c)
+            for k in range(p.getNumBodies(physicsClientId=c))
+        )
+        return tuple(b for b in bodies if b not in own)
+
+    @contextlib.contextmanager
+    def hidden(self, bodies: Iterable[int]) -> Iterator[None]:
+        """Leave `bodies` (every visual shape) out of the renders made inside the block."""
+        c = self.client
+        old: list[tuple[int, int, list[float]]] = []
+        try:
+            for body in bodies:
+                for shape in p.getVisualShapeData(body, physicsClientId=c):
+                    old.append((body, shape[1], list(shape[7])))
+                    p.changeVisualShape(body, shape[1], rgbaColor=[0, 0, 0, 0], physicsClientId=c)
+            yield
+        finally:
+            for body, link, rgba in old:
+                p.changeVisualShape(body, link, rgbaColor=rgba, physicsClientId=c)
 
     def render_segmentation(self) -> NDArray[np.int64]:
         """Render the overhead segmentation mask (body id per pixel, -1 = nothing)."""

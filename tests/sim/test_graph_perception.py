@@ -120,3 +120,20 @@ def test_the_graph_camera_sees_the_workspace_at_three_tenths_of_a_millimetre() -
     u0, v0 = GRAPH_CAMERA.workspace_to_pixel(-0.12, 0.08)
     u1, v1 = GRAPH_CAMERA.workspace_to_pixel(0.12, -0.08)
     assert 0 < u0 < u1 < GRAPH_CAMERA.width and 0 < v0 < v1 < GRAPH_CAMERA.height
+
+
+def test_the_canonical_crop_of_a_mirrored_image_is_the_same_crop() -> None:
+    from knotgraph_sim.learned._overunder import crossing_crop, grey_image
+
+    rng = np.random.default_rng(7)
+    image = rng.integers(0, 255, size=(GRAPH_CAMERA.height, GRAPH_CAMERA.width, 3), dtype=np.uint8)
+    mirrored = image[::-1].copy()  # v -> H - 1 - v: the workspace's y -> -y (camera at y = 0)
+    xy, da, db = (0.01, 0.02), 0.3, 1.4
+    crop = crossing_crop(grey_image(image), GRAPH_CAMERA, xy, da, db)
+    again = crossing_crop(grey_image(mirrored), GRAPH_CAMERA, (xy[0], -xy[1]), -da, -db)
+    np.testing.assert_allclose(crop, again, atol=1e-4)
+    # b on the other side of a, in the same image, mirrors the crop across a's axis.
+    other = crossing_crop(grey_image(image), GRAPH_CAMERA, xy, da, 2 * da - db)
+    np.testing.assert_allclose(crop, other[::-1], atol=1e-4)
+    assert crop.shape == (40, 40)
+    assert abs(float(crop.mean())) < 1e-4

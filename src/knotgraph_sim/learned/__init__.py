@@ -31,6 +31,15 @@ from knotgraph_sim.learned._dataset import (
     load_labels,
     make_sample,
 )
+from knotgraph_sim.learned._graph import GraphPerception, graph_policy
+from knotgraph_sim.learned._graph_data import (
+    GRAPH_CAMERA,
+    GraphSample,
+    TrueCrossing,
+    make_graph_sample,
+    true_crossings,
+    visible_links,
+)
 from knotgraph_sim.learned._image import CROP_SIZE, KEYPOINTS, RESOLUTIONS
 from knotgraph_sim.learned._loop import (
     ground_truth_policy,
@@ -56,16 +65,20 @@ from knotgraph_sim.learned._render import (
     render_styled,
     tool_mask,
 )
+from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
 
 __all__ = [
     "CROP_SIZE",
     "EXTRACTED_DEPTH",
+    "GRAPH_CAMERA",
     "KEYPOINTS",
     "LABEL_FIELDS",
     "RESOLUTIONS",
     "TRAIN_KNOTS",
     "UNSEEN_KNOTS",
     "GenerateConfig",
+    "GraphPerception",
+    "GraphSample",
     "GraspNet",
     "ImageCheck",
     "ImageStats",
@@ -75,14 +88,20 @@ __all__ = [
     "Prediction",
     "Proposal",
     "RenderStyle",
+    "TraceSettings",
+    "Traced",
     "TrainConfig",
+    "TrueCrossing",
     "cable_colour_masks",
     "cable_mask",
+    "cable_pixels",
+    "chain_links",
     "check_image",
     "connected_to",
     "dragged_fraction",
     "evaluate",
     "generate_dataset",
+    "graph_policy",
     "ground_truth_policy",
     "image_stats",
     "in_play_mask",
@@ -91,6 +110,7 @@ __all__ = [
     "learned_policy",
     "load_checkpoint",
     "load_labels",
+    "make_graph_sample",
     "make_sample",
     "random_style",
     "render_styled",
@@ -98,6 +118,8 @@ __all__ = [
     "run_policy_episode",
     "tool_mask",
     "train",
+    "true_crossings",
+    "visible_links",
 ]
 
 _TORCH_NAMES = {

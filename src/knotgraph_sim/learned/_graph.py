@@ -10,9 +10,10 @@ planner. One checkpoint holds both networks (:func:`save_graph_checkpoint`).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,8 +21,9 @@ import numpy as np
 import numpy.typing as npt
 
 import knotgraph
-from knotgraph import Configuration
+from knotgraph import Configuration, Move
 from knotgraph.exceptions import CheckpointError, InvalidArgumentError
+from knotgraph_sim._decision import Decision, Observation, Policy
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned._graph_data import GRAPH_CAMERA
@@ -31,7 +33,7 @@ from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, ch
 if TYPE_CHECKING:
     import torch
 
-__all__ = ["GraphPerception", "save_graph_checkpoint"]
+__all__ = ["GraphPerception", "graph_policy", "save_graph_checkpoint"]
 
 MERGE_RADIUS = 0.005
 """Crossings closer than this (m, a cable diameter) are one stacked crossing (as the ground
@@ -94,6 +96,9 @@ class GraphPerception:
         settings: TraceSettings | None = None,
         threads: int = 1,
     ) -> None:
+        from knotgraph_sim.learned import require_torch
+
+        require_torch()
         import torch
 
         from knotgraph_sim.learned._infer import safe_load
@@ -138,7 +143,7 @@ class GraphPerception:
             )
         return arr
 
-    def trace(self, image: npt.NDArray[np.uint8]) -> Traced:
+    def trace(self, image: npt.NDArray[Any]) -> Traced:
         """The traced cables in pixels (links found by the network, chained tip to tip)."""
         from knotgraph_sim.learned._linknet import detect_links
 
@@ -147,7 +152,7 @@ class GraphPerception:
         links, axes, _ = detect_links(self._links, img)
         return chain_links(links, axes, mask, self.settings)
 
-    def polylines(self, image: npt.NDArray[np.uint8]) -> list[FloatArray]:
+    def polylines(self, image: npt.NDArray[Any]) -> list[FloatArray]:
         """Each traced cable's centreline in workspace metres (N, 2), in trace order."""
         cam = self.camera
         return [
@@ -155,9 +160,7 @@ class GraphPerception:
             for path in self.trace(image).paths
         ]
 
-    def configuration(
-        self, image: npt.NDArray[np.uint8], lines: Sequence[FloatArray]
-    ) -> Configuration:
+    def configuration(self, image: npt.NDArray[Any], lines: Sequence[FloatArray]) -> Configuration:
         """The configuration of `lines` (from :meth:`polylines`), each crossing's order
         decided on `image` by the over/under network."""
         img = self._checked(image)
@@ -190,7 +193,7 @@ class GraphPerception:
             degenerate="perturb",
         )
 
-    def observe(self, image: npt.NDArray[np.uint8]) -> Configuration:
+    def observe(self, image: npt.NDArray[Any]) -> Configuration:
         """The crossing graph of the cables in `image` (uint8 (H, W, 3) from the camera).
 
         Raises
@@ -219,3 +222,28 @@ def _direction_at(line: FloatArray, point: tuple[float, float], occurrence: int)
     run = runs[min(occurrence, len(runs) - 1)]
     k = int(run[np.argmin(dist[run])])
     return math.atan2(float(d[k, 1]), float(d[k, 0]))
+
+
+def graph_policy(
+    perception: GraphPerception,
+    planner: Callable[..., Move] = knotgraph.plan_next_move,
+) -> Policy:
+    """A pixels-only policy: graph perception on the survey photograph, then the planner.
+
+    Each decision photographs the workspace with the perception's camera, the arms out of view
+    (:meth:`Observation.photograph <knotgraph_sim.Observation.photograph>`), builds the crossing
+    graph from that image alone and plans on it with `planner` (``planner(config,
+    state=state)``, IRON-MAN's :func:`knotgraph.plan_next_move` by default). Grasps go where
+    the perceived centrelines put them: no refinement on the true centrelines, and no arm is
+    told which simulated cable it is meant for.
+    """
+
+    def policy(observation: Observation) -> Decision:
+        image = observation.photograph(perception.camera, robot=False)
+        config = perception.observe(image)
+        move = planner(config, state=observation.state)
+        return dataclasses.replace(
+            Decision.from_move(move, config), refine=False, cables=(None, None)
+        )
+
+    return policy

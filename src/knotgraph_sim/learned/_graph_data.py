@@ -259,7 +259,7 @@ def make_graph_sample(
             return None
         style = random_style(scene, rng, strength=randomise)
         style = dataclasses.replace(style, camera=_graph_style_camera(rng, randomise))
-        image = render_styled(scene, style, hidden=(robot.right.body, robot.left.body))
+        image = render_styled(scene, style, robot=False)
     finally:
         scene.close()
     return GraphSample(

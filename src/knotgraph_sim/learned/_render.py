@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -150,21 +149,16 @@ def random_style(scene: Scene, rng: np.random.Generator, *, strength: float = 1.
     )
 
 
-def render_styled(scene: Scene, style: RenderStyle, *, hidden: Sequence[int] = ()) -> FloatArray:
+def render_styled(scene: Scene, style: RenderStyle, *, robot: bool = True) -> FloatArray:
     """Render the scene's overhead image (camera size, uint8 (H, W, 3)) in `style`.
 
     Cable colours are changed on the visual shapes for this render and restored afterwards.
-    The bodies in `hidden` (every link) are left out of the image, as an arm moved out of
-    view would be; nothing moves.
+    ``robot=False`` leaves the robot out of the image (:meth:`Scene.render
+    <knotgraph_sim.Scene.render>`: the arms out of view; nothing moves).
     """
     c = scene.client
     cam = style.camera
     changed: list[tuple[int, list[float]]] = []
-    hid: list[tuple[int, int, list[float]]] = []
-    for body in hidden:
-        for shape in p.getVisualShapeData(body, physicsClientId=c):
-            hid.append((body, shape[1], list(shape[7])))
-            p.changeVisualShape(body, shape[1], rgbaColor=[0, 0, 0, 0], physicsClientId=c)
     for cb in scene.cables:
         rgb = style.cable_rgb.get(cb.name)
         if rgb is None:
@@ -180,26 +174,25 @@ def render_styled(scene: Scene, style: RenderStyle, *, hidden: Sequence[int] = (
         new = [min(1.0, v * style.stage_tint) for v in stage_old[:3]] + [1.0]
         p.changeVisualShape(stage, -1, rgbaColor=new, physicsClientId=c)
     try:
-        _, _, rgba, _, _ = p.getCameraImage(
-            cam.width,
-            cam.height,
-            viewMatrix=cam.view_matrix(),
-            projectionMatrix=cam.projection_matrix(),
-            renderer=p.ER_TINY_RENDERER,
-            lightDirection=list(style.light_direction),
-            lightColor=list(style.light_color),
-            lightAmbientCoeff=style.ambient,
-            lightDiffuseCoeff=style.diffuse,
-            lightSpecularCoeff=style.specular,
-            shadow=0,
-            flags=p.ER_NO_SEGMENTATION_MASK,
-            physicsClientId=c,
-        )
+        with scene.hidden(() if robot else scene.robot_bodies()):
+            _, _, rgba, _, _ = p.getCameraImage(
+                cam.width,
+                cam.height,
+                viewMatrix=cam.view_matrix(),
+                projectionMatrix=cam.projection_matrix(),
+                renderer=p.ER_TINY_RENDERER,
+                lightDirection=list(style.light_direction),
+                lightColor=list(style.light_color),
+                lightAmbientCoeff=style.ambient,
+                lightDiffuseCoeff=style.diffuse,
+                lightSpecularCoeff=style.specular,
+                shadow=0,
+                flags=p.ER_NO_SEGMENTATION_MASK,
+                physicsClientId=c,
+            )
     finally:
         for body, old in changed:
             p.changeVisualShape(body, -1, rgbaColor=old, physicsClientId=c)
-        for body, link, old in hid:
-            p.changeVisualShape(body, link, rgbaColor=old, physicsClientId=c)
         if stage is not None and stage_old is not None:
             p.changeVisualShape(stage, -1, rgbaColor=stage_old, physicsClientId=c)
     img = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[:, :, :3]

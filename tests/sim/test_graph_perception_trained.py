@@ -1,0 +1,127 @@
+"""Graph perception with the committed checkpoint: an image to a configuration and a plan."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+pytest.importorskip("skimage")
+pytest.importorskip("torch")
+
+import knotgraph
+from knotgraph.exceptions import CheckpointError, InvalidArgumentError
+from knotgraph_sim import Scene
+from knotgraph_sim._robot import Robot
+from knotgraph_sim.learned import GraphPerception
+from knotgraph_sim.learned._graph_data import GRAPH_CAMERA, GraphSample
+from knotgraph_sim.learned._render import RenderStyle, render_styled
+
+pytestmark = pytest.mark.sim
+
+MODELS = Path(__file__).resolve().parents[2] / "models"
+CHECKPOINT = MODELS / "graph-perception/graph-perception.pt"
+
+
+@pytest.fixture(scope="module")
+def perception() -> GraphPerception:
+    return GraphPerception(CHECKPOINT)
+
+
+def _photograph(curves: list[np.ndarray], colours: list[str]) -> GraphSample:
+    scene = Scene()
+    try:
+        scene.lay_curves(curves, colours)
+        Robot(scene)
+        image = render_styled(scene, RenderStyle(camera=GRAPH_CAMERA), robot=False)
+        return GraphSample(
+            index=0,
+            knot="hand-laid",
+            tier=1,
+            colours=tuple(colours),
+            image=image,
+            camera=GRAPH_CAMERA,
+            centrelines=scene.centrelines(),
+        )
+    finally:
+        scene.close()
+
+
+@pytest.mark.parametrize("colours", [["white", "white"], ["red", "white"]])
+@pytest.mark.parametrize("upper", [0, 1])
+def test_two_cables_crossing_once_are_seen_as_one_crossing_with_the_right_cable_on_top(
+    perception: GraphPerception, colours: list[str], upper: int
+) -> None:
+    t = np.linspace(-0.06, 0.06, 25)
+    low, high = 0.0, 0.01
+    a = np.c_[t, 0.3 * t, np.full_like(t, high if upper == 0 else low)]
+    b = np.c_[0.2 * t, t, np.full_like(t, high if upper == 1 else low)]
+    sample = _photograph([a, b], colours)
+    config = perception.observe(sample.image)
+    assert len(config.cables) == 2
+    (crossing,) = config.crossing_names
+    # The perceived cable lying along x (a) is on top exactly when a was laid on top.
+    top = config.stack(crossing)[0]
+    assert config.geometry is not None
+    names = list(config.cable_names)
+    along_x = [
+        name
+        for name, ((x0, y0), (x1, y1)) in zip(names, config.geometry.ends, strict=True)
+        if abs(x1 - x0) > abs(y1 - y0)
+    ]
+    assert len(along_x) == 1
+    assert (top.cable == along_x[0]) == (upper == 0)
+
+
+def test_the_planner_plans_from_pixels(perception: GraphPerception) -> None:
+    t = np.linspace(-0.06, 0.06, 25)
+    a = np.c_[t, 0.3 * t, np.full_like(t, 0.01)]
+    b = np.c_[0.2 * t, t, np.zeros_like(t)]
+    sample = _photograph([a, b], ["red", "white"])
+    move = knotgraph.plan_next_move(perception.observe(sample.image))
+    assert move.kind in {"reidemeister", "node_deletion", "cable_extraction"}
+    assert move.action is not None
+
+
+def test_an_image_of_the_wrong_size_is_refused_by_name(perception: GraphPerception) -> None:
+    with pytest.raises(InvalidArgumentError, match=r"shape \(576, 864, 3\)"):
+        perception.observe(np.zeros((480, 640, 3), dtype=np.uint8))
+
+
+def test_a_keypoint_checkpoint_is_not_a_graph_checkpoint() -> None:
+    with pytest.raises(CheckpointError, match="not a graph-perception checkpoint"):
+        GraphPerception(MODELS / "learned-perception/resnet18-ws200x144.pt")
+
+
+def test_a_bare_stage_has_no_cables(perception: GraphPerception) -> None:
+    sample = _photograph([], [])
+    assert perception.observe(sample.image).cables == ()
+
+
+def test_the_checkpoint_is_small() -> None:
+    assert CHECKPOINT.stat().st_size < 2_000_000
+
+
+def test_the_graph_policy_reads_the_survey_photograph_only(perception: GraphPerception) -> None:
+    from knotgraph import PlannerState
+    from knotgraph_sim import Observation
+    from knotgraph_sim.learned import graph_policy
+
+    t = np.linspace(-0.06, 0.06, 25)
+    a = np.c_[t, 0.3 * t, np.full_like(t, 0.01)]
+    b = np.c_[0.2 * t, t, np.zeros_like(t)]
+    sample = _photograph([a, b], ["white", "white"])
+    no_scene: Any = None  # reading the scene (or the robot) would raise AttributeError
+    observation = Observation(
+        no_scene,
+        PlannerState(),
+        no_scene,
+        photographs={(GRAPH_CAMERA, False): sample.image},
+    )
+    decision = graph_policy(perception)(observation)
+    assert decision.kind == "reidemeister"  # a fresh episode's first move
+    assert decision.action is not None and decision.config is not None
+    assert not decision.refine and decision.cables == (None, None)
