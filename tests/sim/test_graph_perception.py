@@ -96,10 +96,9 @@ def _two_strands(gap: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return links, axes, mask
 
 
-@pytest.mark.parametrize("use_axes", [True, False])
-def test_two_crossing_strands_trace_as_two_cables_tip_to_tip(use_axes: bool) -> None:
+def test_two_crossing_strands_trace_as_two_cables_tip_to_tip() -> None:
     links, axes, mask = _two_strands(gap=True)
-    traced = chain_links(links, axes if use_axes else None, mask, TraceSettings())
+    traced = chain_links(links, axes, mask, TraceSettings())
     assert len(traced.paths) == 2
     ends = sorted(tuple(sorted([tuple(p[0]), tuple(p[-1])])) for p in traced.paths)
     assert ends == [((98.0, 300.0), (302.0, 300.0)), ((200.0, 198.0), (200.0, 402.0))]

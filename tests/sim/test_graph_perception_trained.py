@@ -34,7 +34,8 @@ def perception() -> GraphPerception:
 def _photograph(curves: list[np.ndarray], colours: list[str]) -> GraphSample:
     scene = Scene()
     try:
-        scene.lay_curves(curves, colours)
+        if curves:
+            scene.lay_curves(curves, colours)
         Robot(scene)
         image = render_styled(scene, RenderStyle(camera=GRAPH_CAMERA), robot=False)
         return GraphSample(

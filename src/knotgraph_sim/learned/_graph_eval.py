@@ -1,7 +1,8 @@
 """How good a perceived crossing graph is, against the simulator's truth.
 
 Per image: pairwise crossings matched within a cable diameter (precision, recall), the
-over/under call at each matched crossing, whether the whole graph is right (canonical forms
+over/under call at each matched crossing (and, to tell the classifier's errors from the
+tracer's, at every true crossing with the true directions), whether the whole graph is right (canonical forms
 equal, each perceived cable oriented like the true cable whose ends it is nearest), and
 whether :func:`knotgraph.plan_next_move` plans the same move from it (same kind, each arm's
 grasp within 1 cm). Grouped by tier, colour setting, and trained / unseen knot type.
@@ -96,6 +97,11 @@ def score_sample(perception: GraphPerception, sample: GraphSample) -> dict[str, 
         a, b = sc.directions if near0 else sc.directions[::-1]
         p = perception.over_under.upper(grey, sample.camera, sc.xy, a, b)
         correct += p > 0.5
+    # The classifier alone: at every true crossing, with the true directions.
+    alone = sum(
+        perception.over_under.upper(grey, sample.camera, tc.xy, *tc.directions) > 0.5
+        for tc in truth
+    )
     record: dict[str, Any] = {
         "index": sample.index,
         "knot": sample.knot,
@@ -107,6 +113,7 @@ def score_sample(perception: GraphPerception, sample: GraphSample) -> dict[str, 
         "seen_crossings": len(seen),
         "matched": matched,
         "over_under_correct": correct,
+        "over_under_true_correct": int(alone),
         "trace_seconds": round(seconds, 3),
     }
     try:
@@ -135,6 +142,9 @@ def _summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "crossing_precision": round(m / sc, 4) if sc else None,
         "crossing_recall": round(m / tc, 4) if tc else None,
         "over_under_accuracy": round(ok / m, 4) if m else None,
+        "over_under_at_true_crossings": (
+            round(sum(r["over_under_true_correct"] for r in rows) / tc, 4) if tc else None
+        ),
         "graph_right": round(float(np.mean([r["graph_right"] for r in rows])), 4),
         "move_agrees": round(float(np.mean([r["move_agrees"] for r in rows])), 4),
         "cables_right": round(float(np.mean([r["traced"] == r["cables"] for r in rows])), 4),
