@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -126,3 +127,27 @@ def test_the_graph_policy_reads_the_survey_photograph_only(perception: GraphPerc
     assert decision.kind == "reidemeister"  # a fresh episode's first move
     assert decision.action is not None and decision.config is not None
     assert not decision.refine and decision.cables == (None, None)
+
+
+def test_graph_quality_is_scored_against_the_truth(perception: GraphPerception) -> None:
+    from knotgraph_sim.learned._graph_eval import score_sample
+
+    t = np.linspace(-0.06, 0.06, 25)
+    a = np.c_[t, 0.3 * t, np.full_like(t, 0.01)]
+    b = np.c_[0.2 * t, t, np.zeros_like(t)]
+    row = score_sample(perception, _photograph([a, b], ["red", "white"]))
+    assert row["cables"] == row["traced"] == 2
+    assert row["true_crossings"] == row["seen_crossings"] == row["matched"] == 1
+    assert row["over_under_correct"] == row["over_under_true_correct"] == 1
+    assert row["graph_right"] and row["move_agrees"]
+    # The same image against a truth with the other cable on top: the call is wrong, and so
+    # is the graph.
+    sample = _photograph([a, b], ["red", "white"])
+    lines = {k: v.copy() for k, v in sample.centrelines.items()}
+    low = min(lines, key=lambda k: float(lines[k][:, 2].mean()))
+    lines[low][:, 2] += 0.02
+    swapped = dataclasses.replace(sample, centrelines=lines)
+    row = score_sample(perception, swapped)
+    assert row["matched"] == 1
+    assert row["over_under_correct"] == row["over_under_true_correct"] == 0
+    assert not row["graph_right"]
