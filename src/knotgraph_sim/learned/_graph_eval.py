@@ -4,8 +4,9 @@ Per image: pairwise crossings matched within a cable diameter (precision, recall
 over/under call at each matched crossing (and, to tell the classifier's errors from the
 tracer's, at every true crossing with the true directions), whether the whole graph is right
 (canonical forms equal, each perceived cable oriented like the true cable whose ends it is
-nearest), and whether :func:`knotgraph.plan_next_move` plans the same move from it (same kind, each arm's
-grasp within 1 cm). Grouped by tier, colour setting, and trained / unseen knot type.
+nearest), and whether :func:`knotgraph.plan_next_move` plans the same move from it (same
+kind, each arm's grasp within 1 cm). Grouped by tier, colour setting, and trained / unseen
+knot type.
 """
 
 from __future__ import annotations
