@@ -125,6 +125,10 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--checkpoint", required=True)
     e.add_argument("--scenes", nargs="+", required=True)
     e.add_argument("--out", default=None)
+    tm = sub.add_parser("time", help="median GraphPerception.observe time, torch on one thread")
+    tm.add_argument("--checkpoint", required=True)
+    tm.add_argument("--scenes", nargs="+", required=True)
+    tm.add_argument("--count", type=int, default=30)
     lp = sub.add_parser("loop")
     lp.add_argument("--checkpoint", required=True, help="a graph checkpoint, or ground-truth")
     lp.add_argument("--knots", default="all")
@@ -140,6 +144,23 @@ def main(argv: list[str] | None = None) -> int:
         got = scenes(args.seed, args.count, _knots(args.knots), args.colours, args.workers)
         save_samples(args.out, got)
         print(f"{len(got)} scenes in {time.perf_counter() - t0:.0f} s -> {args.out}")
+        return 0
+    if args.command == "time":
+        from knotgraph_sim.learned import GraphPerception
+
+        perception = GraphPerception(args.checkpoint, threads=1)
+        samples = [s for p in args.scenes for s in load_samples(p)][: args.count]
+        perception.observe(samples[0].image)  # warm-up
+        times = []
+        for s in samples:
+            t0 = time.perf_counter()
+            perception.observe(s.image)
+            times.append(time.perf_counter() - t0)
+        q = np.percentile(times, [50, 90, 100])
+        print(
+            f"observe: median {q[0] * 1000:.0f} ms, p90 {q[1] * 1000:.0f} ms, "
+            f"max {q[2] * 1000:.0f} ms over {len(times)} images"
+        )
         return 0
     if args.command == "loop":
         seeds = list(range(args.first_seed, args.first_seed + args.seeds))
