@@ -71,7 +71,7 @@ class TraceSettings:
 
 @dataclass
 class Traced:
-    """What :func:`trace_cables` found, in pixels.
+    """What :func:`chain_links` found, in pixels.
 
     Attributes
     ----------
