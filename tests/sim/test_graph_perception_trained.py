@@ -151,3 +151,36 @@ def test_graph_quality_is_scored_against_the_truth(perception: GraphPerception) 
     assert row["matched"] == 1
     assert row["over_under_correct"] == row["over_under_true_correct"] == 0
     assert not row["graph_right"]
+
+
+def _made_up(image: np.ndarray) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(3)
+    noisy = np.clip(image + rng.normal(0, 40, image.shape), 0, 255).astype(np.uint8)
+    return {
+        "uniform noise": rng.integers(0, 256, image.shape, dtype=np.uint8),
+        "noise sigma 40": noisy,
+        "channels swapped": image[..., ::-1].copy(),
+        "black": np.zeros_like(image),
+        "grey": np.full_like(image, 128),
+    }
+
+
+def test_images_unlike_the_survey_photographs_are_refused(perception: GraphPerception) -> None:
+    from knotgraph_sim.learned import OutOfDistributionError
+
+    t = np.linspace(-0.06, 0.06, 25)
+    a = np.c_[t, 0.3 * t, np.full_like(t, 0.01)]
+    b = np.c_[0.2 * t, t, np.zeros_like(t)]
+    image = _photograph([a, b], ["red", "white"]).image
+    accepted = []
+    for name, bad in _made_up(image).items():
+        try:
+            perception.observe(bad)
+        except OutOfDistributionError as err:
+            assert "unlike the training images" in str(err)
+        else:
+            accepted.append(name)
+    assert accepted == []
+    # The photograph itself, and a bare stage (every cable extracted), are accepted.
+    assert len(perception.observe(image).cables) == 2
+    assert perception.observe(_photograph([], []).image).cables == ()

@@ -27,6 +27,7 @@ from knotgraph_sim._decision import Decision, Observation, Policy
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned._graph_data import GRAPH_CAMERA
+from knotgraph_sim.learned._ood import GRAPH_LIMITS, check_image
 from knotgraph_sim.learned._overunder import grey_image
 from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
 
@@ -79,6 +80,12 @@ class GraphPerception:
         The tracer's sizes.
     threads : int
         torch CPU threads.
+    check_inputs : bool
+        Refuse images unlike the survey photographs the networks were trained on
+        (:func:`~knotgraph_sim.learned.check_image` with
+        :data:`~knotgraph_sim.learned._ood.GRAPH_LIMITS`): :meth:`observe` then raises
+        :class:`~knotgraph_sim.learned.OutOfDistributionError` naming what is off, instead of
+        returning a confident graph.
 
     Examples
     --------
@@ -95,6 +102,7 @@ class GraphPerception:
         camera: Camera = GRAPH_CAMERA,
         settings: TraceSettings | None = None,
         threads: int = 1,
+        check_inputs: bool = True,
     ) -> None:
         from knotgraph_sim.learned import require_torch
 
@@ -122,6 +130,7 @@ class GraphPerception:
         self.path = str(checkpoint)
         self.camera = camera
         self.settings = settings or TraceSettings()
+        self.check_inputs = check_inputs
         self.record: dict[str, Any] = json.loads(blob.get("record", "{}"))
         self._links = link_net()
         self._links.load_state_dict(links)
@@ -200,10 +209,16 @@ class GraphPerception:
         ------
         knotgraph.exceptions.InvalidArgumentError
             The image is not the camera's size or not uint8.
+        OutOfDistributionError
+            With `check_inputs`, the image is unlike the survey photographs trained on.
         knotgraph.exceptions.GeometryError
             The traced centrelines cannot form a configuration.
         """
-        return self.configuration(image, self.polylines(image))
+        img = self._checked(image)
+        if self.check_inputs:
+            no_tools = np.zeros(img.shape[:2], dtype=bool)  # photographed with the arms away
+            check_image(img, self.camera, limits=GRAPH_LIMITS, tools=no_tools).raise_if_unlike()
+        return self.configuration(img, self.polylines(img))
 
 
 def _direction_at(line: FloatArray, point: tuple[float, float], occurrence: int) -> float:

@@ -34,6 +34,7 @@ from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned._render import tool_mask
 
 __all__ = [
+    "GRAPH_LIMITS",
     "LIMITS",
     "ImageCheck",
     "ImageStats",
@@ -83,6 +84,8 @@ class Limits:
     foreground_low: float
     foreground_high: float
     stray_high: float
+    blue_low: float = 0.0
+    """The stage is blue-grey: its blue channel exceeds its red one by at least this."""
 
 
 LIMITS = Limits(
@@ -96,6 +99,21 @@ LIMITS = Limits(
 """The training renders' ranges, widened (``benchmarks/ood_calibration.py``, 60 renders of
 seed 71): stage colour 51-112 / 62-133 / 77-172 (widened by 20 a channel), noise at most 2.7
 (to 8), foreground 1.6-10.3 % (to 0.4-20 %), stray pixels none (to 0.2 %)."""
+
+GRAPH_LIMITS = Limits(
+    stage_low=(25.0, 35.0, 48.0),
+    stage_high=(140.0, 158.0, 194.0),
+    noise_high=8.0,
+    foreground_low=0.0,
+    foreground_high=0.13,
+    stray_high=0.002,
+    blue_low=10.0,
+)
+"""The ranges for graph perception's survey photographs (the graph camera, arms out of
+view), widened the same way from its 60 first training scenes (seed 9001): stage
+45-120 / 55-138 / 68-174 (by 20 a channel), blue over red at least 23 (to 10), noise at most 2.7
+(to 8), foreground 3.1-6.4 % (to at most 13 %; none is allowed: every cable extracted), stray
+pixels none (to 0.2 %). The validation scenes (seed 9002, 80) all lie inside."""
 
 
 @dataclass(frozen=True)
@@ -245,6 +263,11 @@ def check_image(
         problems.append(
             f"the stage colour ({rgb[0]:.0f}, {rgb[1]:.0f}, {rgb[2]:.0f}) is outside the "
             "training range"
+        )
+    if rgb[2] - rgb[0] < limits.blue_low:
+        problems.append(
+            f"the stage colour ({rgb[0]:.0f}, {rgb[1]:.0f}, {rgb[2]:.0f}) is not the stage's "
+            "blue-grey"
         )
     if stats.stage_noise > limits.noise_high:
         problems.append(
