@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 import knotgraph
 from knotgraph import Configuration, Move
-from knotgraph.exceptions import CheckpointError, InvalidArgumentError
+from knotgraph.exceptions import CheckpointError, InvalidArgumentError, MissingDependencyError
 from knotgraph_sim._decision import Decision, Observation, Policy
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._scene import Camera, Workspace
@@ -104,10 +104,12 @@ class GraphPerception:
         threads: int = 1,
         check_inputs: bool = True,
     ) -> None:
-        from knotgraph_sim.learned import require_torch
-
-        require_torch()
-        import torch
+        try:
+            import torch
+        except ImportError as err:
+            raise MissingDependencyError(
+                "knotgraph_sim.learned.GraphPerception", "perception", "torch"
+            ) from err
 
         from knotgraph_sim.learned._infer import safe_load
         from knotgraph_sim.learned._linknet import link_net

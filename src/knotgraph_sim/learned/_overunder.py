@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from knotgraph.exceptions import CheckpointError
+from knotgraph.exceptions import CheckpointError, InvalidArgumentError
 from knotgraph_sim._scene import Camera
 from knotgraph_sim.learned._graph_data import GraphSample
 
@@ -238,7 +238,7 @@ class OverUnder:
         """P(strand a is upper) for canonical crops (N, CROP, CROP)."""
         arr = np.asarray(crops, dtype=np.float32)
         if arr.ndim != 3 or arr.shape[1:] != (CROP, CROP):
-            raise ValueError(f"crops must be (N, {CROP}, {CROP}), not {arr.shape}")
+            raise InvalidArgumentError(f"crops must be (N, {CROP}, {CROP}), not {arr.shape}")
         if not len(arr):
             return np.zeros(0)
         with self._torch.no_grad():
