@@ -128,7 +128,7 @@ class Observation:
         self.robot = robot
         if image is not None:
             self.__dict__["image"] = image
-        self.__dict__["_photographs"] = dict(photographs or {})
+        self._photographs = dict(photographs or {})
 
     @functools.cached_property
     def image(self) -> FloatArray:
@@ -141,11 +141,10 @@ class Observation:
         out of view (:meth:`Scene.render <knotgraph_sim.Scene.render>`). A pixels-only policy
         may read this, as it may :attr:`image`.
         """
-        shots = self.__dict__["_photographs"]
         key = (camera, robot)
-        if key not in shots:
-            shots[key] = self.scene.render(camera=camera, robot=robot)
-        return shots[key]  # type: ignore[no-any-return]
+        if key not in self._photographs:
+            self._photographs[key] = self.scene.render(camera=camera, robot=robot)
+        return self._photographs[key]
 
     def __repr__(self) -> str:
         rendered = "image" in self.__dict__

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import knotgraph
-from knotgraph import Configuration
+from knotgraph import Bounds, Configuration
+from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._scene import Scene
 
 __all__ = ["GroundTruthPerception", "Perception"]
@@ -40,10 +42,13 @@ class GroundTruthPerception:
 
     def observe(self, scene: Scene) -> Configuration:
         """Return the configuration of the cables still in play, with geometry and bounds."""
-        lines = scene.centrelines()
-        b = scene.workspace.bounds
+        return self.configuration(scene.centrelines(), scene.workspace.bounds)
+
+    def configuration(self, lines: Mapping[str, FloatArray], bounds: Bounds) -> Configuration:
+        """The configuration of true 3D centrelines (by cable name) in `bounds`."""
         if not lines:
             return Configuration(cables=())
+        b = bounds
         return knotgraph.from_polylines(
             list(lines.values()),
             names=list(lines),

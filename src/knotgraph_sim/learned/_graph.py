@@ -22,12 +22,13 @@ import numpy.typing as npt
 
 import knotgraph
 from knotgraph import Configuration, Move
-from knotgraph.exceptions import CheckpointError, InvalidArgumentError, MissingDependencyError
+from knotgraph.exceptions import CheckpointError, MissingDependencyError
 from knotgraph_sim._decision import Decision, Observation, Policy
 from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._perception import GroundTruthPerception
 from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned._graph_data import GRAPH_CAMERA
-from knotgraph_sim.learned._ood import GRAPH_LIMITS, check_image
+from knotgraph_sim.learned._ood import GRAPH_LIMITS, _checked, check_image
 from knotgraph_sim.learned._overunder import grey_image
 from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
 
@@ -36,7 +37,7 @@ if TYPE_CHECKING:
 
 __all__ = ["GraphPerception", "graph_policy", "save_graph_checkpoint"]
 
-MERGE_RADIUS = 0.005
+MERGE_RADIUS = GroundTruthPerception.merge_radius
 """Crossings closer than this (m, a cable diameter) are one stacked crossing (as the ground
 truth's :class:`~knotgraph_sim.GroundTruthPerception` merges them)."""
 
@@ -145,14 +146,7 @@ class GraphPerception:
     # -- layers -----------------------------------------------------------------------------
 
     def _checked(self, image: object) -> npt.NDArray[np.uint8]:
-        arr = np.asarray(image)
-        cam = self.camera
-        if arr.dtype != np.uint8 or arr.shape != (cam.height, cam.width, 3):
-            raise InvalidArgumentError(
-                f"image must be uint8 of shape ({cam.height}, {cam.width}, 3) (the graph "
-                f"camera's), not {arr.dtype} of shape {arr.shape}"
-            )
-        return arr
+        return _checked(image, self.camera)  # the OOD check's own dtype and size check
 
     def trace(self, image: npt.NDArray[Any]) -> Traced:
         """The traced cables in pixels (links found by the network, chained tip to tip)."""

@@ -22,6 +22,7 @@ import numpy as np
 import knotgraph
 from knotgraph.exceptions import KnotGraphError
 from knotgraph_sim._geometry import FloatArray
+from knotgraph_sim._perception import GroundTruthPerception
 from knotgraph_sim._scene import Workspace
 from knotgraph_sim.learned._graph import MERGE_RADIUS, GraphPerception
 from knotgraph_sim.learned._graph_data import GraphSample, true_crossings
@@ -31,17 +32,6 @@ __all__ = ["AGREE_RADIUS", "evaluate_graphs", "score_sample"]
 
 AGREE_RADIUS = 0.01
 """Two planned moves agree when of one kind and each arm's grasp lies within this (m)."""
-
-
-def _truth(sample: GraphSample) -> knotgraph.Configuration:
-    b = Workspace().bounds
-    lines = sample.centrelines
-    return knotgraph.from_polylines(
-        list(lines.values()),
-        names=list(lines),
-        merge_radius=MERGE_RADIUS,
-        bounds=(b.xmin, b.ymin, b.xmax, b.ymax),
-    )
 
 
 def _oriented(lines: Sequence[FloatArray], truth: dict[str, FloatArray]) -> list[FloatArray]:
@@ -118,7 +108,7 @@ def score_sample(perception: GraphPerception, sample: GraphSample) -> dict[str, 
         "trace_seconds": round(seconds, 3),
     }
     try:
-        true_config = _truth(sample)
+        true_config = GroundTruthPerception().configuration(sample.centrelines, Workspace().bounds)
         seen_config = perception.configuration(sample.image, lines)
         record["graph_right"] = knotgraph.canonical_key(seen_config) == knotgraph.canonical_key(
             true_config

@@ -153,13 +153,15 @@ def _box(camera: Camera, b: Bounds) -> tuple[slice, slice]:
     return slice(max(int(v0), 0), int(v1) + 1), slice(max(int(u0), 0), int(u1) + 1)
 
 
-def _foreground(region: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _foreground(
+    region: np.ndarray, free: np.ndarray, distance: float = FOREGROUND_DISTANCE
+) -> tuple[np.ndarray, np.ndarray]:
     """The region's median colour over its `free` pixels, and which free pixels differ from it
-    by more than :data:`FOREGROUND_DISTANCE` (largest channel)."""
+    by more than `distance` (largest channel; :data:`FOREGROUND_DISTANCE` by default)."""
     # Every third pixel each way: the median of a region is as stable, nine times cheaper.
     sample = region[::3, ::3][free[::3, ::3]]
     median = np.median(sample, axis=0) if sample.size else np.zeros(3)
-    far = np.abs(region - median[None, None, :]).max(axis=2) > FOREGROUND_DISTANCE
+    far = np.abs(region - median[None, None, :]).max(axis=2) > distance
     return median, far & free
 
 

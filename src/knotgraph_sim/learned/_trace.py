@@ -24,9 +24,9 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from knotgraph import Bounds
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._scene import Camera, Workspace
+from knotgraph_sim.learned._ood import _box, _foreground
 
 __all__ = ["TraceSettings", "Traced", "cable_pixels", "chain_links"]
 
@@ -103,12 +103,6 @@ class Traced:
         )
 
 
-def _box(camera: Camera, b: Bounds) -> tuple[slice, slice]:
-    u0, v0 = camera.workspace_to_pixel(b.xmin, b.ymax)
-    u1, v1 = camera.workspace_to_pixel(b.xmax, b.ymin)
-    return slice(max(int(v0), 0), int(v1) + 1), slice(max(int(u0), 0), int(u1) + 1)
-
-
 def cable_pixels(
     image: npt.NDArray[np.uint8], camera: Camera, settings: TraceSettings | None = None
 ) -> BoolImage:
@@ -122,12 +116,8 @@ def cable_pixels(
     img = np.asarray(image, dtype=np.int16)
     inside = np.zeros(img.shape[:2], dtype=bool)
     inside[_box(camera, Workspace().bounds)] = True
-    far = np.zeros_like(inside)
-    for region in (inside, ~inside):
-        if not region.any():
-            continue
-        median = np.median(img[::3, ::3][region[::3, ::3]], axis=0)
-        far |= region & (np.abs(img - median[None, None, :]).max(axis=2) > st.foreground)
+    # The out-of-distribution check's foreground rule, per region (the same pixels count).
+    far = _foreground(img, inside, st.foreground)[1] | _foreground(img, ~inside, st.foreground)[1]
     far = ndimage.binary_opening(far, structure=np.ones((3, 3), dtype=bool))
     labels, count = ndimage.label(far, structure=np.ones((3, 3), dtype=int))
     if count:
