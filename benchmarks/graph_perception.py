@@ -73,29 +73,61 @@ def _examples(samples: list, seed: int):  # type: ignore[no-untyped-def,type-arg
 _PERCEPTION: dict[str, object] = {}
 
 
-def _episode(args: tuple[str, str, int, str]) -> dict:  # type: ignore[type-arg]
-    """One closed-loop episode with graph perception + IRON-MAN (or the ground truth)."""
-    from knotgraph_sim import ground_truth_policy
-    from knotgraph_sim.learned import GraphPerception, graph_policy, run_policy_episode
+def _loaded(kind: str, checkpoint: str):  # type: ignore[no-untyped-def]
+    """The perception of `checkpoint`, loaded once per worker."""
+    from knotgraph_sim.learned import GraphPerception, LearnedPerception
 
-    checkpoint, knot, seed, colours = args
-    if checkpoint == "ground-truth":
-        policy, name = ground_truth_policy, "ground-truth"
+    if (kind, checkpoint) not in _PERCEPTION:
+        make = GraphPerception if kind == "graph" else LearnedPerception
+        _PERCEPTION[kind, checkpoint] = make(checkpoint, threads=1)
+    return _PERCEPTION[kind, checkpoint]
+
+
+def _episode(args: tuple[str, str, str, str, int, str, bool]) -> dict:  # type: ignore[type-arg]
+    """One closed-loop episode: graph perception + IRON-MAN, the keypoint policy, or the truth.
+
+    The learned policies run pixels-only (their re-posing trigger from the image too)."""
+    from knotgraph_sim import ground_truth_policy
+    from knotgraph_sim.learned import graph_policy, learned_policy, run_policy_episode
+
+    policy_name, checkpoint, tracer, knot, seed, colours, pixels = args
+    if policy_name == "ground-truth":
+        policy = ground_truth_policy
+    elif policy_name == "graph":
+        policy = graph_policy(_loaded("graph", checkpoint))
     else:
-        if checkpoint not in _PERCEPTION:
-            _PERCEPTION[checkpoint] = GraphPerception(checkpoint)
-        policy, name = graph_policy(_PERCEPTION[checkpoint]), "graph"  # type: ignore[arg-type]
+        traced = _loaded("graph", tracer) if tracer else None
+        policy = learned_policy(_loaded("keypoint", checkpoint), tracer=traced)
     cols = ("red", "white") if colours == "red-white" else ("white", "white")
     t0 = time.perf_counter()
-    result = run_policy_episode(knot, policy, policy_name=name, seed=seed, colours=cols)
+    result = run_policy_episode(
+        knot,
+        policy,
+        policy_name=policy_name,
+        seed=seed,
+        colours=cols,
+        pixels_only=pixels and policy_name != "ground-truth",
+    )
     row = result.summary()
     row.update(knot=knot, seed=seed, colours=colours, seconds=round(time.perf_counter() - t0, 1))
+    row.update(pixels_only=pixels and policy_name != "ground-truth")
     return row
 
 
-def loop(checkpoint: str, knots: tuple[str, ...], seeds: list[int], workers: int) -> list:  # type: ignore[type-arg]
+def loop(  # type: ignore[type-arg]
+    policy: str,
+    checkpoint: str,
+    tracer: str | None,
+    knots: tuple[str, ...],
+    seeds: list[int],
+    workers: int,
+    pixels: bool = True,
+) -> list:
     jobs = [
-        (checkpoint, k, s, c) for k in knots for s in seeds for c in ("red-white", "white-white")
+        (policy, checkpoint, tracer or "", k, s, c, pixels)
+        for k in knots
+        for s in seeds
+        for c in ("red-white", "white-white")
     ]
     if workers <= 1:
         return [_episode(j) for j in jobs]
@@ -130,7 +162,16 @@ def main(argv: list[str] | None = None) -> int:
     tm.add_argument("--scenes", nargs="+", required=True)
     tm.add_argument("--count", type=int, default=30)
     lp = sub.add_parser("loop")
-    lp.add_argument("--checkpoint", required=True, help="a graph checkpoint, or ground-truth")
+    lp.add_argument("--policy", choices=("graph", "keypoint", "ground-truth"), default="graph")
+    lp.add_argument("--checkpoint", default="", help="the graph or keypoint checkpoint")
+    lp.add_argument(
+        "--tracer", default=None, help="keypoint policy: a graph checkpoint for its guard"
+    )
+    lp.add_argument(
+        "--privileged-triggers",
+        action="store_true",
+        help="the re-posing trigger reads the simulator (before issue #15 item 2)",
+    )
     lp.add_argument("--knots", default="all")
     lp.add_argument("--first-seed", type=int, default=900)
     lp.add_argument("--seeds", type=int, default=1)
@@ -164,7 +205,15 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command == "loop":
         seeds = list(range(args.first_seed, args.first_seed + args.seeds))
-        rows = loop(args.checkpoint, _knots(args.knots), seeds, args.workers)
+        rows = loop(
+            args.policy,
+            args.checkpoint,
+            args.tracer,
+            _knots(args.knots),
+            seeds,
+            args.workers,
+            pixels=not args.privileged_triggers,
+        )
         Path(args.out).write_text(json.dumps(rows, indent=1, default=str) + "\n", encoding="utf-8")
         for r in rows:
             print(r["knot"], r["seed"], r["colours"], r["success"], r["failure_mode"], r["seconds"])

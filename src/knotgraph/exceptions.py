@@ -197,7 +197,22 @@ class SimulationError(KnotGraphError, RuntimeError):
     """The simulator could not produce what was asked (a demo episode that recorded nothing)."""
 
 
-__all__ += ["CheckpointError", "InvalidActionError", "ResultsFileError", "SimulationError"]
+class PrivilegedAccessError(KnotGraphError, PermissionError):
+    """A pixels-only policy asked for the simulator's ground truth (an observation's scene).
+
+    In a pixels-only episode (:class:`knotgraph_sim.Episode` with ``pixels_only=True``) a
+    policy sees the camera images, the robot's own state and the planner state; reading
+    :attr:`knotgraph_sim.Observation.scene` raises this, and the episode ends with ``"policy"``.
+    """
+
+
+__all__ += [
+    "CheckpointError",
+    "InvalidActionError",
+    "PrivilegedAccessError",
+    "ResultsFileError",
+    "SimulationError",
+]
 
 
 class InvalidCodeError(KnotGraphError, ValueError):

@@ -53,6 +53,7 @@ from knotgraph_sim._scene import (
     StabilityReport,
     Workspace,
 )
+from knotgraph_sim._sensing import RecoverySensing, SceneSensing
 
 __all__ = [
     "BUDGETS",
@@ -80,9 +81,11 @@ __all__ = [
     "PhysicsParams",
     "Policy",
     "PsmArm",
+    "RecoverySensing",
     "Robot",
     "RobotState",
     "Scene",
+    "SceneSensing",
     "StabilityReport",
     "StepResult",
     "ToolTip",

@@ -29,6 +29,7 @@ from knotgraph import (
     plan_next_move,
 )
 from knotgraph.actions import Arm, MoveKind
+from knotgraph.exceptions import PrivilegedAccessError, SimulationError
 from knotgraph_sim._adapt import arm_cables, idle_arms
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception, Perception
@@ -93,11 +94,12 @@ class Observation:
 
     Parameters
     ----------
-    scene : Scene
-        The simulated scene: **privileged ground truth**. A pixels-only policy (a learned
-        perception, a baseline that must not cheat) must read only :attr:`image`,
-        :attr:`robot` and :attr:`state`, never `scene`; the ground-truth planner policy reads
-        the cables' centrelines from it.
+    scene : Scene or None
+        The simulated scene: **privileged ground truth**, and what the cameras render. A
+        pixels-only policy (a learned perception, a baseline that must not cheat) reads only
+        :attr:`image`, :meth:`photograph`, :attr:`robot` and :attr:`state`; the ground-truth
+        planner policy reads the cables' centrelines from :attr:`scene`. ``None``: images only
+        (given as `image` / `photographs`).
     state : PlannerState
         The planner state (Reidemeister move made, move counts, termination point).
     robot : RobotState
@@ -108,32 +110,68 @@ class Observation:
     photographs : dict, optional
         Images other cameras took, by ``(camera, robot)`` (see :meth:`photograph`), when the
         caller already has them.
+    pixels_only : bool
+        Hide the scene: the cameras still render it, but reading :attr:`scene` raises
+        :class:`~knotgraph.exceptions.PrivilegedAccessError` (a pixels-only episode's
+        observations; see :class:`~knotgraph_sim.Episode`).
 
     Attributes
     ----------
     image : numpy.ndarray
         The overhead camera's RGB image (H, W, 3) uint8, rendered on first access and kept.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from knotgraph import PlannerState
+    >>> robot = RobotState({"right": (0, 0, 0), "left": (0, 0, 0)}, {"right": False, "left": False})
+    >>> seen = Observation(None, PlannerState(), robot, image=np.zeros((4, 4, 3), np.uint8),
+    ...                    pixels_only=True)
+    >>> seen.image.shape
+    (4, 4, 3)
+    >>> seen.scene
+    Traceback (most recent call last):
+    ...
+    knotgraph.exceptions.PrivilegedAccessError: a pixels-only observation has no scene ...
     """
 
     def __init__(
         self,
-        scene: Scene,
+        scene: Scene | None,
         state: PlannerState,
         robot: RobotState,
         image: FloatArray | None = None,
         photographs: dict[tuple[Camera, bool], FloatArray] | None = None,
+        *,
+        pixels_only: bool = False,
     ) -> None:
-        self.scene = scene
+        self._scene = scene
+        self.pixels_only = bool(pixels_only)
         self.state = state
         self.robot = robot
         if image is not None:
             self.__dict__["image"] = image
         self._photographs = dict(photographs or {})
 
+    @property
+    def scene(self) -> Scene:
+        """The simulated scene (privileged); raises in a pixels-only observation."""
+        if self.pixels_only:
+            raise PrivilegedAccessError(
+                "a pixels-only observation has no scene (the simulator's ground truth): read "
+                "image, photograph(), robot and state"
+            )
+        return self._camera_scene()
+
+    def _camera_scene(self) -> Scene:
+        if self._scene is None:
+            raise SimulationError("this observation was made without a scene: only its images")
+        return self._scene
+
     @functools.cached_property
     def image(self) -> FloatArray:
         """The camera image, rendered once (on first access)."""
-        return self.scene.render()
+        return self._camera_scene().render()
 
     def photograph(self, camera: Camera, *, robot: bool = True) -> FloatArray:
         """What another camera (a sensor of the robot's, such as a zoomed survey camera) sees
@@ -143,12 +181,13 @@ class Observation:
         """
         key = (camera, robot)
         if key not in self._photographs:
-            self._photographs[key] = self.scene.render(camera=camera, robot=robot)
+            self._photographs[key] = self._camera_scene().render(camera=camera, robot=robot)
         return self._photographs[key]
 
     def __repr__(self) -> str:
         rendered = "image" in self.__dict__
-        return f"Observation(state={self.state!r}, rendered={rendered})"
+        pixels = ", pixels_only=True" if self.pixels_only else ""
+        return f"Observation(state={self.state!r}, rendered={rendered}{pixels})"
 
 
 @dataclass(frozen=True)

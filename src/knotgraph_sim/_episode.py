@@ -51,7 +51,7 @@ import numpy as np
 
 from knotgraph import CableExtraction, KnotGraphError, PlannerState, plan_next_move
 from knotgraph.actions import MoveKind
-from knotgraph.exceptions import InvalidActionError, SimulationError
+from knotgraph.exceptions import InvalidActionError, PrivilegedAccessError, SimulationError
 from knotgraph_sim._adapt import LONE_CABLES, NODE_DELETIONS, loosened, soft_pinned
 from knotgraph_sim._decision import (
     Decision,
@@ -66,9 +66,10 @@ from knotgraph_sim._knots import resolve_knot as resolve_knot
 from knotgraph_sim._perception import Perception
 from knotgraph_sim._primitives import ActionReport, Executor, GraspRefiner, loki_refine
 from knotgraph_sim._recorder import Recorder, action_record
-from knotgraph_sim._referee import FailureMode, dropped_entangled, escaped, needs_repose
+from knotgraph_sim._referee import FailureMode, dropped_entangled, escaped
 from knotgraph_sim._robot import Robot
 from knotgraph_sim._scene import PhysicsParams, Scene
+from knotgraph_sim._sensing import RecoverySensing, SceneSensing
 from knotgraph_sim._topology import TopologyReferee
 
 _log = logging.getLogger(__name__)
@@ -241,6 +242,30 @@ def _policy_guard(guard: Callable[[], bool] | None) -> Callable[[], bool] | None
     return checked
 
 
+def _check_sensing(pixels_only: object, sensing: object, refiner: GraspRefiner | None) -> None:
+    """Refuse a `pixels_only` / `sensing` / `refiner` combination that would read the scene."""
+    if not isinstance(pixels_only, bool):
+        raise InvalidActionError(f"pixels_only must be a bool, not {pixels_only!r:.100}")
+    if sensing is not None and not all(
+        callable(getattr(sensing, name, None)) for name in ("needs_repose", "repose_grasp")
+    ):
+        raise InvalidActionError(
+            f"sensing must have needs_repose and repose_grasp methods, not {sensing!r:.100}"
+        )
+    if not pixels_only:
+        return
+    if sensing is None or isinstance(sensing, SceneSensing):
+        raise InvalidActionError(
+            "pixels_only needs a sensing that reads images (knotgraph_sim.learned.ImageSensing),"
+            f" not {sensing!r:.100}"
+        )
+    if refiner is not None and refiner is not loki_refine:
+        raise InvalidActionError(
+            f"pixels_only episodes refine no grasp (refiners read the simulator): refiner "
+            f"{refiner!r:.100} would not be used"
+        )
+
+
 def call_with_deadline(policy: Policy, observation: Observation, seconds: float | None) -> Any:
     """``policy(observation)``, raising :class:`_PolicyTimeoutError` after `seconds`.
 
@@ -346,6 +371,18 @@ class Episode:
     physics : PhysicsParams, optional
         The scene's physics (:class:`~knotgraph_sim.PhysicsParams` defaults by default); not
         used by :meth:`reset` given a scene of its own.
+    pixels_only : bool
+        Run the policy and the recovery triggers on pixels only: every :class:`Observation` is
+        pixels-only (its :attr:`~Observation.scene` raises
+        :class:`~knotgraph.exceptions.PrivilegedAccessError`, and a policy that reads it ends
+        the episode with ``"policy"``), the re-posing is sensed by `sensing` from the same
+        observation, grasps and the wedge recovery's pin are not refined (the refiner reads the
+        simulator), and the wedge trigger is the robot's jaw state. Only the referee (failure
+        modes, success, what counts as extracted) reads the simulator. Needs `sensing`.
+    sensing : RecoverySensing, optional
+        Senses the re-posing recovery (:class:`~knotgraph_sim._sensing.SceneSensing`, the
+        simulator's centrelines, by default; with `pixels_only` an image-reading one such as
+        :class:`knotgraph_sim.learned.ImageSensing`).
 
     Raises
     ------
@@ -353,7 +390,8 @@ class Episode:
         For an argument out of range: a negative or non-integer `seed`, `budget` or
         `max_recoveries`, an unknown colour, a malformed :class:`KnotSpec`, a non-positive
         `decision_timeout`, a `node_deletion` or `lone_cable` not among the choices, a
-        `physics` that is not a :class:`~knotgraph_sim.PhysicsParams`.
+        `physics` that is not a :class:`~knotgraph_sim.PhysicsParams`, `pixels_only` without
+        an image `sensing` or with a grasp refiner other than the default.
     knotgraph.exceptions.UnknownReferenceError
         For a knot name that is neither a catalogue knot nor a built-in scene.
 
@@ -379,8 +417,11 @@ class Episode:
         node_deletion: str = "pull-through",
         lone_cable: str = "park",
         physics: PhysicsParams | None = None,
+        pixels_only: bool = False,
+        sensing: RecoverySensing | None = None,
     ) -> None:
         _count(seed, "seed")
+        _check_sensing(pixels_only, sensing, refiner)
         if physics is not None and not isinstance(physics, PhysicsParams):
             raise InvalidActionError(
                 f"physics must be a PhysicsParams or None, not {type(physics).__name__}"
@@ -413,7 +454,9 @@ class Episode:
         self.budget = budget if budget is not None else budget_for(self.spec.tier)
         self.record = record
         self.max_recoveries = max_recoveries
-        self.refiner = refiner
+        self.pixels_only = pixels_only
+        self.sensing: RecoverySensing = sensing if sensing is not None else SceneSensing()
+        self.refiner = None if pixels_only else refiner
         self.policy_name = policy_name
         self.decision_timeout = decision_timeout
         self.recover = recover
@@ -497,8 +540,9 @@ class Episode:
         """What the next decision is made on (``None`` once the episode is over)."""
         if self.done or self.scene is None or self.robot is None or self.executor is None:
             return None
-        wedged = frozenset(self.executor.wedged_arms)
-        return Observation(self.scene, self.state, RobotState.of(self.robot, wedged))
+        wedged = frozenset(self.executor.wedged_arms)  # the jaws' own reading
+        robot = RobotState.of(self.robot, wedged)
+        return Observation(self.scene, self.state, robot, pixels_only=self.pixels_only)
 
     def close(self) -> None:
         """Close the scene (when the episode made it); the result stays readable."""
@@ -514,8 +558,9 @@ class Episode:
         """Reset, then ask `policy` and :meth:`step` until the episode ends; close; the result.
 
         A policy that raises a :class:`~knotgraph.KnotGraphError` ends the episode with
-        ``"perception"``; any other exception, or no decision within ``decision_timeout``,
-        with ``"policy"``.
+        ``"perception"``; one that reads the scene of a pixels-only observation
+        (:class:`~knotgraph.exceptions.PrivilegedAccessError`), any other exception, or no
+        decision within ``decision_timeout``, with ``"policy"``.
         """
         try:
             observation = self.reset()
@@ -538,6 +583,8 @@ class Episode:
                 FailureMode.POLICY,
                 f"the policy did not decide within {self.decision_timeout} s",
             )
+        except PrivilegedAccessError as err:  # a pixels-only policy read the simulator
+            self._end(FailureMode.POLICY, f"PrivilegedAccessError: {err}")
         except KnotGraphError as err:
             self._end(FailureMode.PERCEPTION, str(err)[:300])
         except Exception as err:  # any other fault of the policy: reported, not raised
@@ -726,18 +773,21 @@ class Episode:
         scene, executor = self._parts()
         reposed = False
         while not self.done:
-            if escaped(scene):
+            if escaped(scene):  # the referee
                 self._end(FailureMode.ESCAPED)
                 return
-            for side in executor.wedged_arms:
-                if self._recovered("wedge_recovery", executor.wedge_recovery(side)):
+            for side in executor.wedged_arms:  # the jaws' own reading (RobotState.wedged)
+                if self._recovered("wedge_recovery", executor.wedge_recovery(side, self.refiner)):
                     return
             if self.result.recovery_actions > self.max_recoveries:
                 self._end(FailureMode.BUDGET, "recovery limit")
                 return
-            if self.state.reidemeister_done and not reposed and needs_repose(scene):
+            seen = self.observation()  # what the policy would be given now
+            assert seen is not None
+            if self.state.reidemeister_done and not reposed and self.sensing.needs_repose(seen):
                 reposed = True
-                if self._recovered("repose", executor.repose()):
+                grab = self.sensing.repose_grasp(seen)
+                if grab is not None and self._recovered("repose", executor.repose(grab)):
                     return
                 continue
             return

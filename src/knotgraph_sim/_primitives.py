@@ -877,8 +877,11 @@ class Executor:
         """Arms whose jaws still have a cable segment wedged between them."""
         return [s for s, caught in self._wedged.items() if caught]
 
-    def wedge_recovery(self, side: str) -> ActionReport:
-        """SPiDERMan wedge recovery: carry the wedged cable to w_c, pin it, open, go home."""
+    def wedge_recovery(self, side: str, refiner: GraspRefiner | None = None) -> ActionReport:
+        """SPiDERMan wedge recovery: carry the wedged cable to w_c, pin it, open, go home.
+
+        The pin goes 3.5 cm beside w_c, refined by `refiner` when given (:func:`loki_refine`
+        reads the simulator's centrelines: a pixels-only episode pins unrefined)."""
         t0, c0 = time.perf_counter(), time.process_time()
         other = "left" if side == "right" else "right"
         report = ActionReport(
@@ -893,9 +896,9 @@ class Executor:
         )
         self._move({side: (np.array([cx, cy, LIFT]), 0.0)}, PULL_SPEED, report, physics=True)
         pin_at = np.array([cx - 0.035 if side == "right" else cx + 0.035, cy, CABLE_RADIUS])
-        pin = loki_refine(
-            self.scene, ArmAction(float(pin_at[0]), float(pin_at[1]), 0.0, 0.0, 0.0, False)
-        )
+        pin = ArmAction(float(pin_at[0]), float(pin_at[1]), 0.0, 0.0, 0.0, False)
+        if refiner is not None:
+            pin = refiner(self.scene, pin)
         self._move(
             {other: (np.array([pin.x, pin.y, CABLE_RADIUS]), pin.theta)},
             TRAVEL_SPEED,
@@ -918,16 +921,13 @@ class Executor:
         report.cpu_time = time.process_time() - c0
         return report
 
-    def repose(self) -> ActionReport:
-        """SPiDERMan re-posing (translation): grasp the cable mass at its centre, move it to w_c."""
-        lines = self.scene.centrelines()
-        pts = np.concatenate(list(lines.values()))
-        centroid = pts[:, :2].mean(axis=0)
+    def repose(self, grab: ArmAction) -> ActionReport:
+        """SPiDERMan re-posing (translation): grasp the cable mass at `grab` (its centre, as a
+        :class:`~knotgraph_sim._sensing.RecoverySensing` sees it) and move it to w_c, with the
+        arm on that side of w_c."""
         cx, cy = self.scene.workspace.w_c
-        side = "right" if centroid[0] >= cx else "left"
+        side = "right" if grab.x >= cx else "left"
         other = "left" if side == "right" else "right"
-        grab = ArmAction(float(centroid[0]), float(centroid[1]), 0.0, 0.0, 0.0, True)
-        grab = loki_refine(self.scene, grab._replace(), prefer_top=True)
         move = grab._replace(dx=cx - grab.x, dy=cy - grab.y)
         action = BimanualAction(right=move, left=move)
         return self.execute(ExecutionPlan(action, refiner=None, idle=frozenset({other})))

@@ -11,6 +11,7 @@ import itertools
 import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import Any, overload
 
 import numpy as np
 import pybullet as p
@@ -371,15 +372,32 @@ class Camera:
     def _scale(self, z: float) -> float:
         return self.metres_per_pixel * (self.eye_height - z) / self.eye_height
 
-    def pixel_to_workspace(self, u: float, v: float, z: float = 0.0) -> tuple[float, float]:
-        """Workspace (x, y) seen at pixel (u, v) (pixel centres at integers) on the plane `z`."""
+    @overload
+    def pixel_to_workspace(self, u: float, v: float, z: float = 0.0) -> tuple[float, float]: ...
+
+    @overload
+    def pixel_to_workspace(
+        self, u: NDArray[Any], v: NDArray[Any], z: float = 0.0
+    ) -> tuple[NDArray[Any], NDArray[Any]]: ...
+
+    def pixel_to_workspace(self, u: Any, v: Any, z: float = 0.0) -> tuple[Any, Any]:
+        """Workspace (x, y) seen at pixel (u, v) (pixel centres at integers) on the plane `z`;
+        arrays of pixels give arrays."""
         s = self._scale(z)
         x = self.centre[0] + (u + 0.5 - 0.5 * self.width) * s
         y = self.centre[1] - (v + 0.5 - 0.5 * self.height) * s
         return (x, y)
 
-    def workspace_to_pixel(self, x: float, y: float, z: float = 0.0) -> tuple[float, float]:
-        """Pixel (u, v) where the workspace point (x, y, z) is seen."""
+    @overload
+    def workspace_to_pixel(self, x: float, y: float, z: float = 0.0) -> tuple[float, float]: ...
+
+    @overload
+    def workspace_to_pixel(
+        self, x: NDArray[Any], y: NDArray[Any], z: float = 0.0
+    ) -> tuple[NDArray[Any], NDArray[Any]]: ...
+
+    def workspace_to_pixel(self, x: Any, y: Any, z: float = 0.0) -> tuple[Any, Any]:
+        """Pixel (u, v) where the workspace point (x, y, z) is seen; arrays give arrays."""
         s = self._scale(z)
         u = (x - self.centre[0]) / s + 0.5 * self.width - 0.5
         v = -(y - self.centre[1]) / s + 0.5 * self.height - 0.5

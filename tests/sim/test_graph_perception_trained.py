@@ -15,7 +15,7 @@ pytest.importorskip("torch")
 
 import knotgraph
 from knotgraph.exceptions import CheckpointError, InvalidArgumentError
-from knotgraph_sim import Scene
+from knotgraph_sim import FailureMode, Scene
 from knotgraph_sim._robot import Robot
 from knotgraph_sim.learned import GraphPerception
 from knotgraph_sim.learned._graph_data import GRAPH_CAMERA, GraphSample
@@ -127,6 +127,16 @@ def test_the_graph_policy_reads_the_survey_photograph_only(perception: GraphPerc
     assert decision.kind == "reidemeister"  # a fresh episode's first move
     assert decision.action is not None and decision.config is not None
     assert not decision.refine and decision.cables == (None, None)
+
+
+def test_the_graph_policy_runs_a_pixels_only_episode(perception: GraphPerception) -> None:
+    from knotgraph_sim.learned import graph_policy, run_policy_episode
+
+    policy = graph_policy(perception)
+    result = run_policy_episode("straight", policy, pixels_only=True, budget=3)
+    # Its decisions came from the photographs alone: a read of the scene would end it "policy".
+    assert result.failure_mode in (None, str(FailureMode.BUDGET)), result.note
+    assert len(result.actions) >= 2  # a Reidemeister move, then an extraction at least
 
 
 def test_graph_quality_is_scored_against_the_truth(perception: GraphPerception) -> None:

@@ -20,7 +20,7 @@ pytest.importorskip("torch")
 pytest.importorskip("torchvision")
 
 from knotgraph import BimanualAction
-from knotgraph_sim import Executor, GroundTruthPerception, Robot, Scene, builtin_knot
+from knotgraph_sim import Executor, FailureMode, GroundTruthPerception, Robot, Scene, builtin_knot
 from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned import (
     KEYPOINTS,
@@ -159,6 +159,17 @@ def test_snapping_keeps_a_point_nearer_a_parked_tool_than_any_cable() -> None:
 
 
 COMMITTED = Path(__file__).resolve().parents[2] / "models/learned-perception/resnet18-ws200x144.pt"
+
+
+@pytest.mark.skipif(not COMMITTED.exists(), reason="no committed checkpoint")
+def test_the_keypoint_policy_runs_a_pixels_only_episode() -> None:
+    from knotgraph_sim.learned import learned_policy, run_policy_episode
+
+    policy = learned_policy(LearnedPerception(COMMITTED))
+    result = run_policy_episode("straight", policy, pixels_only=True, budget=3)
+    # Its decisions came from the image alone: a read of the scene would end it with "policy".
+    assert result.failure_mode in (None, str(FailureMode.BUDGET)), result.note
+    assert len(result.actions) >= 2  # a Reidemeister move, then an extraction at least
 
 
 @pytest.mark.skipif(not COMMITTED.exists(), reason="no committed checkpoint")
@@ -321,17 +332,24 @@ def _seen(image: np.ndarray, state: Any) -> Any:
     """An observation of `image` only (its scene and robot are None: a pixels-only policy)."""
     from knotgraph_sim import Observation
 
-    return Observation(NO_SCENE, state, NO_ROBOT, image=image)
+    return Observation(NO_SCENE, state, NO_ROBOT, image=image, pixels_only=True)
 
 
 class _FakePerception:
     """h always says semi-disentangled; the pull guard says what `drag` says."""
 
     def __init__(self, drag: bool, same: bool = False) -> None:
+        from knotgraph_sim import Camera, Workspace
+
         self.drag = drag
         self.same = same  # every image shows the scene unchanged
         self.allowed: list[bool] = []
         self.insets: list[int] = []
+        self.exclude = None
+        self.camera, self.workspace = Camera(), Workspace()
+
+    def _xy(self, point: tuple[float, float]) -> tuple[float, float]:
+        return self.camera.pixel_to_workspace(point[0], point[1])
 
     def predict(self, image: np.ndarray) -> object:
         from knotgraph_sim.learned._infer import Keypoint, Prediction
@@ -369,7 +387,7 @@ def test_an_extraction_the_guard_stops_is_followed_by_a_node_deletion(drag: bool
 
     fake = _FakePerception(drag)
     policy = learned_policy(fake)
-    image = np.zeros((480, 640, 3), dtype=np.uint8)
+    image = _two_cables(RED, WHITE)
     state = PlannerState(reidemeister_done=True)
     first = policy(_seen(image, state))
     assert first.kind == "cable_extraction" and first.pull_guard is not None
@@ -387,6 +405,64 @@ def test_an_extraction_the_guard_stops_is_followed_by_a_node_deletion(drag: bool
 
 
 RED, WHITE = (200, 30, 30), (220, 220, 215)
+
+
+def _two_cables(first: tuple[int, int, int], second: tuple[int, int, int]) -> np.ndarray:
+    """A long cable (rows 290-295) above a short one (rows 330-335), clear of the tools."""
+    image = np.zeros((480, 640, 3), dtype=np.uint8)
+    image[290:296, 60:360] = first
+    image[330:336, 150:250] = second
+    return image
+
+
+class _FakeTracer:
+    """Two traced centrelines: one from the grasp's pixel (11, 10) along the upper cable."""
+
+    def __init__(self) -> None:
+        from knotgraph_sim import Camera
+
+        self.camera = Camera()
+        self.photographed: list[bool] = []
+
+    def polylines(self, image: np.ndarray) -> list[np.ndarray]:
+        cam = self.camera
+        through = [cam.pixel_to_workspace(u, v) for u, v in ((11, 10), (60, 293), (360, 293))]
+        elsewhere = [cam.pixel_to_workspace(u, v) for u, v in ((600, 400), (630, 470))]
+        return [np.array(elsewhere), np.array(through)]
+
+
+class _Photographed:
+    """A pixels-only observation whose survey photograph is `image` too."""
+
+    def __init__(self, image: np.ndarray, state: Any) -> None:
+        self.image, self.state, self.robot = image, state, NO_ROBOT
+
+    def photograph(self, camera: Any, *, robot: bool = True) -> np.ndarray:
+        return self.image
+
+
+def test_like_coloured_cables_are_guarded_only_with_a_tracer() -> None:
+    from knotgraph import PlannerState
+    from knotgraph_sim.learned import learned_policy
+
+    image = _two_cables(WHITE, WHITE)  # the colour guard cannot tell them apart
+    state = PlannerState(reidemeister_done=True)
+    unguarded = learned_policy(_FakePerception(True))(_seen(image, state))
+    assert unguarded.kind == "cable_extraction" and unguarded.pull_guard is None
+    assert unguarded.info["guard"] == "off"
+    seen: Any = _Photographed(image, state)
+    guarded = learned_policy(_FakePerception(True), tracer=_FakeTracer())(seen)
+    assert guarded.pull_guard is not None and "guard" not in guarded.info
+    # It watches the cable away from the traced line through the grasp: the lower white cable
+    # moved away stops the pull; the same image, or the upper (pulled) one gone, does not.
+    assert guarded.pull_guard(image) is False
+    pulled = image.copy()
+    pulled[290:296] = 0  # three quarters of the cable in view: the other line would stop it
+    assert guarded.pull_guard(pulled) is False
+    moved = image.copy()
+    moved[330:336] = 0
+    moved[200:206, 300:380] = WHITE
+    assert guarded.pull_guard(moved) is True
 
 
 def _chebyshev_beyond(now: np.ndarray, before: np.ndarray, radius: int) -> int:

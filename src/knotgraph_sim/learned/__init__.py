@@ -65,6 +65,7 @@ from knotgraph_sim.learned._render import (
     render_styled,
     tool_mask,
 )
+from knotgraph_sim.learned._sensing import DragGuard, ImageSensing, drag_share
 from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
 
 __all__ = [
@@ -76,11 +77,13 @@ __all__ = [
     "RESOLUTIONS",
     "TRAIN_KNOTS",
     "UNSEEN_KNOTS",
+    "DragGuard",
     "GenerateConfig",
     "GraphPerception",
     "GraphSample",
     "GraspNet",
     "ImageCheck",
+    "ImageSensing",
     "ImageStats",
     "KeypointNet",
     "LearnedPerception",
@@ -98,6 +101,7 @@ __all__ = [
     "chain_links",
     "check_image",
     "connected_to",
+    "drag_share",
     "dragged_fraction",
     "evaluate",
     "generate_dataset",

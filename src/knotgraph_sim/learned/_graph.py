@@ -21,8 +21,8 @@ import numpy as np
 import numpy.typing as npt
 
 import knotgraph
-from knotgraph import Configuration, Move
-from knotgraph.exceptions import CheckpointError, MissingDependencyError
+from knotgraph import CableExtraction, Configuration, Move
+from knotgraph.exceptions import CheckpointError, InvalidArgumentError, MissingDependencyError
 from knotgraph_sim._decision import Decision, Observation, Policy
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception
@@ -30,6 +30,7 @@ from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned._graph_data import GRAPH_CAMERA
 from knotgraph_sim.learned._ood import GRAPH_LIMITS, _checked, check_image
 from knotgraph_sim.learned._overunder import grey_image
+from knotgraph_sim.learned._sensing import ImageSensing
 from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
 
 if TYPE_CHECKING:
@@ -238,6 +239,8 @@ def _direction_at(line: FloatArray, point: tuple[float, float], occurrence: int)
 def graph_policy(
     perception: GraphPerception,
     planner: Callable[..., Move] = knotgraph.plan_next_move,
+    *,
+    guard: bool = True,
 ) -> Policy:
     """A pixels-only policy: graph perception on the survey photograph, then the planner.
 
@@ -247,14 +250,37 @@ def graph_policy(
     state=state)``, IRON-MAN's :func:`knotgraph.plan_next_move` by default). Grasps go where
     the perceived centrelines put them: no refinement on the true centrelines, and no arm is
     told which simulated cable it is meant for.
+
+    With `guard`, a Cable Extraction is watched by the overhead camera as it pulls
+    (:class:`~knotgraph_sim.learned.DragGuard`, colour-free): the pull stops when cable away
+    from the pulled cable's perceived centreline moves along with it. The next decision plans
+    afresh on a new photograph.
     """
+    sensing = ImageSensing()
 
     def policy(observation: Observation) -> Decision:
         image = observation.photograph(perception.camera, robot=False)
         config = perception.observe(image)
         move = planner(config, state=observation.state)
+        decision = Decision.from_move(move, config)
+        pull_guard = None
+        if guard and isinstance(move, CableExtraction):
+            line = cable_line(config, move.cable)
+            pull_guard = sensing.drag_guard(observation.image, line)
         return dataclasses.replace(
-            Decision.from_move(move, config), refine=False, cables=(None, None)
+            decision, refine=False, cables=(None, None), pull_guard=pull_guard
         )
 
     return policy
+
+
+def cable_line(config: Configuration, cable: str) -> FloatArray:
+    """`cable`'s centreline (N, 2) in `config`'s geometry: its segments end to end."""
+    names = [cb.name for cb in config.cables]
+    geometry = config.geometry
+    if cable not in names or geometry is None or geometry.edges is None:
+        raise InvalidArgumentError(f"the configuration has no centreline for cable {cable!r}")
+    segments = [np.asarray(e, dtype=float) for e in geometry.edges[names.index(cable)] if e]
+    if not segments:
+        raise InvalidArgumentError(f"the configuration has no centreline for cable {cable!r}")
+    return np.concatenate(segments)

@@ -58,6 +58,7 @@ from knotgraph_sim.learned._render import (
     resize_image,
     tool_mask,
 )
+from knotgraph_sim.learned._sensing import DRAG_RADIUS, DRAG_SHARE
 
 __all__ = [
     "Keypoint",
@@ -91,14 +92,6 @@ PAIRS = (("right", "left"), ("hold", "pull"))
 """The keypoints that are grasped together in one move."""
 CENTRE_RADIUS = 6.0
 """Pixels: the mean-shift window that centres a refined grasp point on the cable mask."""
-DRAG_RADIUS = 0.02
-"""Metres another cable may shift during a Cable Extraction without counting as dragged."""
-DRAG_SHARE = 0.5
-"""Share of the other-coloured cable beyond :data:`DRAG_RADIUS` that means the pulled cable is
-dragging it (see :meth:`LearnedPerception.drags_other_cable`). Chosen from 36 extractions of the
-v3 policy (20 episodes, the model card's guard calibration): the 23 of semi-disentangled cables
-reached at most 0.37; 6 of the 10 that dropped an entangled cable (failure D) passed 0.5 before
-the drop."""
 
 
 @dataclass(frozen=True)

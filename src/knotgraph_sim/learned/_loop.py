@@ -8,16 +8,21 @@ Decision``): :func:`learned_policy` from the learned perception's keypoints (it 
 :func:`run_policy_episode` runs either through :class:`knotgraph_sim.Episode`, the one closed
 loop (same scene, robot, executor, recovery triggers, referee and budget table
 :data:`knotgraph_sim.BUDGETS`), so both policies' success rates compare like for like with each
-other and with ``knotgraph-sim bench``. The referee (failure modes A-D, success) and the
-recovery triggers (wedge, re-posing) read the simulator's ground truth, as the paper senses
-them analytically.
+other and with ``knotgraph-sim bench``. The referee (failure modes A-D, success) reads the
+simulator's ground truth; with ``pixels_only`` (the ``episodes`` command's learned policy) the
+policy and the re-posing trigger read only images and the robot's state
+(:class:`~knotgraph_sim.learned.ImageSensing`), otherwise the triggers read the simulator, as
+the paper senses them analytically.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from knotgraph.actions import MoveKind
 from knotgraph.exceptions import InvalidActionError
@@ -25,6 +30,8 @@ from knotgraph_sim._decision import Decision, Observation, Policy, ground_truth_
 from knotgraph_sim._episode import Episode, EpisodeResult
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._referee import FailureMode
+from knotgraph_sim.learned._render import cable_colour_masks
+from knotgraph_sim.learned._sensing import ImageSensing
 
 __all__ = [
     "EpisodeTask",
@@ -36,15 +43,19 @@ __all__ = [
 ]
 
 
-def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
+def learned_policy(perception: Any, *, guard: bool = True, tracer: Any = None) -> Policy:
     """A policy from a :class:`~knotgraph_sim.learned.LearnedPerception` (pixels only).
 
     With `guard`, every Cable Extraction is watched from the camera while it pulls: when the
-    pulled cable drags another cable along
-    (:meth:`~knotgraph_sim.learned.LearnedPerception.drags_other_cable`), the pull stops and the
-    next move is a Node Deletion whatever h says. h takes an entangled cable for a
-    semi-disentangled one mostly on knot types it was not trained on; dropping such a cable in
-    the termination area is failure D.
+    pulled cable drags another cable along, the pull stops and the next move is a Node
+    Deletion whatever h says. h takes an entangled cable for a semi-disentangled one mostly on
+    knot types it was not trained on; dropping such a cable in the termination area is
+    failure D. Where both cable colours are in view the guard watches the other colour
+    (:meth:`~knotgraph_sim.learned.LearnedPerception.drags_other_cable`); where all cables
+    look alike it needs `tracer`, a :class:`~knotgraph_sim.learned.GraphPerception`: the
+    traced centreline passing nearest the grasp is taken for the pulled cable, and the guard
+    watches the cable away from it (:class:`~knotgraph_sim.learned.DragGuard`, colour-free).
+    Without a tracer such an extraction is unguarded (recorded as ``"guard": "off"``).
 
     An extraction after which the in-play mask is unchanged (it touched nothing: the grasp
     landed just past the cable's tip) is retried 5 mm further in from the tip per retry
@@ -78,11 +89,14 @@ def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
         stopped[0] = False
         pull_guard = None
         if guard and extraction:
-            grasp = pred.keypoints["right"].refined
+            watch = _extraction_guard(perception, tracer, observation, pred)
+            if watch is None:
+                info["guard"] = "off"
+            else:
 
-            def pull_guard(now: FloatArray) -> bool:
-                stopped[0] = bool(perception.drags_other_cable(image, now, grasp))
-                return stopped[0]
+                def pull_guard(now: FloatArray) -> bool:
+                    stopped[0] = bool(watch(now))
+                    return stopped[0]
 
         decision: Decision = proposal.to_decision()
         return dataclasses.replace(
@@ -98,6 +112,31 @@ def learned_policy(perception: Any, *, guard: bool = True) -> Policy:
     return policy
 
 
+def _extraction_guard(
+    perception: Any, tracer: Any, observation: Observation, pred: Any
+) -> Callable[[FloatArray], bool] | None:
+    """The pull guard of the keypoint policy's extraction: colour where two colours are seen,
+    else the colour-free :class:`DragGuard` on `tracer`'s centreline nearest the grasp."""
+    image = observation.image
+    grasp = pred.keypoints["right"].refined
+    if two_colours(image, perception.exclude):
+        return lambda now: bool(perception.drags_other_cable(image, now, grasp))
+    if tracer is None:
+        return None
+    lines = tracer.polylines(observation.photograph(tracer.camera, robot=False))
+    if not lines:
+        return None
+    at = np.array(perception._xy(grasp))
+    nearest = min(lines, key=lambda line: float(np.hypot(*(line - at).T).min()))
+    return ImageSensing(perception.camera, perception.workspace).drag_guard(image, nearest)
+
+
+def two_colours(image: FloatArray, exclude: Any = None, min_pixels: int = 150) -> bool:
+    """Whether `image` shows both red and white cable (at least `min_pixels` each)."""
+    red, white = cable_colour_masks(image, exclude)
+    return bool(red.sum() >= min_pixels and white.sum() >= min_pixels)
+
+
 def run_policy_episode(
     knot: str,
     policy: Policy,
@@ -107,6 +146,7 @@ def run_policy_episode(
     budget: int | None = None,
     colours: tuple[str, ...] = ("red", "white"),
     max_recoveries: int = 6,
+    pixels_only: bool = False,
 ) -> EpisodeResult:
     """Run one closed-loop episode with `policy` choosing every move (:class:`Episode`).
 
@@ -126,6 +166,10 @@ def run_policy_episode(
         Per-cable colours, cycled.
     max_recoveries : int
         Stop (failure C) after this many recovery actions.
+    pixels_only : bool
+        The policy and the re-posing trigger see only images and the robot's own state
+        (``Episode(..., pixels_only=True, sensing=ImageSensing())``); the referee still reads
+        the simulator. For the learned policies; the ground-truth policy reads the scene.
 
     Returns
     -------
@@ -141,6 +185,8 @@ def run_policy_episode(
         colours=colours,
         max_recoveries=max_recoveries,
         policy_name=policy_name,
+        pixels_only=pixels_only,
+        sensing=ImageSensing() if pixels_only else None,
     )
     return episode.run(policy)
 
@@ -206,6 +252,11 @@ def run_episode_task(task: EpisodeTask) -> dict[str, Any]:
     else:
         raise InvalidActionError(f"unknown policy {task.policy!r}: use learned or ground-truth")
     res = run_policy_episode(
-        task.knot, policy, policy_name=task.policy, seed=task.seed, budget=task.budget
+        task.knot,
+        policy,
+        policy_name=task.policy,
+        seed=task.seed,
+        budget=task.budget,
+        pixels_only=task.policy == "learned",
     )
     return {**res.summary(), **task.key(), "tier": task.tier}

@@ -290,6 +290,8 @@ def in_play_mask(
     camera: Camera,
     workspace: Workspace,
     exclude: npt.NDArray[np.bool_] | None = None,
+    *,
+    drop_extracted: bool = True,
 ) -> npt.NDArray[np.bool_]:
     """Cable pixels of the cables still in play, from the image alone.
 
@@ -311,6 +313,9 @@ def in_play_mask(
         The bounds and the termination area.
     exclude : numpy.ndarray, optional
         bool (H, W): pixels never taken as cable.
+    drop_extracted : bool
+        Apply the last rule; False keeps cable connected to the termination area (a cable being
+        pulled there still lies over the others).
 
     Returns
     -------
@@ -319,10 +324,13 @@ def in_play_mask(
     """
     red, white = cable_colour_masks(image, exclude)
     b, t = workspace.bounds, workspace.term_area
-    u_term, _ = camera.workspace_to_pixel(t.xmin + EXTRACTED_DEPTH, 0.0)
-    seeds = np.zeros(red.shape, dtype=bool)
-    seeds[:, max(math.ceil(u_term), 0) :] = True
-    mask = (red & ~connected_to(red, seeds)) | (white & ~connected_to(white, seeds))
+    if drop_extracted:
+        u_term, _ = camera.workspace_to_pixel(t.xmin + EXTRACTED_DEPTH, 0.0)
+        seeds = np.zeros(red.shape, dtype=bool)
+        seeds[:, max(math.ceil(u_term), 0) :] = True
+        mask = (red & ~connected_to(red, seeds)) | (white & ~connected_to(white, seeds))
+    else:
+        mask = red | white
     u0, v0 = camera.workspace_to_pixel(b.xmin - 0.015, b.ymax + 0.015)
     u1, v1 = camera.workspace_to_pixel(b.xmax, b.ymin - 0.015)
     keep = np.zeros(mask.shape, dtype=bool)
