@@ -114,6 +114,73 @@ def test_a_gap_over_bare_stage_is_not_jumped() -> None:
     assert len(traced.paths) == 3  # the vertical strand stays in two pieces
 
 
+def _hidden_stretch(turn: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A strand whose links are hidden for 5 spacings (under a wide band of other cable, all
+    cable pixels), turning by `turn` degrees there."""
+    s = 17.0
+    first = np.array([[100.0 + k * s, 300.0] for k in range(8)])
+    corner = first[-1] + [4 * s, 0.0]
+    d = np.array([math.cos(math.radians(turn)), math.sin(math.radians(turn))])
+    second = np.array([corner + d * s * (k + 1) for k in range(8)])
+    links = np.concatenate([first, second])
+    axes = np.concatenate([np.zeros(8), np.full(8, math.radians(turn))])
+    mask = np.zeros((600, 700), dtype=bool)
+    mask[200:400, 200:420] = True  # the band hiding the strand
+    for u, v in links:
+        mask[int(v) - 8 : int(v) + 9, int(u) - 8 : int(u) + 9] = True
+    return links, axes, mask
+
+
+@pytest.mark.parametrize("turn", [0.0, 50.0])
+def test_chain_ends_that_are_no_tips_are_joined_over_a_long_hidden_stretch(turn: float) -> None:
+    links, axes, mask = _hidden_stretch(turn)
+    off = chain_links(links, axes, mask, TraceSettings(join_cone=0.0))
+    assert len(off.paths) == 2  # longer than a gap joint reaches: two pieces without the pass
+    traced = chain_links(links, axes, mask, TraceSettings())
+    assert len(traced.paths) == 1 and len(traced.paths[0]) == 16
+    assert traced.gaps == [[7]]  # joined between the last link before and the first after
+    ends = sorted([tuple(traced.paths[0][0]), tuple(traced.paths[0][-1])])
+    assert ends[0] == (100.0, 300.0)
+
+
+@given(st.integers(2, 40), st.integers(0, 2**32 - 1))
+def test_joining_open_ends_keeps_every_link_once_and_makes_no_ring(count: int, seed: int) -> None:
+    from knotgraph_sim.learned._trace import _Linker, join_open_ends
+
+    rng = np.random.default_rng(seed)
+    links = rng.uniform(0, 200, size=(count, 2))
+    axes = rng.uniform(-math.pi, math.pi, size=count)
+    mask = rng.random((220, 220)) < (0.8 if seed % 2 else 1.01)  # or all cable: gap joints
+    linker = _Linker(links, axes, mask, TraceSettings())
+    if linker.spacing == 0:
+        return
+    chains, gaps = linker.chains()
+
+    def steps(cs: list[list[int]], gs: list[set[int]]) -> dict[frozenset[int], bool]:
+        """Every step between consecutive links: whether it is a gap step."""
+        return {
+            frozenset(c[g : g + 2]): g in gap
+            for c, gap in zip(cs, gs, strict=True)
+            for g in range(len(c) - 1)
+        }
+
+    before = steps(chains, gaps)
+    join_open_ends(linker, chains, gaps)
+    flat = [k for chain in chains for k in chain]
+    assert sorted(flat) == list(range(count))  # each link in exactly one chain
+    after = steps(chains, gaps)
+    assert all(0 <= g < len(c) - 1 for c, gap in zip(chains, gaps, strict=True) for g in gap)
+    for pair, gap in after.items():  # old steps keep their kind; every new one is a gap step
+        assert gap == before.get(pair, True)
+    assert set(before) <= set(after)
+
+
+def test_cable_tips_facing_each_other_stay_apart() -> None:
+    links, axes, mask = _hidden_stretch(0.0)
+    mask[:, 240:380] = False  # bare stage between: both ends are tips
+    assert len(chain_links(links, axes, mask, TraceSettings()).paths) == 2
+
+
 def test_the_graph_camera_sees_the_workspace_at_three_tenths_of_a_millimetre() -> None:
     assert GRAPH_CAMERA.metres_per_pixel == pytest.approx(0.0003)
     u0, v0 = GRAPH_CAMERA.workspace_to_pixel(-0.12, 0.08)

@@ -7,7 +7,10 @@ chain starts at a tip (a link with neighbours along its axis on one side only) a
 the next link ahead: about one link spacing away, along the two links' mean axis, with an axis
 like its own. Where nothing lies ahead it jumps a gap straight on over cable pixels (the
 strand passes under another one there, or a link went undetected). Each link joins one chain;
-chain ends that face each other across a gap are then joined, best first. The chains cross
+chain ends that face each other across a gap are then joined, best first. Last, a chain end
+that is no cable tip (cable goes on just ahead of it: the trace broke where strands touch or
+pass under others) is joined to another such end it faces, up to :attr:`TraceSettings.join`
+spacings away over cable pixels, best first (:func:`join_open_ends`). The chains cross
 where strands cross, so :func:`knotgraph.from_stacked_polylines` finds the crossings from
 them. Cable pixels (:func:`cable_pixels`) use no colour: anything that stands out from the
 stage. Needs scipy (the ``sim`` extra), not torch. Every step is polynomial: a k-d tree over
@@ -57,6 +60,12 @@ class TraceSettings:
         follow, if the gap is cable all along.
     min_links : int
         Chains of fewer links are dropped (stray detections).
+    join : float
+        A chain end that is not a cable tip (cable goes on ahead of it) may be joined to
+        another such end up to this far (spacings) ...
+    join_cone : float
+        ... where each end faces the other within this angle (degrees), over cable pixels.
+        0 turns the pass off.
     """
 
     foreground: int = 40
@@ -67,6 +76,8 @@ class TraceSettings:
     gap: tuple[float, float] = (1.4, 4.5)
     gap_cone: float = 30.0
     min_links: int = 3
+    join: float = 6.0
+    join_cone: float = 60.0
 
 
 @dataclass
@@ -251,6 +262,109 @@ class _Linker:
         return out, steps
 
 
+def _end(linker: _Linker, chain: list[int], last: bool) -> tuple[int, FloatArray]:
+    """A chain end's link and the direction out of the chain there (for a lone link: along
+    its axis, either sense; the caller tries both)."""
+    k = chain[-1] if last else chain[0]
+    if len(chain) == 1:
+        return k, linker.axes[k] if last else -linker.axes[k]
+    inner = chain[-2] if last else chain[1]
+    return k, _aligned(linker.axes[k], linker.links[k] - linker.links[inner])
+
+
+def _is_tip(linker: _Linker, k: int, out: FloatArray) -> bool:
+    """Whether the cable ends just past link k in direction `out` (no cable pixels about a
+    spacing ahead): a real cable tip, not a break in the trace."""
+    mask = linker.mask
+    ahead = linker.links[k] + out * linker.spacing
+    u, v = round(float(ahead[0])), round(float(ahead[1]))
+    r = max(1, round(0.3 * linker.spacing))
+    disc = mask[max(v - r, 0) : v + r + 1, max(u - r, 0) : u + r + 1]
+    return disc.size == 0 or float(disc.mean()) < 0.3
+
+
+def join_open_ends(linker: _Linker, chains: list[list[int]], gaps: list[set[int]]) -> None:
+    """Join chain ends that are not cable tips, best first, each end once, never into a ring
+    (in place; a joint is recorded as a gap step)."""
+    st = linker.st
+    if st.join_cone <= 0 or len(chains) < 2:
+        return
+    ends = []  # (chain, last, link, outward)
+    for c, chain in enumerate(chains):
+        for last in (False, True):
+            k, out = _end(linker, chain, last)
+            if not _is_tip(linker, k, out):
+                ends.append((c, last, k, out))
+    candidates = []
+    reach = st.join * linker.spacing
+    for a, b in itertools.combinations(range(len(ends)), 2):
+        (ca, _, ka, oa), (cb, _, kb, ob) = ends[a], ends[b]
+        delta = linker.links[kb] - linker.links[ka]
+        dist = float(np.hypot(*delta))
+        if ca == cb or dist > reach or dist == 0:
+            continue
+        off = max(_angle(oa, delta), _angle(ob, -delta))
+        if off <= st.join_cone and linker._on_cable(linker.links[ka], linker.links[kb]):
+            candidates.append((dist / reach + off / st.join_cone, a, b))
+    parent = list(range(len(chains)))
+
+    def root(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    used: set[tuple[int, bool]] = set()
+    pairs = []
+    for _, a, b in sorted(candidates):
+        (ca, la, _, _), (cb, lb, _, _) = ends[a], ends[b]
+        if (ca, la) in used or (cb, lb) in used or root(ca) == root(cb):
+            continue
+        used.update({(ca, la), (cb, lb)})
+        parent[root(ca)] = root(cb)
+        pairs.append(((ca, la), (cb, lb)))
+    _merge(chains, gaps, pairs)
+
+
+def _merge(
+    chains: list[list[int]],
+    gaps: list[set[int]],
+    pairs: list[tuple[tuple[int, bool], tuple[int, bool]]],
+) -> None:
+    """Concatenate the chains `pairs` joins (end to end), in place; the joint is a gap step."""
+    link = {}
+    for (ca, la), (cb, lb) in pairs:
+        link[ca, la] = (cb, lb)
+        link[cb, lb] = (ca, la)
+    seen: set[int] = set()
+    merged, merged_gaps = [], []
+    for start in range(len(chains)):
+        if start in seen or ((start, False) in link and (start, True) in link):
+            continue
+        # Walk from the chain's free end (its start unless only its start is joined).
+        last = (start, False) in link
+        path: list[int] = []
+        steps: set[int] = set()
+        c, forward = start, not last
+        while True:
+            seen.add(c)
+            piece = chains[c] if forward else chains[c][::-1]
+            off = len(path)
+            inner = gaps[c] if forward else {len(chains[c]) - 2 - g for g in gaps[c]}
+            steps.update(off + g for g in inner)
+            if path:
+                steps.add(off - 1)
+            path.extend(piece)
+            nxt = link.get((c, forward))  # the end the walk leaves by
+            if nxt is None:
+                break
+            c, forward = nxt[0], not nxt[1]  # enter the next chain at the joined end
+        merged.append(path)
+        merged_gaps.append(steps)
+    chains[:] = merged
+    gaps[:] = merged_gaps
+
+
 def chain_links(
     links: FloatArray,
     axes: FloatArray,
@@ -280,6 +394,7 @@ def chain_links(
         return Traced([], [], links, 0.0, mask, len(links))
     linker = _Linker(links, axes, mask, settings)
     chains, gaps = linker.chains()
+    join_open_ends(linker, chains, gaps)
     kept = [(c, g) for c, g in zip(chains, gaps, strict=True) if len(c) >= settings.min_links]
     kept.sort(key=lambda cg: (-len(cg[0]), cg[0][0]))
     chained = sum(len(c) for c, _ in kept)
