@@ -58,13 +58,13 @@ def scenes(seed: int, count: int, knots: tuple[str, ...], colours: str, workers:
     return [s for s in out if s is not None]
 
 
-def _examples(samples: list, seed: int):  # type: ignore[no-untyped-def,type-arg]
+def _examples(samples: list, seed: int, shift: float = 1.5, turn: float = 8.0):  # type: ignore[no-untyped-def,type-arg]
     from knotgraph_sim.learned._overunder import crossing_examples
 
     rng = np.random.default_rng(seed)
     xs, ys = [], []
     for s in samples:
-        x, y = crossing_examples(s, rng)
+        x, y = crossing_examples(s, rng, shift=shift, turn=turn)
         xs.append(x)
         ys.append(y)
     return np.concatenate(xs), np.concatenate(ys)
@@ -153,6 +153,9 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--link-epochs", type=int, default=16)
     t.add_argument("--link-val", type=int, default=20)
     t.add_argument("--threads", type=int, default=2)
+    t.add_argument("--shift", type=float, default=1.5, help="crossing crops moved up to (px)")
+    t.add_argument("--turn", type=float, default=8.0, help="their directions turned up to (deg)")
+    t.add_argument("--links-from", default=None, help="keep this checkpoint's link detector")
     e = sub.add_parser("evaluate")
     e.add_argument("--checkpoint", required=True)
     e.add_argument("--scenes", nargs="+", required=True)
@@ -226,18 +229,30 @@ def main(argv: list[str] | None = None) -> int:
         train = [s for p in args.train for s in load_samples(p)]
         val = [s for p in args.val for s in load_samples(p)]
         t0 = time.perf_counter()
-        tx, ty = _examples(train, 1)
-        vx, vy = _examples(val, 2)
+        tx, ty = _examples(train, 1, args.shift, args.turn)
+        vx, vy = _examples(val, 2, args.shift, args.turn)
         ou, ou_rec = train_over_under(
             (tx, ty), (vx, vy), epochs=args.ou_epochs, threads=args.threads
         )
         t1 = time.perf_counter()
         print(f"over/under: {len(tx)} crops, {t1 - t0:.0f} s, {ou_rec}", flush=True)
-        links, link_rec = train_links(
-            train, val[: args.link_val], epochs=args.link_epochs, threads=args.threads
-        )
-        t2 = time.perf_counter()
-        print(f"links: {t2 - t1:.0f} s, {link_rec}", flush=True)
+        jitter = {"shift_px": args.shift, "turn_degrees": args.turn}
+        if args.links_from:  # keep that checkpoint's link detector and its record
+            from knotgraph_sim.learned._infer import safe_load
+
+            blob = safe_load(args.links_from)
+            links = blob["links"]
+            link_record = {"from": args.links_from, **json.loads(blob["record"])["links"]}
+        else:
+            links, link_rec = train_links(
+                train, val[: args.link_val], epochs=args.link_epochs, threads=args.threads
+            )
+            link_record = {
+                "seconds": round(time.perf_counter() - t1),
+                "val_images": min(len(val), args.link_val),
+                **link_rec.__dict__,
+            }
+        print(f"links: {link_record}", flush=True)
         record = {
             "train": args.train,
             "val": args.val,
@@ -246,13 +261,10 @@ def main(argv: list[str] | None = None) -> int:
                 "crops": len(tx),
                 "val_crops": len(vx),
                 "seconds": round(t1 - t0),
+                **jitter,
                 **ou_rec.__dict__,
             },
-            "links": {
-                "seconds": round(t2 - t1),
-                "val_images": min(len(val), args.link_val),
-                **link_rec.__dict__,
-            },
+            "links": link_record,
         }
         save_graph_checkpoint(args.out, links, ou, record)
         print(json.dumps(record))

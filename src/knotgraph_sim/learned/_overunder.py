@@ -91,13 +91,18 @@ def crossing_crop(
 
 
 def crossing_examples(
-    sample: GraphSample, rng: np.random.Generator, jitters: int = 2
+    sample: GraphSample,
+    rng: np.random.Generator,
+    jitters: int = 2,
+    *,
+    shift: float = 1.5,
+    turn: float = 8.0,
 ) -> tuple[FloatImage, npt.NDArray[np.uint8]]:
     """Labelled crops of a sample's true crossings: (N, CROP, CROP) and labels (1 = a upper).
 
     Each crossing gives both orders (upper strand as a, label 1; lower as a, label 0), each
-    `jitters` times with the crossing moved by up to 1.5 px and the directions turned by up
-    to 8 degrees (what tracing gets wrong), and half-turned at random.
+    `jitters` times with the crossing moved by up to `shift` px each way and the directions
+    turned by up to `turn` degrees (what tracing gets wrong), and half-turned at random.
     """
     crops, labels = [], []
     scale = sample.camera.metres_per_pixel
@@ -106,16 +111,16 @@ def crossing_examples(
         for label in (1, 0):
             da, db = crossing.directions if label else crossing.directions[::-1]
             for _ in range(jitters):
-                shift = rng.uniform(-1.5, 1.5, size=2) * scale
-                xy = (crossing.xy[0] + shift[0], crossing.xy[1] + shift[1])
-                turn = np.radians(rng.uniform(-8.0, 8.0, size=2))
+                moved = rng.uniform(-shift, shift, size=2) * scale
+                xy = (crossing.xy[0] + moved[0], crossing.xy[1] + moved[1])
+                turned = np.radians(rng.uniform(-turn, turn, size=2))
                 crops.append(
                     crossing_crop(
                         grey,
                         sample.camera,
                         xy,
-                        da + turn[0],
-                        db + turn[1],
+                        da + turned[0],
+                        db + turned[1],
                         turn=bool(rng.random() < 0.5),
                     )
                 )
