@@ -203,3 +203,23 @@ def test_the_canonical_crop_of_a_mirrored_image_is_the_same_crop() -> None:
     np.testing.assert_allclose(crop, other[::-1], atol=1e-4)
     assert crop.shape == (40, 40)
     assert abs(float(crop.mean())) < 1e-4
+
+
+def test_training_crops_are_moved_and_turned_as_far_as_asked() -> None:
+    from knotgraph_sim.learned._graph_data import GraphSample
+    from knotgraph_sim.learned._overunder import crossing_crop, crossing_examples, grey_image
+
+    t = np.linspace(-0.03, 0.03, 13)
+    lines = {"a": np.c_[t, 0.2 * t, np.full_like(t, 0.008)], "b": np.c_[0.1 * t, t, 0 * t]}
+    rng = np.random.default_rng(0)
+    image = rng.integers(0, 255, size=(GRAPH_CAMERA.height, GRAPH_CAMERA.width, 3), dtype=np.uint8)
+    sample = GraphSample(0, "hand-laid", 1, ("white", "white"), image, GRAPH_CAMERA, lines)
+    (crossing,) = sample.crossings
+    crops, labels = crossing_examples(sample, np.random.default_rng(1), 3, shift=0.0, turn=0.0)
+    assert labels.tolist() == [1, 1, 1, 0, 0, 0]
+    grey = grey_image(image)
+    da, db = crossing.directions
+    exact = [crossing_crop(grey, GRAPH_CAMERA, crossing.xy, da, db, turn=h) for h in (False, True)]
+    assert all(any(np.array_equal(c, e) for e in exact) for c in crops[:3])
+    far, _ = crossing_examples(sample, np.random.default_rng(1), 3, shift=12.0, turn=20.0)
+    assert not any(np.array_equal(c, e) for c in far for e in exact)
