@@ -223,3 +223,21 @@ def test_training_crops_are_moved_and_turned_as_far_as_asked() -> None:
     assert all(any(np.array_equal(c, e) for e in exact) for c in crops[:3])
     far, _ = crossing_examples(sample, np.random.default_rng(1), 3, shift=12.0, turn=20.0)
     assert not any(np.array_equal(c, e) for c in far for e in exact)
+
+
+def test_cable_line_is_the_cables_centreline_end_to_end() -> None:
+    import knotgraph
+    from knotgraph.exceptions import InvalidArgumentError
+    from knotgraph_sim.learned._graph import cable_line
+
+    t = np.linspace(-0.05, 0.05, 11)
+    a = np.c_[t, 0 * t, np.full_like(t, 0.008)]
+    b = np.c_[0 * t + 0.003, t + 0.004, 0 * t]  # no vertex on the other cable
+    config = knotgraph.from_polylines([a, b], names=["a", "b"])
+    line = cable_line(config, "b")
+    assert line.shape[1] == 2
+    assert np.allclose(line[0], b[0, :2]) and np.allclose(line[-1], b[-1, :2])
+    assert np.allclose(line[:, 0], 0.003)  # only b's points, through the crossing
+    with pytest.raises(InvalidArgumentError, match="no centreline for cable 'c'"):
+        cable_line(config, "c")
+
