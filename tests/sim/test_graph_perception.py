@@ -240,4 +240,3 @@ def test_cable_line_is_the_cables_centreline_end_to_end() -> None:
     assert np.allclose(line[:, 0], 0.003)  # only b's points, through the crossing
     with pytest.raises(InvalidArgumentError, match="no centreline for cable 'c'"):
         cable_line(config, "c")
-
