@@ -239,3 +239,56 @@ def test_the_drag_guard_tells_a_free_pull_from_a_drag_on_like_coloured_cables() 
     finally:
         for s, _ in scenes:
             s.close()
+
+
+# -- the graph policy's retry of an extraction that touched nothing ------------------------------
+
+
+class _Seen:
+    """A pixels-only observation: the same overhead image and survey photograph each time."""
+
+    def __init__(self, image: np.ndarray, state: Any) -> None:
+        self.image, self.state, self.robot = image, state, None
+
+    def photograph(self, camera: Any, *, robot: bool = True) -> np.ndarray:
+        return self.image
+
+
+class _OneCable:
+    """A perception that always sees one straight cable (and no crossing)."""
+
+    def __init__(self) -> None:
+        from knotgraph_sim import Camera
+
+        self.camera = Camera()
+
+    def observe(self, image: np.ndarray) -> Any:
+        import knotgraph
+
+        t = np.linspace(-0.06, 0.06, 13)
+        line = np.c_[t, 0.01 + 0 * t, 0 * t]
+        return knotgraph.from_polylines([line], names=["0"], bounds=(-0.12, -0.08, 0.12, 0.08))
+
+
+def test_the_graph_policy_retries_an_extraction_that_touched_nothing_further_in() -> None:
+    from knotgraph_sim.learned import graph_policy
+
+    scene, robot = _scene([_straight((0.0, 0.01))], ["white"])
+    try:
+        image = _seen(scene, robot).image
+    finally:
+        scene.close()
+    state = PlannerState(reidemeister_done=True)
+    policy = graph_policy(_OneCable())  # type: ignore[arg-type]
+    decisions = [policy(_Seen(image, state)) for _ in range(3)]  # type: ignore[arg-type]
+    assert [d.kind for d in decisions] == ["cable_extraction"] * 3
+    grasps = [d.action.right for d in decisions if d.action is not None]
+    assert "retry" not in decisions[0].info
+    assert [d.info.get("retry") for d in decisions[1:]] == [1, 2]
+    first = grasps[0]
+    for k, grasp in enumerate(grasps[1:], start=1):  # 5 mm further along the cable per retry
+        assert math.dist((grasp.x, grasp.y), (first.x, first.y)) == pytest.approx(0.005 * k)
+        assert grasp.x + grasp.dx == pytest.approx(first.x + first.dx)  # the same pull's end
+    # Once the image changes (the extraction moved something), the count starts again.
+    moved = np.roll(image, 40, axis=0)
+    assert "retry" not in policy(_Seen(moved, state)).info  # type: ignore[arg-type]

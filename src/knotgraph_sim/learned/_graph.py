@@ -21,16 +21,17 @@ import numpy as np
 import numpy.typing as npt
 
 import knotgraph
-from knotgraph import CableExtraction, Configuration, Move
+from knotgraph import ArmAction, CableExtraction, Configuration, Move
 from knotgraph.exceptions import CheckpointError, InvalidArgumentError, MissingDependencyError
 from knotgraph_sim._decision import Decision, Observation, Policy
 from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._perception import GroundTruthPerception
+from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import Camera, Workspace
 from knotgraph_sim.learned._graph_data import GRAPH_CAMERA
 from knotgraph_sim.learned._ood import GRAPH_LIMITS, _checked, check_image
 from knotgraph_sim.learned._overunder import grey_image
-from knotgraph_sim.learned._sensing import ImageSensing
+from knotgraph_sim.learned._sensing import ImageSensing, unchanged
 from knotgraph_sim.learned._trace import Traced, TraceSettings, cable_pixels, chain_links
 
 if TYPE_CHECKING:
@@ -255,23 +256,67 @@ def graph_policy(
     (:class:`~knotgraph_sim.learned.DragGuard`, colour-free): the pull stops when cable away
     from the pulled cable's perceived centreline moves along with it. The next decision plans
     afresh on a new photograph.
+
+    An extraction after which the overhead image's cable is unchanged (the jaws closed on
+    nothing: a perceived end a little off the cable's) is planned again from the same image;
+    the retry grasps :data:`~knotgraph_sim._primitives.END_INSET` (5 mm) further along the
+    perceived centreline from that end per retry, the pull ending where planned (recorded as
+    ``"retry"``; the keypoint policy's rule). Each call has its own memory: use a new policy
+    per episode.
     """
     sensing = ImageSensing()
+    last: dict[str, Any] = {"mask": None, "retries": 0}  # the last extraction's scene
 
     def policy(observation: Observation) -> Decision:
         image = observation.photograph(perception.camera, robot=False)
         config = perception.observe(image)
         move = planner(config, state=observation.state)
         decision = Decision.from_move(move, config)
-        pull_guard = None
-        if guard and isinstance(move, CableExtraction):
+        extraction = isinstance(move, CableExtraction)
+        now = sensing.cable(observation.image) if extraction or last["mask"] is not None else None
+        same = last["mask"] is not None and now is not None and unchanged(last["mask"], now)
+        last["retries"] = last["retries"] + 1 if same and extraction else 0
+        last["mask"] = now if extraction else None
+        pull_guard, info = None, dict(decision.info)
+        if isinstance(move, CableExtraction) and decision.action is not None:
             line = cable_line(config, move.cable)
-            pull_guard = sensing.drag_guard(observation.image, line)
+            if last["retries"]:
+                right = inset_along(decision.action.right, line, last["retries"] * END_INSET)
+                decision = dataclasses.replace(
+                    decision, action=decision.action._replace(right=right)
+                )
+                info["retry"] = last["retries"]
+            if guard:
+                pull_guard = sensing.drag_guard(observation.image, line)
         return dataclasses.replace(
-            decision, refine=False, cables=(None, None), pull_guard=pull_guard
+            decision, refine=False, cables=(None, None), pull_guard=pull_guard, info=info
         )
 
     return policy
+
+
+def inset_along(grasp: ArmAction, line: FloatArray, depth: float) -> ArmAction:
+    """`grasp` moved `depth` metres along `line` (N, 2) from the line's end nearer it, the
+    motion's end kept (a retried extraction still pulls to the termination point).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from knotgraph import ArmAction
+    >>> line = np.array([[0.0, 0.0], [0.1, 0.0]])
+    >>> moved = inset_along(ArmAction(0.1, 0.0, 0.0, 0.05, 0.0, True), line, 0.01)
+    >>> round(moved.x, 9), round(moved.x + moved.dx, 9)  # 1 cm in; the pull ends as before
+    (0.09, 0.15)
+    """
+    pts = np.asarray(line, dtype=float)
+    if np.hypot(*(pts[-1] - (grasp.x, grasp.y))) < np.hypot(*(pts[0] - (grasp.x, grasp.y))):
+        pts = pts[::-1]
+    steps = np.hypot(*np.diff(pts, axis=0).T)
+    arc = np.concatenate([[0.0], np.cumsum(steps)])
+    s = min(depth, float(arc[-1]))
+    x, y = np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])
+    end = (grasp.x + grasp.dx, grasp.y + grasp.dy)
+    return grasp._replace(x=float(x), y=float(y), dx=end[0] - float(x), dy=end[1] - float(y))
 
 
 def cable_line(config: Configuration, cable: str) -> FloatArray:

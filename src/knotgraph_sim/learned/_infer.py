@@ -58,7 +58,7 @@ from knotgraph_sim.learned._render import (
     resize_image,
     tool_mask,
 )
-from knotgraph_sim.learned._sensing import DRAG_RADIUS, DRAG_SHARE
+from knotgraph_sim.learned._sensing import DRAG_RADIUS, DRAG_SHARE, unchanged
 
 __all__ = [
     "Keypoint",
@@ -76,8 +76,6 @@ SNAP_RADIUS = 40.0
 """Largest distance (px at 640 x 480) a keypoint is moved to land on the cable mask."""
 MIN_ARM_SEPARATION = 0.025
 """Metres: a Cable Extraction pin closer than this to the grasp is dropped (the jaws would meet)."""
-UNCHANGED_PIXELS = 40
-"""In-play pixels that may differ (beyond 2 px) between two images of a scene nothing moved in."""
 SAME_SPOT = 0.005
 """Metres: a Reidemeister move's two grasps closer than this are on one spot, and only the
 right arm pulls. Set between the closest pair of Tier-0 opening grasps that executed without a
@@ -559,10 +557,8 @@ class LearnedPerception:
         return Prediction(keypoints, semi, int(mask.sum()), timings, mask)
 
     def unchanged(self, before: AnyArray, after: AnyArray) -> bool:
-        """Whether two in-play masks show the same scene: fewer than :data:`UNCHANGED_PIXELS`
-        pixels of either lie over 2 px from the other (a move that touched nothing)."""
-        moved = (after & ~_dilate(before, 2)).sum() + (before & ~_dilate(after, 2)).sum()
-        return bool(moved < UNCHANGED_PIXELS)
+        """Whether two in-play masks show the same scene (:func:`._sensing.unchanged`)."""
+        return unchanged(before, after)
 
     def inset(
         self, point: tuple[float, float], mask: AnyArray, depth: int = 1

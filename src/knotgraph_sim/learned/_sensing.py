@@ -33,7 +33,7 @@ from knotgraph_sim._geometry import FloatArray
 from knotgraph_sim._referee import REPOSE_CENTROID, REPOSE_OUTSIDE
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._ood import _checked
-from knotgraph_sim.learned._render import in_play_mask, tool_mask
+from knotgraph_sim.learned._render import _dilate, in_play_mask, tool_mask
 
 __all__ = [
     "DRAG_RADIUS",
@@ -42,6 +42,7 @@ __all__ = [
     "DragGuard",
     "ImageSensing",
     "drag_share",
+    "unchanged",
 ]
 
 BoolImage = npt.NDArray[np.bool_]
@@ -184,6 +185,25 @@ class DragGuard:
         share = drag_share(self.before, now, self.trace, radius=self.radius)
         self.shares.append(round(share, 3))
         return share >= DRAG_SHARE
+
+
+UNCHANGED_PIXELS = 40
+"""In-play pixels that may differ (beyond 2 px) between two images of a scene nothing moved in."""
+
+
+def unchanged(before: BoolImage, after: BoolImage) -> bool:
+    """Whether two cable masks show the same scene: fewer than :data:`UNCHANGED_PIXELS` pixels
+    of either lie over 2 px from the other (a move that touched nothing).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = np.zeros((20, 40), bool); m[5:8, 5:30] = True
+    >>> unchanged(m, m), unchanged(m, np.roll(m, 10, axis=0))
+    (True, False)
+    """
+    moved = (after & ~_dilate(before, 2)).sum() + (before & ~_dilate(after, 2)).sum()
+    return bool(moved < UNCHANGED_PIXELS)
 
 
 def drag_share(
