@@ -135,6 +135,37 @@ def loop(  # type: ignore[type-arg]
         return list(pool.map(_episode, jobs))
 
 
+def summarise(paths: list[str]) -> dict:  # type: ignore[type-arg]
+    """Per file: successes, rate, Wilson 95 % interval and failure modes, overall, per colour
+    setting and per tier."""
+    from collections import Counter, defaultdict
+
+    from knotgraph.catalog import get
+    from knotgraph_sim.cli import wilson_interval
+
+    out = {}
+    for path in paths:
+        groups: dict[str, list[dict]] = defaultdict(list)  # type: ignore[type-arg]
+        for row in json.loads(Path(path).read_text(encoding="utf-8")):
+            for key in ("all", row["colours"], f"tier {get(row['knot']).tier}"):
+                groups[key].append(row)
+        table = {}
+        for key in sorted(groups):
+            rows = groups[key]
+            wins = sum(bool(r["success"]) for r in rows)
+            lo, hi = wilson_interval(wins, len(rows))
+            modes = Counter(r["failure_mode"] for r in rows if not r["success"])
+            table[key] = {
+                "successes": wins,
+                "episodes": len(rows),
+                "rate": round(wins / len(rows), 3),
+                "wilson95": [round(lo, 3), round(hi, 3)],
+                "failures": dict(sorted(modes.items())),
+            }
+        out[path] = table
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -180,7 +211,12 @@ def main(argv: list[str] | None = None) -> int:
     lp.add_argument("--seeds", type=int, default=1)
     lp.add_argument("--workers", type=int, default=2)
     lp.add_argument("--out", required=True)
+    sm = sub.add_parser("summary", help="success rates of loop results, Wilson intervals")
+    sm.add_argument("results", nargs="+")
     args = ap.parse_args(argv)
+    if args.command == "summary":
+        print(json.dumps(summarise(args.results), indent=1))
+        return 0
     from knotgraph_sim.learned._graph_data import load_samples, save_samples
 
     if args.command == "scenes":

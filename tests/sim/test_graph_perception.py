@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -240,3 +241,23 @@ def test_cable_line_is_the_cables_centreline_end_to_end() -> None:
     assert np.allclose(line[:, 0], 0.003)  # only b's points, through the crossing
     with pytest.raises(InvalidArgumentError, match="no centreline for cable 'c'"):
         cable_line(config, "c")
+
+
+def test_loop_results_are_summarised_with_wilson_intervals(tmp_path: Any) -> None:
+    import json
+
+    from _scripts import load_benchmark
+
+    rows = [
+        {"knot": "overhand", "colours": "red-white", "success": True, "failure_mode": None},
+        {"knot": "overhand", "colours": "white-white", "success": False, "failure_mode": "C"},
+        {"knot": "carrick_bend", "colours": "white-white", "success": False, "failure_mode": "D"},
+    ]
+    path = tmp_path / "loop.json"
+    path.write_text(json.dumps(rows), encoding="utf-8")
+    table = load_benchmark("graph_perception").summarise([str(path)])[str(path)]
+    assert table["all"]["successes"] == 1 and table["all"]["episodes"] == 3
+    assert table["white-white"]["failures"] == {"C": 1, "D": 1}
+    assert table["tier 0"]["rate"] == 0.5 and table["tier 1"]["rate"] == 0.0
+    lo, hi = table["all"]["wilson95"]
+    assert 0.0 < lo < 1 / 3 < hi < 1.0
