@@ -89,6 +89,13 @@ class RobotState:
         return cls(tips, grasping, wedged)
 
 
+def pull_speed_of(kind: MoveKind) -> float:
+    """The speed (m/s) a move of `kind` pulls at: :data:`EXTRACT_SPEED` for a Cable Extraction
+    (its cable drags behind it to the termination area), else :data:`PULL_SPEED`; for every
+    policy's decisions alike."""
+    return EXTRACT_SPEED if kind == MoveKind.CABLE_EXTRACTION else PULL_SPEED
+
+
 class Observation:
     """What a policy is given before each decision.
 
@@ -276,7 +283,7 @@ class Decision:
             config=config,
             idle=idle_arms(move),
             cables=arm_cables(move, hold_arm) if action is not None else (None, None),
-            pull_speed=EXTRACT_SPEED if isinstance(move, CableExtraction) else PULL_SPEED,
+            pull_speed=pull_speed_of(MoveKind(move.kind)),
         )
 
     def plan(

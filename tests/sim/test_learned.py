@@ -727,3 +727,26 @@ def test_a_tampered_copy_of_the_shipped_checkpoint_is_refused(tmp_path: Path) ->
     copy.write_bytes(bytes(data))
     with pytest.raises(CheckpointError, match="does not match the SHA-256"):
         load_checkpoint(copy)
+
+
+def test_a_keypoint_extraction_pulls_at_the_extraction_speed() -> None:
+    from knotgraph import ArmAction
+    from knotgraph_sim._primitives import EXTRACT_SPEED, PULL_SPEED
+    from knotgraph_sim.learned._infer import Keypoint, Prediction, Proposal
+
+    point = Keypoint((10.0, 10.0), (10.0, 10.0), (11.0, 10.0), 0.0, 0.9)
+    pred = Prediction(dict.fromkeys(KEYPOINTS, point), 0.99, 1000, {"total": 0.05}, None)
+    arm = ArmAction(0.0, 0.0, 0.0, 0.05, 0.0, True)
+    for kind, speed in (("cable_extraction", EXTRACT_SPEED), ("node_deletion", PULL_SPEED)):
+        decision = Proposal(kind, BimanualAction(arm, arm), pred).to_decision()
+        assert decision.pull_speed == speed  # as Decision.from_move runs the planner's move
+
+
+@pytest.mark.skipif(not COMMITTED.exists(), reason="no committed checkpoint")
+def test_the_extraction_pin_goes_only_on_a_cable_of_the_other_colour() -> None:
+    perception = LearnedPerception(COMMITTED)
+    image = _two_cables(RED, WHITE)
+    upper, lower = (200.0, 293.0), (200.0, 333.0)
+    assert perception._colours_differ(image, upper, lower)
+    assert not perception._colours_differ(image, upper, (100.0, 292.0))  # the same cable
+    assert not perception._colours_differ(_two_cables(WHITE, WHITE), upper, lower)  # unknown

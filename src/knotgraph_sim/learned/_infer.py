@@ -45,7 +45,7 @@ from knotgraph.actions import (
     reidemeister_action,
 )
 from knotgraph.exceptions import CheckpointError, InvalidActionError
-from knotgraph_sim._decision import Decision
+from knotgraph_sim._decision import Decision, pull_speed_of
 from knotgraph_sim._primitives import END_INSET
 from knotgraph_sim._scene import CABLE_RADIUS, Camera, Workspace
 from knotgraph_sim.learned._image import FULL_ROI, KEYPOINTS, crop, from_input, roi_input
@@ -53,6 +53,7 @@ from knotgraph_sim.learned._models import GraspNet, KeypointNet
 from knotgraph_sim.learned._ood import check_image
 from knotgraph_sim.learned._render import (
     _dilate,
+    cable_colour_masks,
     dragged_fraction,
     in_play_mask,
     resize_image,
@@ -153,12 +154,14 @@ class Proposal:
         """The simulator's :class:`~knotgraph_sim.Decision` for this proposal: no graph move,
         no ground-truth refinement (the grasp points are the crop network's), `hold_arm` as
         stated."""
+        kind = MoveKind(self.kind)
         return Decision(
-            MoveKind(self.kind),
+            kind,
             self.action,
             hold_arm=self.hold_arm,
             refine=False,
             idle=self.idle,
+            pull_speed=pull_speed_of(kind),
         )
 
 
@@ -651,10 +654,13 @@ class LearnedPerception:
             action = cable_extraction_action(
                 Grip(*r_xy, kp["right"].theta), term, Grip(*l_xy, kp["left"].theta)
             )
-            # Both points on (nearly) one spot: the jaws would meet; extract without the pin.
-            idle = (
-                frozenset({"left"}) if math.dist(r_xy, l_xy) < MIN_ARM_SEPARATION else frozenset()
-            )
+            # The pin goes on v_l only where v_l is seen to be another cable (the other colour):
+            # a pin on the pulled cable's own other end (the last cable, or one colour) holds
+            # it back, and the pull stops for tension. Both points on (nearly) one spot: the
+            # jaws would meet. Otherwise the left arm stays parked, as the planner's lone cable.
+            apart = math.dist(r_xy, l_xy) >= MIN_ARM_SEPARATION
+            other = self._colours_differ(image, kp["right"].refined, kp["left"].refined)
+            idle = frozenset() if apart and other else frozenset({"left"})
             return Proposal("cable_extraction", action, pred, idle)
         h_xy, p_xy = self._xy(kp["hold"].refined), self._xy(kp["pull"].refined)
         # Hold and pull on one spot (the heatmaps keep them apart, refinement may not): the
@@ -667,6 +673,21 @@ class LearnedPerception:
             fallback=(1.0, 0.0),
         )
         return Proposal("node_deletion", nd.action, pred, hold_arm=nd.hold_arm)
+
+    def _colours_differ(
+        self, image: AnyArray, a: tuple[float, float], b: tuple[float, float]
+    ) -> bool:
+        """Whether the cable pixels nearest pixels `a` and `b` are of different colours (red /
+        white): then they are of different cables."""
+        red, white = cable_colour_masks(image, self.exclude)
+        cells = np.argwhere(red | white)
+        if not len(cells):
+            return False
+        seen = []
+        for u, v in (a, b):
+            k = int(np.argmin((cells[:, 1] - u) ** 2 + (cells[:, 0] - v) ** 2))
+            seen.append(bool(red[cells[k, 0], cells[k, 1]]))
+        return seen[0] != seen[1]
 
     @property
     def bounds(self) -> Bounds:
