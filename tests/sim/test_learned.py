@@ -750,3 +750,13 @@ def test_the_extraction_pin_goes_only_on_a_cable_of_the_other_colour() -> None:
     assert perception._colours_differ(image, upper, lower)
     assert not perception._colours_differ(image, upper, (100.0, 292.0))  # the same cable
     assert not perception._colours_differ(_two_cables(WHITE, WHITE), upper, lower)  # unknown
+
+
+def test_the_inference_benchmark_times_every_stage_on_a_render_by_default() -> None:
+    from knotgraph_sim.learned._train import inference_benchmark
+
+    perception = _tiny_perception()
+    nets = (perception.net, perception.grasp_net, perception.config)
+    timings = inference_benchmark(nets=nets, repeats=2)
+    assert set(timings) == {"keypoint_net", "mask_and_argmax", "grasp_net", "total"}
+    assert all(v >= 0 for v in timings.values()) and timings["total"] > 0

@@ -96,7 +96,9 @@ def _evaluate_and_bench_arguments(sub: Any) -> None:
 
     b = sub.add_parser("bench", help="inference time of all networks on one image")
     b.add_argument("--checkpoint", required=True)
-    b.add_argument("--image", default=None, help="a 640 x 480 PNG (default: a flat image)")
+    b.add_argument(
+        "--image", default=None, help="a 640 x 480 PNG (default: a render of the overhand scene)"
+    )
     b.add_argument("--repeats", type=int, default=20)
     b.add_argument("--threads", type=int, default=1)
 

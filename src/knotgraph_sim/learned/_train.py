@@ -484,9 +484,24 @@ def inference_benchmark(
     repeats: int = 20,
     threads: int = 1,
 ) -> dict[str, float]:
-    """Median wall time (ms) of all networks on one 640 x 480 image, per stage."""
+    """Median wall time (ms) of all networks on one 640 x 480 image, per stage (by default a
+    render of the built-in overhand scene: a flat frame is refused as unlike the training
+    images)."""
     perception = LearnedPerception(checkpoint, nets=nets, threads=threads)
-    img = image if image is not None else np.full((480, 640, 3), 40, dtype=np.uint8)
+    img = image if image is not None else _overhand_render()
     perception.predict(img)
     runs = [perception.predict(img).timings for _ in range(repeats)]
     return {k: round(1000 * float(np.median([r[k] for r in runs])), 1) for k in runs[0]}
+
+
+def _overhand_render() -> AnyArray:
+    """The overhead camera's image of the built-in overhand scene, the tools parked."""
+    from knotgraph_sim import Robot, Scene, builtin_knot
+
+    scene = Scene()
+    try:
+        scene.lay_curves(list(builtin_knot("overhand").curves), ["red"])
+        Robot(scene)
+        return scene.render()
+    finally:
+        scene.close()
