@@ -56,6 +56,7 @@ from knotgraph_sim.learned._render import (
     cable_colour_masks,
     dragged_fraction,
     in_play_mask,
+    nearest_is_red,
     resize_image,
     tool_mask,
 )
@@ -680,14 +681,8 @@ class LearnedPerception:
         """Whether the cable pixels nearest pixels `a` and `b` are of different colours (red /
         white): then they are of different cables."""
         red, white = cable_colour_masks(image, self.exclude)
-        cells = np.argwhere(red | white)
-        if not len(cells):
-            return False
-        seen = []
-        for u, v in (a, b):
-            k = int(np.argmin((cells[:, 1] - u) ** 2 + (cells[:, 0] - v) ** 2))
-            seen.append(bool(red[cells[k, 0], cells[k, 1]]))
-        return seen[0] != seen[1]
+        first = nearest_is_red(red, white, a)
+        return first is not None and first != nearest_is_red(red, white, b)
 
     @property
     def bounds(self) -> Bounds:

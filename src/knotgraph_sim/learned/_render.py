@@ -338,6 +338,18 @@ def in_play_mask(
     return np.asarray(mask & keep, dtype=bool)
 
 
+def nearest_is_red(
+    red: npt.NDArray[np.bool_], white: npt.NDArray[np.bool_], point: tuple[float, float]
+) -> bool | None:
+    """Whether the cable pixel nearest pixel `point` (u, v) is red (else white); None when
+    there is no cable pixel."""
+    cells = np.argwhere(red | white)
+    if cells.size == 0:
+        return None
+    v, u = cells[int(np.argmin((cells[:, 1] - point[0]) ** 2 + (cells[:, 0] - point[1]) ** 2))]
+    return bool(red[v, u])
+
+
 def _dilate(mask: npt.NDArray[np.bool_], radius: int) -> npt.NDArray[np.bool_]:
     """`mask` grown by `radius` pixels in every direction (a square window, Chebyshev distance).
 
@@ -414,12 +426,11 @@ def dragged_fraction(
     0.5
     """
     red_b, white_b = cable_colour_masks(before, exclude)
-    cells = np.argwhere(red_b | white_b)
-    if cells.size == 0:
+    grasped_red = nearest_is_red(red_b, white_b, grasp)
+    if grasped_red is None:
         return 0.0
-    v, u = cells[int(np.argmin((cells[:, 1] - grasp[0]) ** 2 + (cells[:, 0] - grasp[1]) ** 2))]
     red_n, white_n = cable_colour_masks(now)
-    other_b, other_n = (white_b, white_n) if red_b[v, u] else (red_b, red_n)
+    other_b, other_n = (white_b, white_n) if grasped_red else (red_b, red_n)
     total = int(other_n.sum())
     if total < min_pixels:
         return 0.0

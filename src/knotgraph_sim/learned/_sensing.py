@@ -91,17 +91,21 @@ class ImageSensing:
 
     def in_play(self, image: object) -> BoolImage:
         """The in-play cable pixels of `image` (the parked tools never count)."""
-        if self._tools is None:
-            self._tools = tool_mask(self.camera)
-        return in_play_mask(_checked(image, self.camera), self.camera, self.workspace, self._tools)
+        return self._mask(image, drop_extracted=True)
 
     def cable(self, image: object) -> BoolImage:
         """Every cable pixel of `image` inside the workspace (and cable connected to the
         termination area): what a pull guard compares."""
+        return self._mask(image, drop_extracted=False)
+
+    def _mask(self, image: object, *, drop_extracted: bool) -> BoolImage:
+        """:func:`in_play_mask` of `image`, the parked tools (rendered once) excluded."""
         if self._tools is None:
             self._tools = tool_mask(self.camera)
         img = _checked(image, self.camera)
-        return in_play_mask(img, self.camera, self.workspace, self._tools, drop_extracted=False)
+        return in_play_mask(
+            img, self.camera, self.workspace, self._tools, drop_extracted=drop_extracted
+        )
 
     def trace(self, line: FloatArray) -> BoolImage:
         """The pixels a perceived centreline (N, 2) in workspace metres passes over, sampled
